@@ -1,0 +1,363 @@
+//! The `prefsched` binary end to end: solving writes checked schedules; every kind of bad input
+//! gives a clear error, exit code 2 and no output file.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use prefsched_model::{check, load_problem, Schedule};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_prefsched"))
+}
+
+fn case_study() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/bench/case-study.json")
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("runs")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+#[test]
+fn solve_writes_a_checked_optimal_schedule_on_each_backend() {
+    let dir = tempfile::tempdir().unwrap();
+    let problem = load_problem(&case_study()).unwrap();
+    for backend in ["cpsat", "pumpkin"] {
+        let json = dir.path().join(format!("{backend}.json"));
+        let svg = dir.path().join(format!("{backend}.svg"));
+        let out = run(&[
+            "solve",
+            case_study().to_str().unwrap(),
+            "--backend",
+            backend,
+            "--json",
+            json.to_str().unwrap(),
+            "--svg",
+            svg.to_str().unwrap(),
+        ]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        let stdout = text(&out.stdout);
+        assert!(stdout.contains("status optimal"), "{stdout}");
+        assert!(stdout.contains("makespan 217"), "{stdout}");
+        // One Gantt row per agent.
+        for agent in ["human", "robot1", "robot2", "robot3", "robot4"] {
+            assert!(
+                stdout.lines().any(|l| l.trim_start().starts_with(agent)),
+                "{agent}: {stdout}"
+            );
+        }
+        let doc: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        assert_eq!(doc["status"], "optimal");
+        assert_eq!(doc["backend"], backend);
+        let schedule: Schedule = serde_json::from_value(doc).unwrap();
+        assert_eq!(schedule.makespan, 217);
+        assert!(check(&problem, &schedule, None).is_empty());
+        let svg = std::fs::read_to_string(&svg).unwrap();
+        assert!(svg.starts_with("<svg"));
+        assert_eq!(
+            svg.matches("<title>").count(),
+            44,
+            "one hover title per task"
+        );
+        for colour in ["red", "green", "orange", "blue"] {
+            assert!(
+                svg.contains(&format!(">{colour}</text>")),
+                "legend has {colour}"
+            );
+        }
+    }
+}
+
+#[test]
+fn auto_backend_says_which_it_uses_and_falls_back_to_pumpkin() {
+    let out = run(&["solve", case_study().to_str().unwrap()]);
+    assert!(out.status.success());
+    assert!(
+        text(&out.stderr).contains("backend: cpsat"),
+        "{}",
+        text(&out.stderr)
+    );
+    let out = bin()
+        .args(["solve", case_study().to_str().unwrap()])
+        .env("PREFSCHED_ORTOOLS_LIB", "/nonexistent/libortools.so.9")
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("backend: pumpkin") && err.contains("not found"),
+        "{err}"
+    );
+    assert!(text(&out.stdout).contains("makespan 217"));
+}
+
+#[test]
+fn missing_cpsat_library_names_the_fix() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("out.json");
+    let out = bin()
+        .args([
+            "solve",
+            case_study().to_str().unwrap(),
+            "--backend",
+            "cpsat",
+            "--json",
+            json.to_str().unwrap(),
+        ])
+        .env("PREFSCHED_ORTOOLS_LIB", "/nonexistent/libortools.so.9")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(err.contains("/nonexistent/libortools.so.9"), "{err}");
+    assert!(err.contains("scripts/fetch-ortools"), "{err}");
+    assert!(!json.exists());
+    // A file that is there but is not a library.
+    let fake = dir.path().join("libortools.so.9");
+    std::fs::write(&fake, b"not a library").unwrap();
+    let out = bin()
+        .args([
+            "solve",
+            case_study().to_str().unwrap(),
+            "--backend",
+            "cpsat",
+        ])
+        .env("PREFSCHED_ORTOOLS_LIB", &fake)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains("failed to load"),
+        "{}",
+        text(&out.stderr)
+    );
+}
+
+fn base_instance() -> serde_json::Value {
+    serde_json::json!({
+        "name": "tiny",
+        "agents": [{"id": "human", "kind": "human"}, {"id": "robot1", "kind": "robot"}],
+        "tasks": [
+            {"id": "a", "agent": "human", "duration": 3, "features": {"assembly": "red"}},
+            {"id": "b", "agent": "robot1", "duration": 2, "features": {"assembly": "blue"}},
+            {"id": "c", "agent": "human", "duration": 4, "features": {"assembly": "red"}}
+        ],
+        "precedences": [["a", "b"]],
+        "htn": {"type": "sequential", "name": "root", "children": ["b", "c"]}
+    })
+}
+
+/// Run `solve` and `validate` on a bad instance: exit 2, every expected phrase on stderr, no
+/// output file.
+fn assert_rejected(content: &str, expected: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("bad.json");
+    std::fs::write(&file, content).unwrap();
+    let json = dir.path().join("out.json");
+    let svg = dir.path().join("out.svg");
+    for args in [
+        vec![
+            "solve",
+            file.to_str().unwrap(),
+            "--json",
+            json.to_str().unwrap(),
+            "--svg",
+            svg.to_str().unwrap(),
+        ],
+        vec!["validate", file.to_str().unwrap()],
+    ] {
+        let out = run(&args);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("bad.json"), "names the file: {err}");
+        for e in expected {
+            assert!(err.contains(e), "expected {e:?} in: {err}");
+        }
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(!json.exists() && !svg.exists());
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            1,
+            "nothing else written"
+        );
+    }
+}
+
+fn with(f: impl FnOnce(&mut serde_json::Value)) -> String {
+    let mut v = base_instance();
+    f(&mut v);
+    v.to_string()
+}
+
+#[test]
+fn the_base_instance_is_valid() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("ok.json");
+    std::fs::write(&file, base_instance().to_string()).unwrap();
+    let out = run(&["validate", file.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("3 tasks, 2 agents"));
+    let out = run(&["solve", file.to_str().unwrap(), "--backend", "pumpkin"]);
+    assert!(
+        text(&out.stdout).contains("makespan 9"),
+        "{}",
+        text(&out.stdout)
+    );
+}
+
+#[test]
+fn malformed_json_gives_line_and_column() {
+    assert_rejected("{\n  \"agents\": [,\n}", &["bad.json:2:", "malformed JSON"]);
+}
+
+#[test]
+fn unknown_agent() {
+    assert_rejected(
+        &with(|v| v["tasks"][1]["agent"] = "robot9".into()),
+        &["tasks[1].agent", "robot9"],
+    );
+}
+
+#[test]
+fn duplicate_task_and_agent_ids() {
+    assert_rejected(
+        &with(|v| v["tasks"][2]["id"] = "a".into()),
+        &["tasks[2].id", "duplicate"],
+    );
+    assert_rejected(
+        &with(|v| v["agents"][1]["id"] = "human".into()),
+        &["agents[1].id", "duplicate"],
+    );
+}
+
+#[test]
+fn durations_must_be_positive_integers() {
+    assert_rejected(
+        &with(|v| v["tasks"][0]["duration"] = 0.into()),
+        &["tasks[0].duration"],
+    );
+    assert_rejected(
+        &with(|v| v["tasks"][0]["duration"] = (-4).into()),
+        &["tasks[0].duration"],
+    );
+    assert_rejected(
+        &with(|v| v["tasks"][0]["duration"] = 2.5.into()),
+        &["tasks[0].duration"],
+    );
+    assert_rejected(
+        &with(|v| v["tasks"][0]["duration"] = "3".into()),
+        &["tasks[0].duration"],
+    );
+}
+
+#[test]
+fn unknown_task_in_precedence_and_htn() {
+    assert_rejected(
+        &with(|v| v["precedences"][0][1] = "zz".into()),
+        &["precedences[0][1]", "zz"],
+    );
+    assert_rejected(
+        &with(|v| v["htn"]["children"][1] = "zz".into()),
+        &["htn.children[1]", "zz"],
+    );
+}
+
+#[test]
+fn task_twice_in_htn_and_empty_node() {
+    assert_rejected(
+        &with(|v| v["htn"]["children"][1] = "b".into()),
+        &["htn.children[1]", "b"],
+    );
+    assert_rejected(
+        &with(|v| {
+            v["htn"]["children"][1] = serde_json::json!({"type": "parallel", "children": []})
+        }),
+        &["htn.children[1]", "at least one child"],
+    );
+}
+
+#[test]
+fn precedence_cycle_is_printed() {
+    assert_rejected(
+        &with(|v| v["precedences"] = serde_json::json!([["a", "b"], ["c", "a"]])),
+        &["cycle", "a -> b -> c -> a"],
+    );
+}
+
+#[test]
+fn unsupported_feature_value() {
+    assert_rejected(
+        &with(|v| v["tasks"][0]["features"]["weight"] = 1.5.into()),
+        &["tasks[0].features.weight"],
+    );
+    assert_rejected(
+        &with(|v| v["tasks"][0]["features"]["x"] = serde_json::json!([1])),
+        &["tasks[0].features.x"],
+    );
+}
+
+#[test]
+fn all_problems_are_reported_at_once() {
+    let content = with(|v| {
+        v["tasks"][0]["duration"] = 0.into();
+        v["tasks"][1]["agent"] = "nobody".into();
+        v["precedences"][0][0] = "ghost".into();
+    });
+    assert_rejected(
+        &content,
+        &["tasks[0].duration", "tasks[1].agent", "precedences[0][0]"],
+    );
+}
+
+#[test]
+fn missing_file_and_bad_arguments() {
+    let out = run(&["solve", "/nonexistent/instance.json"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("/nonexistent/instance.json"));
+    let out = run(&[
+        "solve",
+        case_study().to_str().unwrap(),
+        "--color-by",
+        "colour",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("assembly, inspection, low_stock"),
+        "{}",
+        text(&out.stderr)
+    );
+    let out = run(&[
+        "solve",
+        case_study().to_str().unwrap(),
+        "--time-limit",
+        "-1",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = run(&[
+        "solve",
+        case_study().to_str().unwrap(),
+        "--backend",
+        "gurobi",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn unwritable_output_leaves_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("missing-dir/out.json");
+    let out = run(&[
+        "solve",
+        case_study().to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("cannot write"));
+    assert!(!json.exists());
+}

@@ -1,0 +1,625 @@
+//! A small solver-neutral constraint programming model and the backends that solve it.
+//!
+//! The model is built first, as plain data, and then handed to a [`Backend`]:
+//!
+//! ```
+//! use prefsched_cp::{Model, LinearExpr, SolveParams, Status, Backend, pumpkin::Pumpkin};
+//!
+//! let mut m = Model::new();
+//! let x = m.new_int(0, 10, "x");
+//! let y = m.new_int(0, 10, "y");
+//! m.add_linear(LinearExpr::from(x) + y, 7, 7); // x + y = 7
+//! m.add_linear(LinearExpr::from(x) - y, 1, i64::MAX); // x ≥ y + 1
+//! m.minimize(LinearExpr::from(x));
+//! let r = Pumpkin.solve(&m, &SolveParams::default()).unwrap();
+//! assert_eq!(r.status, Status::Optimal);
+//! assert_eq!(r.value(x), 4);
+//! ```
+//!
+//! Two backends implement [`Backend`]: [`cpsat::CpSat`] (OR-Tools CP-SAT through its C API,
+//! loaded at run time) and [`pumpkin::Pumpkin`] (pure Rust, always available). A backend that
+//! cannot express something returns [`CpError::Unsupported`]; it never drops a constraint.
+#![deny(missing_docs)]
+
+pub mod cpsat;
+mod expr;
+pub mod pumpkin;
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+pub use expr::LinearExpr;
+
+/// An integer decision variable of a [`Model`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct IntVar(pub(crate) u32);
+
+impl IntVar {
+    /// Position of the variable in the model (and in [`SolveResult::values`]).
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// A 0/1 variable of a [`Model`]; usable as an integer in linear expressions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct BoolVar(pub(crate) u32);
+
+impl BoolVar {
+    /// The same variable seen as an integer in [0, 1].
+    pub fn as_int(self) -> IntVar {
+        IntVar(self.0)
+    }
+}
+
+impl std::ops::Not for BoolVar {
+    type Output = Lit;
+    /// The literal "this variable is false".
+    fn not(self) -> Lit {
+        Lit {
+            var: self,
+            negated: true,
+        }
+    }
+}
+
+/// A Boolean literal: a [`BoolVar`] or its negation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Lit {
+    /// The variable.
+    pub var: BoolVar,
+    /// Whether the literal is the negation of the variable.
+    pub negated: bool,
+}
+
+impl std::ops::Not for Lit {
+    type Output = Lit;
+    /// The opposite literal.
+    fn not(self) -> Lit {
+        Lit {
+            var: self.var,
+            negated: !self.negated,
+        }
+    }
+}
+
+impl From<BoolVar> for Lit {
+    fn from(var: BoolVar) -> Lit {
+        Lit {
+            var,
+            negated: false,
+        }
+    }
+}
+
+/// Domain and name of one variable.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VarInfo {
+    /// Smallest value.
+    pub lb: i64,
+    /// Largest value.
+    pub ub: i64,
+    /// Whether the variable was created as a Boolean.
+    pub is_bool: bool,
+    /// A name for logs and error messages.
+    pub name: String,
+}
+
+/// A fixed-size interval `[start, start + size)` for [`Constraint::NoOverlap`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Interval {
+    /// Start variable.
+    pub start: IntVar,
+    /// Fixed, positive length.
+    pub size: i64,
+}
+
+/// A constraint of the model.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Constraint {
+    /// `lb ≤ expr ≤ ub`, required only when every literal of `enforce` is true.
+    Linear {
+        /// The linear expression.
+        expr: LinearExpr,
+        /// Lower bound (`i64::MIN` for none).
+        lb: i64,
+        /// Upper bound (`i64::MAX` for none).
+        ub: i64,
+        /// Enforcement literals (empty: always enforced).
+        enforce: Vec<Lit>,
+    },
+    /// At least one literal is true.
+    BoolOr(Vec<Lit>),
+    /// `target = max(exprs)`.
+    Max {
+        /// The variable equal to the maximum.
+        target: IntVar,
+        /// The expressions (at least one).
+        exprs: Vec<LinearExpr>,
+    },
+    /// `target = min(exprs)`.
+    Min {
+        /// The variable equal to the minimum.
+        target: IntVar,
+        /// The expressions (at least one).
+        exprs: Vec<LinearExpr>,
+    },
+    /// `target = |expr|`.
+    Abs {
+        /// The variable equal to the absolute value.
+        target: IntVar,
+        /// The expression.
+        expr: LinearExpr,
+    },
+    /// No two intervals overlap.
+    NoOverlap(Vec<Interval>),
+}
+
+/// How a [`DecisionStrategy`] picks the next variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VarSelection {
+    /// The unfixed variable with the smallest lower bound (ties: first in order).
+    LowestMin,
+    /// The first unfixed variable in order.
+    InOrder,
+}
+
+/// A search strategy over some variables: pick a variable, try its minimum value first.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DecisionStrategy {
+    /// The variables to branch on.
+    pub vars: Vec<IntVar>,
+    /// How to pick the next one.
+    pub selection: VarSelection,
+}
+
+/// A solver-neutral CP model: variables, constraints, an optional objective to minimise,
+/// optional solution hints and search strategy.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Model {
+    vars: Vec<VarInfo>,
+    constraints: Vec<Constraint>,
+    objective: Option<LinearExpr>,
+    hints: Vec<(IntVar, i64)>,
+    strategy: Option<DecisionStrategy>,
+}
+
+impl Model {
+    /// An empty model.
+    pub fn new() -> Model {
+        Model::default()
+    }
+
+    /// A new integer variable with domain `[lb, ub]`.
+    pub fn new_int(&mut self, lb: i64, ub: i64, name: impl Into<String>) -> IntVar {
+        self.vars.push(VarInfo {
+            lb,
+            ub,
+            is_bool: false,
+            name: name.into(),
+        });
+        IntVar((self.vars.len() - 1) as u32)
+    }
+
+    /// A new Boolean variable.
+    pub fn new_bool(&mut self, name: impl Into<String>) -> BoolVar {
+        self.vars.push(VarInfo {
+            lb: 0,
+            ub: 1,
+            is_bool: true,
+            name: name.into(),
+        });
+        BoolVar((self.vars.len() - 1) as u32)
+    }
+
+    /// `lb ≤ expr ≤ ub`.
+    pub fn add_linear(&mut self, expr: impl Into<LinearExpr>, lb: i64, ub: i64) {
+        self.add_linear_if(expr, lb, ub, &[]);
+    }
+
+    /// `lb ≤ expr ≤ ub` whenever all of `enforce` hold (half reification).
+    pub fn add_linear_if(
+        &mut self,
+        expr: impl Into<LinearExpr>,
+        lb: i64,
+        ub: i64,
+        enforce: &[Lit],
+    ) {
+        self.constraints.push(Constraint::Linear {
+            expr: expr.into(),
+            lb,
+            ub,
+            enforce: enforce.to_vec(),
+        });
+    }
+
+    /// `b ⇔ (lb ≤ expr ≤ ub)` for a one-sided range (`lb = i64::MIN` or `ub = i64::MAX`):
+    /// the constraint when `b`, its negation when `¬b`.
+    pub fn add_reified_linear(
+        &mut self,
+        b: BoolVar,
+        expr: impl Into<LinearExpr>,
+        lb: i64,
+        ub: i64,
+    ) {
+        let expr = expr.into();
+        self.add_linear_if(expr.clone(), lb, ub, &[b.into()]);
+        if ub == i64::MAX {
+            self.add_linear_if(expr, i64::MIN, lb.saturating_sub(1), &[!b]);
+        } else {
+            debug_assert!(lb == i64::MIN, "reified ranges are one-sided");
+            self.add_linear_if(expr, ub.saturating_add(1), i64::MAX, &[!b]);
+        }
+    }
+
+    /// At least one of `lits` is true.
+    pub fn add_bool_or(&mut self, lits: &[Lit]) {
+        self.constraints.push(Constraint::BoolOr(lits.to_vec()));
+    }
+
+    /// `target = max(exprs)`.
+    pub fn add_max(&mut self, target: IntVar, exprs: Vec<LinearExpr>) {
+        self.constraints.push(Constraint::Max { target, exprs });
+    }
+
+    /// `target = min(exprs)`.
+    pub fn add_min(&mut self, target: IntVar, exprs: Vec<LinearExpr>) {
+        self.constraints.push(Constraint::Min { target, exprs });
+    }
+
+    /// `target = |expr|`.
+    pub fn add_abs(&mut self, target: IntVar, expr: impl Into<LinearExpr>) {
+        self.constraints.push(Constraint::Abs {
+            target,
+            expr: expr.into(),
+        });
+    }
+
+    /// No two of `intervals` overlap.
+    pub fn add_no_overlap(&mut self, intervals: Vec<Interval>) {
+        self.constraints.push(Constraint::NoOverlap(intervals));
+    }
+
+    /// Minimise `expr` (replaces an earlier objective).
+    pub fn minimize(&mut self, expr: impl Into<LinearExpr>) {
+        self.objective = Some(expr.into());
+    }
+
+    /// Suggest a value for a variable (a warm start; need not be feasible).
+    pub fn add_hint(&mut self, var: IntVar, value: i64) {
+        self.hints.push((var, value));
+    }
+
+    /// Remove all hints.
+    pub fn clear_hints(&mut self) {
+        self.hints.clear();
+    }
+
+    /// Set the search strategy.
+    pub fn set_strategy(&mut self, strategy: DecisionStrategy) {
+        self.strategy = Some(strategy);
+    }
+
+    /// The variables, indexed by [`IntVar::index`].
+    pub fn vars(&self) -> &[VarInfo] {
+        &self.vars
+    }
+
+    /// The constraints in the order they were added.
+    pub fn constraints(&self) -> &[Constraint] {
+        &self.constraints
+    }
+
+    /// The objective, if any.
+    pub fn objective(&self) -> Option<&LinearExpr> {
+        self.objective.as_ref()
+    }
+
+    /// The hints.
+    pub fn hints(&self) -> &[(IntVar, i64)] {
+        &self.hints
+    }
+
+    /// The search strategy, if any.
+    pub fn strategy(&self) -> Option<&DecisionStrategy> {
+        self.strategy.as_ref()
+    }
+
+    /// Smallest and largest value `expr` can take given the variable domains (saturating).
+    pub fn expr_bounds(&self, expr: &LinearExpr) -> (i64, i64) {
+        let (mut lo, mut hi) = (expr.offset, expr.offset);
+        for &(c, v) in &expr.terms {
+            let info = &self.vars[v.index()];
+            let (a, b) = (c.saturating_mul(info.lb), c.saturating_mul(info.ub));
+            lo = lo.saturating_add(a.min(b));
+            hi = hi.saturating_add(a.max(b));
+        }
+        (lo, hi)
+    }
+
+    /// Structural checks that every backend relies on: domains non-empty, variables in range,
+    /// interval sizes positive, max/min with at least one expression, literals on Booleans.
+    pub fn validate(&self) -> Result<(), CpError> {
+        let invalid = |msg: String| Err(CpError::InvalidModel(msg));
+        for v in &self.vars {
+            if v.lb > v.ub {
+                return invalid(format!(
+                    "variable {} has empty domain [{}, {}]",
+                    v.name, v.lb, v.ub
+                ));
+            }
+        }
+        let n = self.vars.len();
+        let var_ok = |v: IntVar| v.index() < n;
+        let lit_ok =
+            |l: &Lit| l.var.as_int().index() < n && self.vars[l.var.as_int().index()].is_bool;
+        let expr_ok = |e: &LinearExpr| e.terms.iter().all(|&(_, v)| var_ok(v));
+        for c in &self.constraints {
+            let ok = match c {
+                Constraint::Linear { expr, enforce, .. } => {
+                    expr_ok(expr) && enforce.iter().all(lit_ok)
+                }
+                Constraint::BoolOr(lits) => lits.iter().all(lit_ok),
+                Constraint::Max { target, exprs } | Constraint::Min { target, exprs } => {
+                    !exprs.is_empty() && var_ok(*target) && exprs.iter().all(expr_ok)
+                }
+                Constraint::Abs { target, expr } => var_ok(*target) && expr_ok(expr),
+                Constraint::NoOverlap(ivs) => ivs.iter().all(|i| var_ok(i.start) && i.size > 0),
+            };
+            if !ok {
+                return invalid(format!("malformed constraint {c:?}"));
+            }
+        }
+        if let Some(obj) = &self.objective {
+            if !expr_ok(obj) {
+                return invalid("objective uses an unknown variable".into());
+            }
+        }
+        if self.hints.iter().any(|&(v, _)| !var_ok(v)) {
+            return invalid("hint on an unknown variable".into());
+        }
+        if let Some(s) = &self.strategy {
+            if !s.vars.iter().all(|&v| var_ok(v)) {
+                return invalid("search strategy uses an unknown variable".into());
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A flag that stops a running solve from another thread (cheap to clone).
+#[derive(Clone, Debug, Default)]
+pub struct StopToken(Arc<AtomicBool>);
+
+impl StopToken {
+    /// A fresh, unset token.
+    pub fn new() -> StopToken {
+        StopToken::default()
+    }
+    /// Ask every solve watching this token to stop and return its best solution so far.
+    pub fn stop(&self) {
+        self.0.store(true, Ordering::SeqCst);
+    }
+    /// Whether [`StopToken::stop`] was called.
+    pub fn is_stopped(&self) -> bool {
+        self.0.load(Ordering::SeqCst)
+    }
+}
+
+/// Search parameters common to all backends.
+#[derive(Clone, Debug)]
+pub struct SolveParams {
+    /// Wall-clock limit.
+    pub time_limit: Option<Duration>,
+    /// Deterministic limit (CP-SAT's deterministic time; Pumpkin: see [`pumpkin`]).
+    pub deterministic_limit: Option<f64>,
+    /// Parallel workers (1: single-threaded, reproducible).
+    pub workers: usize,
+    /// Random seed.
+    pub seed: u64,
+    /// Keep up to this many distinct solutions met during search in [`SolveResult::pool`].
+    pub pool_size: usize,
+    /// Stop from another thread.
+    pub stop: Option<StopToken>,
+    /// Let the backend print its search log on stderr.
+    pub log: bool,
+}
+
+impl Default for SolveParams {
+    fn default() -> Self {
+        SolveParams {
+            time_limit: None,
+            deterministic_limit: None,
+            workers: 1,
+            seed: 0,
+            pool_size: 0,
+            stop: None,
+            log: false,
+        }
+    }
+}
+
+/// The outcome of a solve.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// A solution proven optimal (or, without objective, a solution).
+    Optimal,
+    /// A solution, not proven optimal.
+    Feasible,
+    /// Proven to have no solution.
+    Infeasible,
+    /// No solution found and no proof: the limit was reached first.
+    Unknown,
+    /// The backend rejected the model.
+    ModelInvalid,
+}
+
+impl Status {
+    /// Whether a solution comes with the result.
+    pub fn has_solution(self) -> bool {
+        matches!(self, Status::Optimal | Status::Feasible)
+    }
+    /// Lower-case name, as written in outputs.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Optimal => "optimal",
+            Status::Feasible => "feasible",
+            Status::Infeasible => "infeasible",
+            Status::Unknown => "unknown",
+            Status::ModelInvalid => "model_invalid",
+        }
+    }
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// What a solve returned.
+#[derive(Clone, Debug)]
+pub struct SolveResult {
+    /// Outcome.
+    pub status: Status,
+    /// Objective value of [`SolveResult::values`], when there is a solution and an objective.
+    pub objective: Option<i64>,
+    /// Best proven lower bound on the objective, where the backend reports one.
+    pub bound: Option<i64>,
+    /// Value of every variable (empty without a solution).
+    pub values: Vec<i64>,
+    /// Other solutions met during search, each a full assignment, best last, without the
+    /// returned one; at most [`SolveParams::pool_size`].
+    pub pool: Vec<Vec<i64>>,
+    /// Wall seconds spent in the backend.
+    pub seconds: f64,
+    /// Deterministic time spent, where the backend measures it.
+    pub deterministic_time: Option<f64>,
+    /// Whether the solve ended because a [`StopToken`] was set.
+    pub stopped: bool,
+}
+
+impl SolveResult {
+    /// Value of an integer variable in the solution (panics without a solution).
+    pub fn value(&self, v: IntVar) -> i64 {
+        self.values[v.index()]
+    }
+    /// Value of a Boolean variable in the solution (panics without a solution).
+    pub fn bool_value(&self, b: BoolVar) -> bool {
+        self.values[b.as_int().index()] != 0
+    }
+
+    pub(crate) fn empty(status: Status, seconds: f64) -> SolveResult {
+        SolveResult {
+            status,
+            objective: None,
+            bound: None,
+            values: Vec::new(),
+            pool: Vec::new(),
+            seconds,
+            deterministic_time: None,
+            stopped: false,
+        }
+    }
+}
+
+/// What a backend can do beyond the common model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Capabilities {
+    /// Uses more than one worker when asked.
+    pub parallel: bool,
+    /// Reports a best bound for unfinished optimisations.
+    pub best_bound: bool,
+    /// Has a deterministic limit that is reproducible across machines.
+    pub deterministic_limit: bool,
+}
+
+/// Errors of model building and solving (outcomes such as infeasible are [`Status`] values).
+#[derive(Debug, thiserror::Error)]
+pub enum CpError {
+    /// The backend cannot express a construct of the model.
+    #[error("the {backend} backend does not support {what}")]
+    Unsupported {
+        /// Backend name.
+        backend: &'static str,
+        /// What it cannot do.
+        what: String,
+    },
+    /// A value does not fit the backend's integer range.
+    #[error(
+        "the {backend} backend works with 32-bit integers, but {what} does not fit in that range"
+    )]
+    Overflow {
+        /// Backend name.
+        backend: &'static str,
+        /// The value that does not fit.
+        what: String,
+    },
+    /// The model is malformed (a bug in the caller).
+    #[error("invalid model: {0}")]
+    InvalidModel(String),
+    /// The CP-SAT library could not be found or loaded.
+    #[error("{0}")]
+    Library(String),
+}
+
+/// A solver that takes a [`Model`] and returns a [`SolveResult`].
+pub trait Backend: Send + Sync {
+    /// Short name ("cpsat", "pumpkin").
+    fn name(&self) -> &'static str;
+    /// What it can do.
+    fn capabilities(&self) -> Capabilities;
+    /// Solve the model.
+    fn solve(&self, model: &Model, params: &SolveParams) -> Result<SolveResult, CpError>;
+}
+
+/// Which backend to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BackendChoice {
+    /// CP-SAT when its library loads, else Pumpkin.
+    Auto,
+    /// OR-Tools CP-SAT.
+    CpSat,
+    /// Pumpkin.
+    Pumpkin,
+}
+
+impl std::str::FromStr for BackendChoice {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "auto" => Ok(BackendChoice::Auto),
+            "cpsat" | "cp-sat" => Ok(BackendChoice::CpSat),
+            "pumpkin" => Ok(BackendChoice::Pumpkin),
+            _ => Err(format!(
+                "unknown backend {s:?}: expected auto, cpsat or pumpkin"
+            )),
+        }
+    }
+}
+
+/// The backend for a choice, and for `Auto` why it was picked (a line for stderr).
+pub fn backend_for(choice: BackendChoice) -> Result<(Box<dyn Backend>, Option<String>), CpError> {
+    match choice {
+        BackendChoice::CpSat => Ok((Box::new(cpsat::CpSat::load()?), None)),
+        BackendChoice::Pumpkin => Ok((Box::new(pumpkin::Pumpkin), None)),
+        BackendChoice::Auto => match cpsat::CpSat::load() {
+            Ok(b) => Ok((
+                Box::new(b),
+                Some("backend: cpsat (OR-Tools CP-SAT library loaded)".into()),
+            )),
+            Err(e) => Ok((
+                Box::new(pumpkin::Pumpkin),
+                Some(format!("backend: pumpkin (CP-SAT unavailable: {e})")),
+            )),
+        },
+    }
+}
+
+/// Evaluate a linear expression on a full assignment.
+pub fn eval(expr: &LinearExpr, values: &[i64]) -> i64 {
+    expr.terms
+        .iter()
+        .fold(expr.offset, |acc, &(c, v)| acc + c * values[v.index()])
+}

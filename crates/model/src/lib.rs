@@ -1,0 +1,20 @@
+//! The prefsched domain model: agents, tasks, features, the HTN and its decomposition into
+//! precedences, instance validation, schedules and the independent schedule checker.
+//!
+//! Instances are read with [`load_problem`] / [`parse_problem`] (format: `shared/bench/README.md`),
+//! which report every problem found as a [`Diagnostic`]. Schedules are checked with [`check`].
+#![deny(missing_docs)]
+
+mod check;
+pub mod graph;
+mod htn;
+pub mod io;
+mod problem;
+mod schedule;
+
+pub use check::{check, Violation};
+pub use graph::{lower_bound, topological_order, LowerBound};
+pub use htn::htn_precedences;
+pub use io::{load_problem, parse_problem, problem_to_json, Diagnostic, LoadError, MAX_DURATION};
+pub use problem::{Agent, AgentKind, FeatureValue, HtnNode, Problem, Task};
+pub use schedule::{Schedule, ScheduledTask};

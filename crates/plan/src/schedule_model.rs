@@ -1,0 +1,267 @@
+//! Eqs. 4–7: one fixed-size interval per task, precedences, no overlap per agent, makespan.
+
+use prefsched_cp::{
+    Backend, CpError, DecisionStrategy, IntVar, Interval, LinearExpr, Model, SolveParams,
+    SolveResult, Status, VarSelection,
+};
+use prefsched_model::{
+    check, lower_bound, topological_order, LowerBound, Problem, Schedule, Violation,
+};
+
+/// Errors of building or solving a scheduling model.
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    /// The backend failed (see [`CpError`]).
+    #[error(transparent)]
+    Cp(#[from] CpError),
+    /// A solver returned a schedule the independent checker rejects (a solver or model bug).
+    #[error("the {backend} backend returned an invalid schedule: {}", .violations.iter().map(|v| v.to_string()).collect::<Vec<_>>().join("; "))]
+    InvalidSchedule {
+        /// Backend name.
+        backend: &'static str,
+        /// What the checker found.
+        violations: Vec<Violation>,
+    },
+}
+
+/// The CP model of a problem: start variables, the makespan variable and their constraints.
+///
+/// Later stages (preferences, diversity) add variables, constraints and objective terms to
+/// [`ScheduleModel::model`]; the task variables stay where they are.
+#[derive(Clone, Debug)]
+pub struct ScheduleModel {
+    /// The CP model.
+    pub model: Model,
+    /// Start variable of each task, indexed like `problem.tasks`.
+    pub starts: Vec<IntVar>,
+    /// The makespan `t = max_i e_i`.
+    pub makespan: IntVar,
+    /// Largest end time any task may have.
+    pub horizon: i64,
+    durations: Vec<i64>,
+}
+
+impl ScheduleModel {
+    /// Build eqs. 4–7 for `problem`. Ends never exceed `horizon` (default: the makespan of a
+    /// greedy list schedule, a valid upper bound); `t ≤ makespan_bound` when given.
+    ///
+    /// Start domains are tightened by precedence heads and tails; `t` is bounded below by
+    /// [`lower_bound`]; `t ≥ e_i` is posted for tasks without successors only (the others end
+    /// before a successor does).
+    pub fn new(problem: &Problem, makespan_bound: Option<i64>) -> ScheduleModel {
+        let n = problem.tasks.len();
+        let durations: Vec<i64> = problem.tasks.iter().map(|t| t.duration).collect();
+        let greedy = greedy_schedule(problem).makespan;
+        let horizon = makespan_bound.unwrap_or(greedy);
+        let (heads, tails) = heads_and_tails(problem);
+        let mut model = Model::new();
+        let starts: Vec<IntVar> = (0..n)
+            .map(|i| {
+                let hi = (horizon - tails[i]).max(heads[i]);
+                model.new_int(heads[i], hi, format!("s_{}", problem.tasks[i].id))
+            })
+            .collect();
+        let lb = lower_bound(problem).value().min(horizon);
+        let makespan = model.new_int(lb, horizon, "makespan");
+        let mut has_succ = vec![false; n];
+        for &(a, b) in &problem.precedences {
+            has_succ[a] = true;
+            // s_b − s_a ≥ p_a
+            model.add_linear(
+                LinearExpr::from(starts[b]) - starts[a],
+                durations[a],
+                i64::MAX,
+            );
+        }
+        for (i, _) in has_succ.iter().enumerate().filter(|(_, s)| !**s) {
+            // t − s_i ≥ p_i
+            model.add_linear(
+                LinearExpr::from(makespan) - starts[i],
+                durations[i],
+                i64::MAX,
+            );
+        }
+        for agent in 0..problem.agents.len() {
+            let intervals: Vec<Interval> = problem
+                .tasks_of_agent(agent)
+                .into_iter()
+                .map(|i| Interval {
+                    start: starts[i],
+                    size: durations[i],
+                })
+                .collect();
+            if intervals.len() > 1 {
+                model.add_no_overlap(intervals);
+            }
+        }
+        model.set_strategy(DecisionStrategy {
+            vars: starts.clone(),
+            selection: VarSelection::LowestMin,
+        });
+        ScheduleModel {
+            model,
+            starts,
+            makespan,
+            horizon,
+            durations,
+        }
+    }
+
+    /// `e_i = s_i + p_i`.
+    pub fn end(&self, task: usize) -> LinearExpr {
+        LinearExpr::from(self.starts[task]) + self.durations[task]
+    }
+
+    /// The schedule of a full assignment of [`ScheduleModel::model`].
+    pub fn schedule(&self, problem: &Problem, values: &[i64]) -> Schedule {
+        let starts: Vec<i64> = self.starts.iter().map(|v| values[v.index()]).collect();
+        Schedule::from_starts(problem, &starts)
+    }
+
+    /// Hint the solver with a schedule's start times and makespan.
+    pub fn hint(&mut self, problem: &Problem, schedule: &Schedule) {
+        if let Some(starts) = schedule.starts(problem) {
+            for (v, s) in self.starts.iter().zip(starts) {
+                self.model.add_hint(*v, s);
+            }
+            self.model.add_hint(self.makespan, schedule.makespan);
+        }
+    }
+}
+
+/// Earliest start of each task (longest path of durations from a source) and its tail
+/// (longest path of durations from its start to the end, its own duration included).
+fn heads_and_tails(problem: &Problem) -> (Vec<i64>, Vec<i64>) {
+    let n = problem.tasks.len();
+    let order = topological_order(problem);
+    let mut succ = vec![Vec::new(); n];
+    let mut pred = vec![Vec::new(); n];
+    for &(a, b) in &problem.precedences {
+        succ[a].push(b);
+        pred[b].push(a);
+    }
+    let d = |i: usize| problem.tasks[i].duration;
+    let mut heads = vec![0; n];
+    for &i in &order {
+        heads[i] = pred[i].iter().map(|&p| heads[p] + d(p)).max().unwrap_or(0);
+    }
+    let mut tails = vec![0; n];
+    for &i in order.iter().rev() {
+        tails[i] = d(i) + succ[i].iter().map(|&s| tails[s]).max().unwrap_or(0);
+    }
+    (heads, tails)
+}
+
+/// A feasible schedule by serial list scheduling: repeatedly start, at its earliest feasible
+/// time, the ready task with the longest tail (ties: smallest index).
+pub fn greedy_schedule(problem: &Problem) -> Schedule {
+    let n = problem.tasks.len();
+    let (_, tails) = heads_and_tails(problem);
+    let mut preds_left = vec![0usize; n];
+    let mut succ = vec![Vec::new(); n];
+    for &(a, b) in &problem.precedences {
+        preds_left[b] += 1;
+        succ[a].push(b);
+    }
+    let mut ready_at = vec![0i64; n];
+    let mut agent_free = vec![0i64; problem.agents.len()];
+    let mut starts = vec![0i64; n];
+    let mut ready: Vec<usize> = (0..n).filter(|&i| preds_left[i] == 0).collect();
+    while !ready.is_empty() {
+        let (pos, &i) = ready
+            .iter()
+            .enumerate()
+            .max_by_key(|&(_, &i)| (tails[i], std::cmp::Reverse(i)))
+            .expect("non-empty");
+        ready.swap_remove(pos);
+        let task = &problem.tasks[i];
+        let s = ready_at[i].max(agent_free[task.agent]);
+        starts[i] = s;
+        agent_free[task.agent] = s + task.duration;
+        for &j in &succ[i] {
+            ready_at[j] = ready_at[j].max(s + task.duration);
+            preds_left[j] -= 1;
+            if preds_left[j] == 0 {
+                ready.push(j);
+            }
+        }
+    }
+    Schedule::from_starts(problem, &starts)
+}
+
+/// How to solve for the optimal makespan.
+#[derive(Clone, Debug, Default)]
+pub struct MakespanOptions {
+    /// Backend parameters (limits, workers, seed, stop token).
+    pub params: SolveParams,
+    /// Require `t ≤ bound`.
+    pub makespan_bound: Option<i64>,
+}
+
+/// The result of a makespan solve; every schedule in it passed the checker.
+#[derive(Clone, Debug)]
+pub struct MakespanOutcome {
+    /// Solver status.
+    pub status: Status,
+    /// The best schedule found.
+    pub schedule: Option<Schedule>,
+    /// Other schedules the solver met (see [`SolveParams::pool_size`]).
+    pub pool: Vec<Schedule>,
+    /// The solver's proven lower bound on the makespan, where it reports one.
+    pub best_bound: Option<i64>,
+    /// max(critical path, largest agent load), computed without a solver.
+    pub lower_bound: LowerBound,
+    /// Backend name.
+    pub backend: &'static str,
+    /// Wall seconds in the solver.
+    pub seconds: f64,
+    /// The raw solver result.
+    pub raw: SolveResult,
+}
+
+/// Minimise the makespan (eq. 8 with A = 1 and no other terms).
+pub fn solve_makespan(
+    problem: &Problem,
+    backend: &dyn Backend,
+    options: &MakespanOptions,
+) -> Result<MakespanOutcome, PlanError> {
+    let mut sm = ScheduleModel::new(problem, options.makespan_bound);
+    sm.model.minimize(sm.makespan);
+    let raw = backend.solve(&sm.model, &options.params)?;
+    let checked = |values: &[i64]| -> Result<Schedule, PlanError> {
+        let s = sm.schedule(problem, values);
+        let violations = check(problem, &s, options.makespan_bound);
+        if violations.is_empty() {
+            Ok(s)
+        } else {
+            Err(PlanError::InvalidSchedule {
+                backend: backend.name(),
+                violations,
+            })
+        }
+    };
+    let schedule = if raw.status.has_solution() {
+        Some(checked(&raw.values)?)
+    } else {
+        None
+    };
+    let pool = raw
+        .pool
+        .iter()
+        .map(|v| checked(v))
+        .collect::<Result<Vec<_>, _>>()?;
+    // The model's makespan variable must equal the schedule's.
+    if let (Some(s), Some(obj)) = (&schedule, raw.objective) {
+        debug_assert_eq!(s.makespan, obj);
+    }
+    Ok(MakespanOutcome {
+        status: raw.status,
+        schedule,
+        pool,
+        best_bound: raw.bound,
+        lower_bound: lower_bound(problem),
+        backend: backend.name(),
+        seconds: raw.seconds,
+        raw,
+    })
+}

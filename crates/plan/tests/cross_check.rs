@@ -1,0 +1,161 @@
+//! Property test: on random small instances both backends prove the same optimal makespan,
+//! which equals a brute-force optimum over all agent sequences, and every schedule passes the
+//! independent checker.
+
+use std::time::Duration;
+
+use prefsched_cp::{cpsat::CpSat, pumpkin::Pumpkin, Backend, SolveParams, Status};
+use prefsched_model::{check, parse_problem, Problem};
+use prefsched_plan::{greedy_schedule, solve_makespan, MakespanOptions};
+use proptest::prelude::*;
+
+/// Agents, (duration, agent) of each task, forward precedence pairs.
+type Spec = (usize, Vec<(i64, usize)>, Vec<(usize, usize)>);
+
+fn instance() -> impl Strategy<Value = Spec> {
+    (1usize..=3, 2usize..=7).prop_flat_map(|(agents, n)| {
+        let tasks = proptest::collection::vec((1i64..=20, 0..agents), n);
+        let pairs = proptest::collection::vec((0..n, 0..n), 0..=n);
+        (Just(agents), tasks, pairs).prop_map(|(a, t, p)| {
+            let p = p.into_iter().filter(|(x, y)| x < y).collect();
+            (a, t, p)
+        })
+    })
+}
+
+fn to_problem(agents: usize, tasks: &[(i64, usize)], pairs: &[(usize, usize)]) -> Problem {
+    let doc = serde_json::json!({
+        "name": "random",
+        "agents": (0..agents).map(|a| serde_json::json!({"id": format!("a{a}")})).collect::<Vec<_>>(),
+        "tasks": tasks.iter().enumerate().map(|(i, (d, a))| serde_json::json!({
+            "id": format!("t{i}"), "agent": format!("a{a}"), "duration": d,
+            "features": {"kind": if i % 2 == 0 { "even" } else { "odd" }}
+        })).collect::<Vec<_>>(),
+        "precedences": pairs.iter().map(|(x, y)| [format!("t{x}"), format!("t{y}")]).collect::<Vec<_>>(),
+    });
+    parse_problem(&doc.to_string(), "random.json").expect("generated instances are valid")
+}
+
+/// Optimal makespan by enumerating every order of tasks on every agent (semi-active schedules
+/// contain an optimal one).
+fn brute_force(p: &Problem) -> i64 {
+    let per_agent: Vec<Vec<usize>> = (0..p.agents.len()).map(|a| p.tasks_of_agent(a)).collect();
+    let mut best = i64::MAX;
+    let mut orders: Vec<Vec<usize>> = per_agent.clone();
+    fn permutations(v: &[usize]) -> Vec<Vec<usize>> {
+        if v.len() <= 1 {
+            return vec![v.to_vec()];
+        }
+        let mut out = Vec::new();
+        for i in 0..v.len() {
+            let mut rest = v.to_vec();
+            let x = rest.remove(i);
+            for mut tail in permutations(&rest) {
+                tail.insert(0, x);
+                out.push(tail);
+            }
+        }
+        out
+    }
+    let all: Vec<Vec<Vec<usize>>> = per_agent.iter().map(|v| permutations(v)).collect();
+    let mut idx = vec![0usize; all.len()];
+    loop {
+        for (a, i) in idx.iter().enumerate() {
+            orders[a] = all[a][*i].clone();
+        }
+        if let Some(m) = semi_active(p, &orders) {
+            best = best.min(m);
+        }
+        // next combination
+        let mut k = 0;
+        loop {
+            if k == idx.len() {
+                return best;
+            }
+            idx[k] += 1;
+            if idx[k] < all[k].len() {
+                break;
+            }
+            idx[k] = 0;
+            k += 1;
+        }
+    }
+}
+
+/// Makespan of the earliest-start schedule for fixed agent orders (None if they contradict the
+/// precedences).
+fn semi_active(p: &Problem, orders: &[Vec<usize>]) -> Option<i64> {
+    let n = p.tasks.len();
+    let mut edges: Vec<(usize, usize)> = p.precedences.clone();
+    for o in orders {
+        edges.extend(o.windows(2).map(|w| (w[0], w[1])));
+    }
+    let mut indeg = vec![0; n];
+    for &(_, b) in &edges {
+        indeg[b] += 1;
+    }
+    let mut start = vec![0i64; n];
+    let mut queue: Vec<usize> = (0..n).filter(|&i| indeg[i] == 0).collect();
+    let mut seen = 0;
+    while let Some(i) = queue.pop() {
+        seen += 1;
+        for &(a, b) in &edges {
+            if a == i {
+                start[b] = start[b].max(start[i] + p.tasks[i].duration);
+                indeg[b] -= 1;
+                if indeg[b] == 0 {
+                    queue.push(b);
+                }
+            }
+        }
+    }
+    (seen == n).then(|| {
+        (0..n)
+            .map(|i| start[i] + p.tasks[i].duration)
+            .max()
+            .unwrap_or(0)
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+
+    #[test]
+    fn backends_agree_with_brute_force((agents, tasks, pairs) in instance()) {
+        let p = to_problem(agents, &tasks, &pairs);
+        let expected = brute_force(&p);
+        let greedy = greedy_schedule(&p);
+        prop_assert!(check(&p, &greedy, None).is_empty());
+        prop_assert!(greedy.makespan >= expected);
+        let cpsat = CpSat::load().unwrap_or_else(|e| panic!("{e}"));
+        let backends: [&dyn Backend; 2] = [&cpsat, &Pumpkin];
+        for b in backends {
+            let opts = MakespanOptions {
+                params: SolveParams { time_limit: Some(Duration::from_secs(10)), ..SolveParams::default() },
+                makespan_bound: None,
+            };
+            let out = solve_makespan(&p, b, &opts).unwrap();
+            prop_assert_eq!(out.status, Status::Optimal, "{}", b.name());
+            let s = out.schedule.unwrap();
+            prop_assert!(check(&p, &s, None).is_empty());
+            prop_assert_eq!(s.makespan, expected, "{}", b.name());
+            prop_assert!(out.lower_bound.value() <= expected);
+        }
+    }
+
+    #[test]
+    fn a_bound_below_the_optimum_is_infeasible((agents, tasks, pairs) in instance()) {
+        let p = to_problem(agents, &tasks, &pairs);
+        let expected = brute_force(&p);
+        let cpsat = CpSat::load().unwrap_or_else(|e| panic!("{e}"));
+        let backends: [&dyn Backend; 2] = [&cpsat, &Pumpkin];
+        for b in backends {
+            let at = MakespanOptions { params: SolveParams::default(), makespan_bound: Some(expected) };
+            let below = MakespanOptions { params: SolveParams::default(), makespan_bound: Some(expected - 1) };
+            let ok = solve_makespan(&p, b, &at).unwrap();
+            prop_assert_eq!(ok.schedule.map(|s| s.makespan), Some(expected));
+            let none = solve_makespan(&p, b, &below).unwrap();
+            prop_assert_eq!(none.status, Status::Infeasible, "{}", b.name());
+        }
+    }
+}

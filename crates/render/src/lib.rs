@@ -1,0 +1,378 @@
+//! Charts of schedules: a text Gantt chart for terminals and an SVG Gantt chart.
+//!
+//! Both draw one lane per agent (in the problem's agent order) and colour tasks by the value
+//! of one feature. Colours are assigned to the sorted feature values, so the same problem and
+//! feature always give the same colours.
+#![deny(missing_docs)]
+
+use std::collections::BTreeSet;
+use std::fmt::Write as _;
+
+use prefsched_model::{FeatureValue, Problem, Schedule};
+
+/// Fill colours (SVG) for feature values, in order; they repeat past the end.
+const PALETTE: [&str; 10] = [
+    "#4e79a7", "#f28e2b", "#e15759", "#76b7b2", "#59a14f", "#edc948", "#b07aa1", "#ff9da7",
+    "#9c755f", "#bab0ac",
+];
+/// ANSI 256-colour backgrounds close to [`PALETTE`].
+const ANSI: [u8; 10] = [67, 208, 167, 109, 71, 221, 139, 218, 137, 145];
+
+/// Well-known colour names used as colours when a feature's values are such names.
+fn named_colour(value: &str) -> Option<(&'static str, u8)> {
+    Some(match value.to_ascii_lowercase().as_str() {
+        "red" => ("#e15759", 167),
+        "green" => ("#59a14f", 71),
+        "orange" => ("#f28e2b", 208),
+        "blue" => ("#4e79a7", 67),
+        "yellow" => ("#edc948", 221),
+        "purple" => ("#b07aa1", 139),
+        "pink" => ("#ff9da7", 218),
+        "brown" => ("#9c755f", 137),
+        "grey" | "gray" => ("#bab0ac", 145),
+        _ => return None,
+    })
+}
+
+/// The colour key of a chart: which feature, and the colour of each of its values.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ColorKey {
+    /// Feature name (`None`: every task the same colour).
+    pub feature: Option<String>,
+    /// `(value, svg colour, ansi colour)` in sorted value order; the last entry, if its value
+    /// is `"(none)"`, is for tasks without the feature.
+    pub entries: Vec<(String, String, u8)>,
+}
+
+impl ColorKey {
+    /// The key for colouring `problem`'s tasks by `feature`.
+    pub fn new(problem: &Problem, feature: Option<&str>) -> ColorKey {
+        let Some(feature) = feature else {
+            return ColorKey {
+                feature: None,
+                entries: vec![("task".into(), PALETTE[0].into(), ANSI[0])],
+            };
+        };
+        let mut values: BTreeSet<String> = BTreeSet::new();
+        let mut missing = false;
+        for t in &problem.tasks {
+            match t.features.get(feature) {
+                Some(v) => {
+                    values.insert(v.to_string());
+                }
+                None => missing = true,
+            }
+        }
+        let all_named = values.iter().all(|v| named_colour(v).is_some());
+        let mut entries: Vec<(String, String, u8)> = values
+            .into_iter()
+            .enumerate()
+            .map(|(i, v)| {
+                let (svg, ansi) = match named_colour(&v) {
+                    Some((s, a)) if all_named => (s.to_string(), a),
+                    _ => (PALETTE[i % PALETTE.len()].to_string(), ANSI[i % ANSI.len()]),
+                };
+                (v, svg, ansi)
+            })
+            .collect();
+        if missing {
+            entries.push(("(none)".into(), "#dddddd".into(), 252));
+        }
+        ColorKey {
+            feature: Some(feature.to_string()),
+            entries,
+        }
+    }
+
+    fn entry_of(&self, value: Option<&FeatureValue>) -> usize {
+        if self.feature.is_none() {
+            return 0;
+        }
+        let label = value.map_or_else(|| "(none)".to_string(), ToString::to_string);
+        self.entries.iter().position(|e| e.0 == label).unwrap_or(0)
+    }
+
+    fn entry_of_task(&self, problem: &Problem, task: usize) -> usize {
+        let f = self.feature.as_deref();
+        self.entry_of(f.and_then(|f| problem.tasks[task].features.get(f)))
+    }
+}
+
+/// Options of the text chart.
+#[derive(Clone, Debug)]
+pub struct TextOptions {
+    /// Columns for the time axis.
+    pub width: usize,
+    /// Use ANSI colours.
+    pub color: bool,
+}
+
+impl Default for TextOptions {
+    fn default() -> Self {
+        TextOptions {
+            width: 100,
+            color: false,
+        }
+    }
+}
+
+/// A text Gantt chart: a row per agent, each task a labelled bar `[id--]` (coloured
+/// backgrounds with `color`), a time axis, and the colour legend.
+pub fn text_gantt(
+    problem: &Problem,
+    schedule: &Schedule,
+    key: &ColorKey,
+    opts: &TextOptions,
+) -> String {
+    let width = opts.width.max(10);
+    let span = schedule.makespan.max(1) as f64;
+    let col = |t: i64| ((t.max(0) as f64 / span) * width as f64).round() as usize;
+    let name_w = problem
+        .agents
+        .iter()
+        .map(|a| a.id.len())
+        .max()
+        .unwrap_or(5)
+        .max(5);
+    let mut out = String::new();
+    for agent in &problem.agents {
+        // (first column, last column exclusive, label, colour entry)
+        let mut bars: Vec<(usize, usize, String, usize)> = schedule
+            .tasks
+            .iter()
+            .filter(|t| t.agent == agent.id)
+            .map(|t| {
+                let a = col(t.start).min(width - 1);
+                let b = col(t.end).clamp(a + 1, width);
+                let e = problem
+                    .task_index(&t.id)
+                    .map_or(0, |i| key.entry_of_task(problem, i));
+                (a, b, t.id.clone(), e)
+            })
+            .collect();
+        bars.sort();
+        let mut cells: Vec<(char, Option<usize>)> = vec![('·', None); width];
+        for (a, b, label, e) in &bars {
+            let w = b - a;
+            let text: Vec<char> = if opts.color {
+                let mut s: Vec<char> = label.chars().take(w).collect();
+                s.resize(w, ' ');
+                s
+            } else if w == 1 {
+                vec!['|']
+            } else {
+                let mut s = vec!['['];
+                s.extend(label.chars().take(w - 2));
+                s.resize(w - 1, '-');
+                s.push(']');
+                s
+            };
+            for (k, ch) in text.into_iter().enumerate() {
+                cells[a + k] = (ch, Some(*e));
+            }
+        }
+        let _ = write!(out, "{:>name_w$} ", agent.id);
+        let mut current: Option<usize> = None;
+        for (ch, e) in cells {
+            if opts.color && e != current {
+                match e {
+                    Some(e) => {
+                        let _ = write!(out, "\x1b[48;5;{}m\x1b[38;5;16m", key.entries[e].2);
+                    }
+                    None => out.push_str("\x1b[0m"),
+                }
+                current = e;
+            }
+            out.push(ch);
+        }
+        if opts.color && current.is_some() {
+            out.push_str("\x1b[0m");
+        }
+        out.push('\n');
+    }
+    // Time axis: a tick every ~10 columns.
+    let step = nice_step(schedule.makespan.max(1), width / 10);
+    let mut axis: Vec<char> = vec![' '; width + 8];
+    let mut t = 0;
+    while t <= schedule.makespan {
+        let c = col(t);
+        for (k, ch) in t.to_string().chars().enumerate() {
+            if c + k < axis.len() {
+                axis[c + k] = ch;
+            }
+        }
+        t += step;
+    }
+    let _ = writeln!(
+        out,
+        "{:>name_w$} {}",
+        "t",
+        axis.iter().collect::<String>().trim_end()
+    );
+    if let Some(f) = &key.feature {
+        let _ = write!(out, "{:>name_w$} {f}:", "");
+        for (v, _, ansi) in &key.entries {
+            if opts.color {
+                let _ = write!(out, " \x1b[48;5;{ansi}m\x1b[38;5;16m {v} \x1b[0m");
+            } else {
+                let _ = write!(out, " {v}");
+            }
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// A round step (1, 2 or 5 × 10^k) giving about `ticks` ticks over `span`.
+fn nice_step(span: i64, ticks: usize) -> i64 {
+    let raw = (span as f64 / ticks.max(1) as f64).max(1.0);
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag);
+    step as i64
+}
+
+fn xml_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// An SVG Gantt chart: one lane per agent, a rectangle per task coloured by the key (a
+/// `<title>` on each shows id, agent, times and features on hover), a time axis and a legend.
+pub fn svg_gantt(problem: &Problem, schedule: &Schedule, key: &ColorKey, title: &str) -> String {
+    let (left, top, lane_h, plot_w) = (90.0, 40.0, 34.0, 900.0);
+    let lanes = problem.agents.len().max(1) as f64;
+    let span = schedule.makespan.max(1) as f64;
+    let x = |t: i64| left + t as f64 / span * plot_w;
+    let legend_y = top + lanes * lane_h + 40.0;
+    let height = legend_y + 30.0;
+    let width = left + plot_w + 30.0;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="sans-serif" font-size="11">"#
+    );
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<text x="{left}" y="20" font-size="14" font-weight="bold">{}</text>"#,
+        xml_escape(title)
+    );
+    for (ai, agent) in problem.agents.iter().enumerate() {
+        let y = top + ai as f64 * lane_h;
+        let _ = writeln!(
+            s,
+            r##"<rect x="{left}" y="{y}" width="{plot_w}" height="{lane_h}" fill="{}"/><text x="{}" y="{}" text-anchor="end">{}</text>"##,
+            if ai % 2 == 0 { "#f6f6f6" } else { "#ffffff" },
+            left - 8.0,
+            y + lane_h / 2.0 + 4.0,
+            xml_escape(&agent.id)
+        );
+    }
+    for t in &schedule.tasks {
+        let Some(ai) = problem.agent_index(&t.agent) else {
+            continue;
+        };
+        let ti = problem.task_index(&t.id);
+        let e = ti.map_or(0, |i| key.entry_of_task(problem, i));
+        let (x0, x1) = (x(t.start), x(t.end));
+        let y = top + ai as f64 * lane_h + 4.0;
+        let features = ti
+            .map(|i| {
+                problem.tasks[i]
+                    .features
+                    .iter()
+                    .map(|(k, v)| format!("{k}={v}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            })
+            .unwrap_or_default();
+        let _ = writeln!(
+            s,
+            r##"<g><title>{} ({}): {}–{}{}{}</title><rect x="{x0:.2}" y="{y}" width="{:.2}" height="{}" fill="{}" stroke="#333" stroke-width="0.6"/>"##,
+            xml_escape(&t.id),
+            xml_escape(&t.agent),
+            t.start,
+            t.end,
+            if features.is_empty() { "" } else { "; " },
+            xml_escape(&features),
+            (x1 - x0).max(0.5),
+            lane_h - 8.0,
+            key.entries[e].1
+        );
+        // Label inside the bar when it fits (about 6 px per character).
+        if x1 - x0 > 6.5 * t.id.len() as f64 {
+            let _ = write!(
+                s,
+                r#"<text x="{:.2}" y="{}" font-size="9" fill="black">{}</text>"#,
+                x0 + 3.0,
+                y + lane_h / 2.0,
+                xml_escape(&t.id)
+            );
+        }
+        s.push_str("</g>\n");
+    }
+    let axis_y = top + lanes * lane_h;
+    let _ = writeln!(
+        s,
+        r##"<line x1="{left}" y1="{axis_y}" x2="{}" y2="{axis_y}" stroke="#333"/>"##,
+        left + plot_w
+    );
+    let step = nice_step(schedule.makespan.max(1), 10);
+    let mut t = 0;
+    while t <= schedule.makespan {
+        let _ = writeln!(
+            s,
+            r##"<line x1="{0:.2}" y1="{axis_y}" x2="{0:.2}" y2="{1}" stroke="#333"/><text x="{0:.2}" y="{2}" text-anchor="middle">{3}</text>"##,
+            x(t),
+            axis_y + 4.0,
+            axis_y + 16.0,
+            t
+        );
+        t += step;
+    }
+    let mut lx = left;
+    if let Some(f) = &key.feature {
+        let _ = writeln!(
+            s,
+            r#"<text x="{lx}" y="{}">{}:</text>"#,
+            legend_y + 10.0,
+            xml_escape(f)
+        );
+        lx += 8.0 + 7.0 * f.len() as f64;
+    }
+    for (v, c, _) in &key.entries {
+        let _ = writeln!(
+            s,
+            r##"<rect x="{lx}" y="{legend_y}" width="12" height="12" fill="{c}" stroke="#333" stroke-width="0.6"/><text x="{}" y="{}">{}</text>"##,
+            lx + 16.0,
+            legend_y + 10.0,
+            xml_escape(v)
+        );
+        lx += 30.0 + 7.0 * v.len() as f64;
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nice_steps_are_round() {
+        assert_eq!(nice_step(217, 10), 50);
+        assert_eq!(nice_step(1000, 10), 100);
+        assert_eq!(nice_step(3, 10), 1);
+    }
+
+    #[test]
+    fn escaping() {
+        assert_eq!(xml_escape("a<b & \"c\">"), "a&lt;b &amp; &quot;c&quot;&gt;");
+    }
+}
