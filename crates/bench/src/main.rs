@@ -8,7 +8,11 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use prefsched_cp::{cpsat::CpSat, pumpkin::Pumpkin, Backend, SolveParams, Status};
 use prefsched_model::{load_problem, Problem};
-use prefsched_plan::{solve_makespan, MakespanOptions};
+use prefsched_plan::{
+    diverse, solve_makespan, DiverseConfig, Limit, MakespanOptions, RoundStart, TieBreak,
+};
+
+mod table1;
 
 #[derive(Parser)]
 #[command(about = "Benchmarks of prefsched that write Markdown tables")]
@@ -36,6 +40,53 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Table I of the paper: Algorithm 1 on every instance, metrics after rounds 1, 5 and 10.
+    Table1 {
+        /// Folder of instance JSON files.
+        dir: PathBuf,
+        /// Rounds.
+        #[arg(long, default_value_t = 10)]
+        k: usize,
+        /// Seconds per round.
+        #[arg(long, default_value_t = 2.0)]
+        round_time: f64,
+        /// Backends, comma-separated.
+        #[arg(long, default_value = "cpsat,pumpkin")]
+        backends: String,
+        /// How rounds start: paper, hint-last or far-hint.
+        #[arg(long, default_value = "far-hint")]
+        start: RoundStart,
+        /// Also write the table to this file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Algorithm 1 at the reference's settings (5 rounds × 2 s, α = 1.2, one worker) against
+    /// shared/bench/reference-python-cpsat.md: round-best diversity, unique plans, empty rounds.
+    Reference {
+        /// Folder of instance JSON files.
+        dir: PathBuf,
+        /// The reference table.
+        #[arg(long)]
+        reference: PathBuf,
+        /// Backend.
+        #[arg(long, default_value = "cpsat")]
+        backend: String,
+        /// How rounds start (comma-separated to compare several).
+        #[arg(long, default_value = "far-hint")]
+        start: String,
+        /// Tie-break stage: max-min (default) or none.
+        #[arg(long, default_value = "max-min")]
+        tie_break: String,
+        /// Rounds.
+        #[arg(long, default_value_t = 5)]
+        k: usize,
+        /// Seconds per round.
+        #[arg(long, default_value_t = 2.0)]
+        round_time: f64,
+        /// Also write the table to this file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 fn main() -> Result<()> {
@@ -48,14 +99,100 @@ fn main() -> Result<()> {
             out,
         } => {
             let table = makespan_table(&dir, time_limit, workers, repeat.max(1))?;
-            print!("{table}");
-            if let Some(out) = out {
-                std::fs::write(&out, &table)
-                    .with_context(|| format!("writing {}", out.display()))?;
-            }
-            Ok(())
+            emit(&table, out)
+        }
+        Command::Table1 {
+            dir,
+            k,
+            round_time,
+            backends,
+            start,
+            out,
+        } => {
+            let table = table1::table1(
+                &instances(&dir)?,
+                k,
+                round_time,
+                &parse_backends(&backends)?,
+                start,
+                TieBreak::MaxMin,
+            )?;
+            emit(&table, out)
+        }
+        Command::Reference {
+            dir,
+            reference,
+            backend,
+            start,
+            tie_break,
+            k,
+            round_time,
+            out,
+        } => {
+            let tie = match tie_break.as_str() {
+                "max-min" => TieBreak::MaxMin,
+                "none" => TieBreak::None,
+                other => bail!("unknown tie break {other:?}"),
+            };
+            let starts = start
+                .split(',')
+                .map(|s| s.trim().parse::<RoundStart>().map_err(anyhow::Error::msg))
+                .collect::<Result<Vec<_>>>()?;
+            let b = parse_backends(&backend)?
+                .into_iter()
+                .next()
+                .context("one backend")?;
+            let table = table1::versus_reference(
+                &instances(&dir)?,
+                &reference,
+                b.as_ref(),
+                &starts,
+                tie,
+                k,
+                round_time,
+            )?;
+            emit(&table, out)
         }
     }
+}
+
+fn emit(table: &str, out: Option<PathBuf>) -> Result<()> {
+    print!("{table}");
+    if let Some(out) = out {
+        std::fs::write(&out, table).with_context(|| format!("writing {}", out.display()))?;
+    }
+    Ok(())
+}
+
+fn parse_backends(list: &str) -> Result<Vec<Box<dyn Backend>>> {
+    list.split(',')
+        .map(|b| -> Result<Box<dyn Backend>> {
+            match b.trim() {
+                "cpsat" => Ok(Box::new(CpSat::load()?)),
+                "pumpkin" => Ok(Box::new(Pumpkin)),
+                other => bail!("unknown backend {other:?}"),
+            }
+        })
+        .collect()
+}
+
+/// Algorithm 1 with the given settings and no preferences.
+pub(crate) fn run_diverse(
+    problem: &Problem,
+    backend: &dyn Backend,
+    k: usize,
+    round_time: f64,
+    start: RoundStart,
+    tie_break: TieBreak,
+) -> Result<prefsched_plan::DiverseOutcome> {
+    let config = DiverseConfig {
+        k,
+        round_limit: Limit::Wall(Duration::from_secs_f64(round_time)),
+        start,
+        tie_break,
+        ..DiverseConfig::default()
+    };
+    Ok(diverse(problem, backend, &config, None, &mut |_| {})?)
 }
 
 fn instances(dir: &Path) -> Result<Vec<(String, Problem)>> {

@@ -3,6 +3,7 @@
 //! Exit codes: 0 success; 1 failure (no schedule found, solver unavailable, I/O);
 //! 2 bad input (invalid instance, bad arguments).
 
+mod diverse_cmd;
 mod output;
 
 use std::io::IsTerminal;
@@ -29,7 +30,7 @@ impl std::fmt::Display for BadInput {
 
 impl std::error::Error for BadInput {}
 
-fn bad(msg: impl Into<String>) -> anyhow::Error {
+pub(crate) fn bad(msg: impl Into<String>) -> anyhow::Error {
     BadInput(msg.into()).into()
 }
 
@@ -41,19 +42,19 @@ struct Cli {
 }
 
 #[derive(clap::Args, Clone)]
-struct SolverArgs {
+pub(crate) struct SolverArgs {
     /// Solver: cpsat (OR-Tools CP-SAT), pumpkin (pure Rust), or auto (CP-SAT when its library loads).
     #[arg(long, default_value = "auto", value_parser = parse_backend)]
-    backend: BackendChoice,
+    pub(crate) backend: BackendChoice,
     /// Time limit in seconds (Ctrl-C also stops and keeps the best schedule so far).
     #[arg(long, value_name = "S", value_parser = parse_seconds)]
-    time_limit: Option<f64>,
+    pub(crate) time_limit: Option<f64>,
     /// Parallel workers (CP-SAT only; Pumpkin is single-threaded).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..))]
-    workers: u16,
+    pub(crate) workers: u16,
     /// Random seed.
     #[arg(long, default_value_t = 0)]
-    seed: u64,
+    pub(crate) seed: u64,
 }
 
 #[derive(Subcommand)]
@@ -77,6 +78,8 @@ enum Command {
         #[arg(long)]
         no_color: bool,
     },
+    /// Algorithm 1: the optimal makespan, then k rounds of diverse plans within ⌊α·t_opt⌋.
+    Diverse(diverse_cmd::DiverseArgs),
     /// Only check an instance file; print every problem found.
     Validate {
         /// Instance JSON file.
@@ -88,7 +91,7 @@ fn parse_backend(s: &str) -> Result<BackendChoice, String> {
     s.parse()
 }
 
-fn parse_seconds(s: &str) -> Result<f64, String> {
+pub(crate) fn parse_seconds(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
         Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
         _ => Err(format!("{s:?} is not a positive number of seconds")),
@@ -127,16 +130,17 @@ fn run(cli: Cli) -> Result<ExitCode> {
             color_by,
             no_color,
         } => solve(&instance, &solver, json, svg, color_by, no_color),
+        Command::Diverse(args) => diverse_cmd::run(&args),
     }
 }
 
 /// Load an instance; every load error (unreadable file, malformed JSON, invalid content) is bad
 /// input.
-fn load(path: &std::path::Path) -> Result<Problem> {
+pub(crate) fn load(path: &std::path::Path) -> Result<Problem> {
     load_problem(path).map_err(|e| bad(e.to_string()))
 }
 
-fn describe(p: &Problem) -> String {
+pub(crate) fn describe(p: &Problem) -> String {
     let lb = lower_bound(p);
     format!(
         "{}: {} tasks, {} agents, {} precedence pairs ({} after transitive reduction), makespan lower bound {} (critical path {}, largest agent load {})",
@@ -169,7 +173,7 @@ fn color_feature(p: &Problem, asked: Option<String>) -> Result<Option<String>> {
 }
 
 /// Stop token set by Ctrl-C (the first press stops the search; a second one exits).
-fn ctrl_c_token() -> StopToken {
+pub(crate) fn ctrl_c_token() -> StopToken {
     let token = StopToken::new();
     let t = token.clone();
     let _ = ctrlc::set_handler(move || {

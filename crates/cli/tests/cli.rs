@@ -361,3 +361,60 @@ fn unwritable_output_leaves_nothing() {
     assert!(text(&out.stderr).contains("cannot write"));
     assert!(!json.exists());
 }
+
+#[test]
+fn diverse_writes_valid_plans_within_the_bound() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("plans.json");
+    let problem = load_problem(&case_study()).unwrap();
+    for backend in ["cpsat", "pumpkin"] {
+        let out = run(&[
+            "diverse",
+            case_study().to_str().unwrap(),
+            "--k",
+            "2",
+            "--round-dtime",
+            "0.1",
+            "--backend",
+            backend,
+            "--json",
+            json.to_str().unwrap(),
+        ]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        let stdout = text(&out.stdout);
+        assert!(stdout.contains("t_opt 217 (optimal), bound 260"), "{stdout}");
+        assert!(stdout.contains("round  2:"), "a line per round: {stdout}");
+        let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        assert_eq!(doc["t_opt"], 217);
+        assert_eq!(doc["bound"], 260);
+        assert_eq!(doc["best"].as_array().unwrap().len(), 3);
+        let rounds = doc["rounds"].as_array().unwrap();
+        assert_eq!(rounds.len(), 3);
+        for r in rounds {
+            for field in ["round", "status", "objective", "plans_new", "seconds"] {
+                assert!(r.get(field).is_some(), "{field} in {r}");
+            }
+        }
+        let all = doc["all"].as_array().unwrap();
+        assert!(all.len() >= 3);
+        for s in all.iter().chain(doc["best"].as_array().unwrap()) {
+            let schedule: Schedule = serde_json::from_value(s.clone()).unwrap();
+            assert!(check(&problem, &schedule, Some(260)).is_empty());
+        }
+    }
+}
+
+#[test]
+fn diverse_rejects_bad_settings() {
+    let cs = case_study();
+    let cs = cs.to_str().unwrap();
+    for args in [
+        vec!["diverse", cs, "--alpha", "0.5"],
+        vec!["diverse", cs, "--round-time", "1", "--round-dtime", "1"],
+        vec!["diverse", cs, "--b", "-1"],
+        vec!["diverse", cs, "--start", "sideways"],
+    ] {
+        let out = run(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", text(&out.stderr));
+    }
+}

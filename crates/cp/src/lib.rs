@@ -291,6 +291,15 @@ impl Model {
         self.hints.push((var, value));
     }
 
+    /// Hint every variable with a full assignment (e.g. a solution of an earlier solve of a
+    /// model this one extends; variables added since keep no hint).
+    pub fn hint_all(&mut self, values: &[i64]) {
+        self.hints.clear();
+        for (i, &x) in values.iter().enumerate().take(self.vars.len()) {
+            self.hints.push((IntVar(i as u32), x));
+        }
+    }
+
     /// Remove all hints.
     pub fn clear_hints(&mut self) {
         self.hints.clear();
@@ -336,6 +345,78 @@ impl Model {
             hi = hi.saturating_add(a.max(b));
         }
         (lo, hi)
+    }
+
+    /// The first constraint (or domain) that a full assignment violates, in words.
+    ///
+    /// Backends call this on every solution they return, so a solver bug or a lowering bug
+    /// surfaces as [`CpError::WrongSolution`] instead of a wrong answer.
+    pub fn violation(&self, values: &[i64]) -> Option<String> {
+        if values.len() != self.vars.len() {
+            return Some(format!(
+                "{} values for {} variables",
+                values.len(),
+                self.vars.len()
+            ));
+        }
+        for (v, &x) in self.vars.iter().zip(values) {
+            if x < v.lb || x > v.ub {
+                return Some(format!("{} = {x} outside [{}, {}]", v.name, v.lb, v.ub));
+            }
+        }
+        let lit = |l: &Lit| (values[l.var.as_int().index()] != 0) != l.negated;
+        for (k, c) in self.constraints.iter().enumerate() {
+            let ok = match c {
+                Constraint::Linear {
+                    expr,
+                    lb,
+                    ub,
+                    enforce,
+                } => !enforce.iter().all(lit) || (*lb..=*ub).contains(&eval(expr, values)),
+                Constraint::BoolOr(lits) => lits.iter().any(lit),
+                Constraint::Max { target, exprs } => {
+                    exprs.iter().map(|e| eval(e, values)).max() == Some(values[target.index()])
+                }
+                Constraint::Min { target, exprs } => {
+                    exprs.iter().map(|e| eval(e, values)).min() == Some(values[target.index()])
+                }
+                Constraint::Abs { target, expr } => {
+                    eval(expr, values).abs() == values[target.index()]
+                }
+                Constraint::NoOverlap(ivs) => {
+                    let mut spans: Vec<(i64, i64)> = ivs
+                        .iter()
+                        .map(|i| (values[i.start.index()], i.size))
+                        .collect();
+                    spans.sort_unstable();
+                    spans.windows(2).all(|w| w[0].0 + w[0].1 <= w[1].0)
+                }
+            };
+            if !ok {
+                let named = |e: &LinearExpr| {
+                    e.terms
+                        .iter()
+                        .map(|&(c, v)| {
+                            format!("{c}·{}={}", self.vars[v.index()].name, values[v.index()])
+                        })
+                        .collect::<Vec<_>>()
+                        .join(" + ")
+                };
+                let detail = match c {
+                    Constraint::Abs { target, expr } => format!(
+                        "{} = {} but |{} + {}| = {}",
+                        self.vars[target.index()].name,
+                        values[target.index()],
+                        named(expr),
+                        expr.offset,
+                        eval(expr, values).abs()
+                    ),
+                    other => format!("{other:?}"),
+                };
+                return Some(format!("constraint {k} violated: {detail}"));
+            }
+        }
+        None
     }
 
     /// Structural checks that every backend relies on: domains non-empty, variables in range,
@@ -559,6 +640,14 @@ pub enum CpError {
     /// The model is malformed (a bug in the caller).
     #[error("invalid model: {0}")]
     InvalidModel(String),
+    /// The backend returned an assignment that violates the model (a solver or lowering bug).
+    #[error("the {backend} backend returned a wrong solution: {detail}")]
+    WrongSolution {
+        /// Backend name.
+        backend: &'static str,
+        /// The violated constraint.
+        detail: String,
+    },
     /// The CP-SAT library could not be found or loaded.
     #[error("{0}")]
     Library(String),

@@ -43,7 +43,7 @@ use crate::{
 };
 
 /// Search steps per unit of [`SolveParams::deterministic_limit`].
-pub const STEPS_PER_DETERMINISTIC_UNIT: f64 = 200_000.0;
+pub const STEPS_PER_DETERMINISTIC_UNIT: f64 = 50_000.0;
 const NAME: &str = "pumpkin";
 
 /// The Pumpkin backend.
@@ -140,6 +140,17 @@ impl Backend for Pumpkin {
                 r
             }
         };
+        for values in std::iter::once(&result.values)
+            .filter(|v| !v.is_empty())
+            .chain(&result.pool)
+        {
+            if let Some(detail) = model.violation(values) {
+                return Err(CpError::WrongSolution {
+                    backend: NAME,
+                    detail,
+                });
+            }
+        }
         if result.status.has_solution() {
             result.objective = model.objective().map(|o| crate::eval(o, &result.values));
             if result.status == Status::Optimal {

@@ -9,6 +9,7 @@ mod check;
 pub mod graph;
 mod htn;
 pub mod io;
+pub mod metrics;
 mod problem;
 mod schedule;
 

@@ -10,8 +10,15 @@
 //! ```
 #![deny(missing_docs)]
 
+mod diverse;
 mod schedule_model;
 
+pub use diverse::{
+    diverse, justify, list_schedule, makespan_bound, DiverseConfig, DiverseOutcome, Limit,
+    ObjectiveTerms, Plan, Progress, RoundReport, RoundStart, SplitMix64, TieBreak,
+};
+
 pub use schedule_model::{
-    greedy_schedule, solve_makespan, MakespanOptions, MakespanOutcome, PlanError, ScheduleModel,
+    greedy_schedule, heads_and_tails, solve_makespan, MakespanOptions, MakespanOutcome, PlanError,
+    ScheduleModel,
 };

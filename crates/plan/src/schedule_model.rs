@@ -14,6 +14,22 @@ pub enum PlanError {
     /// The backend failed (see [`CpError`]).
     #[error(transparent)]
     Cp(#[from] CpError),
+    /// The seed solve found no plan (infeasible, or the limit came first).
+    #[error("no plan found: the solver returned {status}")]
+    NoPlan {
+        /// The solver's status.
+        status: Status,
+    },
+    /// The objective the solver reports differs from the one computed on its schedule.
+    #[error("the {backend} backend reports objective {reported}, but its schedule evaluates to {evaluated}")]
+    ObjectiveMismatch {
+        /// Backend name.
+        backend: &'static str,
+        /// What the solver said.
+        reported: i64,
+        /// What the schedule gives.
+        evaluated: i64,
+    },
     /// A solver returned a schedule the independent checker rejects (a solver or model bug).
     #[error("the {backend} backend returned an invalid schedule: {}", .violations.iter().map(|v| v.to_string()).collect::<Vec<_>>().join("; "))]
     InvalidSchedule {
@@ -46,8 +62,8 @@ impl ScheduleModel {
     /// greedy list schedule, a valid upper bound); `t ≤ makespan_bound` when given.
     ///
     /// Start domains are tightened by precedence heads and tails; `t` is bounded below by
-    /// [`lower_bound`]; `t ≥ e_i` is posted for tasks without successors only (the others end
-    /// before a successor does).
+    /// [`lower_bound`]; `t = max e_i` is posted over tasks without successors only (the others
+    /// end before a successor does).
     pub fn new(problem: &Problem, makespan_bound: Option<i64>) -> ScheduleModel {
         let n = problem.tasks.len();
         let durations: Vec<i64> = problem.tasks.iter().map(|t| t.duration).collect();
@@ -73,13 +89,23 @@ impl ScheduleModel {
                 i64::MAX,
             );
         }
-        for (i, _) in has_succ.iter().enumerate().filter(|(_, s)| !**s) {
+        let sinks: Vec<usize> = (0..n).filter(|&i| !has_succ[i]).collect();
+        for &i in &sinks {
             // t − s_i ≥ p_i
             model.add_linear(
                 LinearExpr::from(makespan) - starts[i],
                 durations[i],
                 i64::MAX,
             );
+        }
+        // t = max_i e_i exactly, so that t is the schedule's makespan in every solution, not
+        // only in optimal ones (objectives that reward other terms could otherwise inflate t).
+        if !sinks.is_empty() {
+            let ends = sinks
+                .iter()
+                .map(|&i| LinearExpr::from(starts[i]) + durations[i])
+                .collect();
+            model.add_max(makespan, ends);
         }
         for agent in 0..problem.agents.len() {
             let intervals: Vec<Interval> = problem
@@ -94,10 +120,6 @@ impl ScheduleModel {
                 model.add_no_overlap(intervals);
             }
         }
-        model.set_strategy(DecisionStrategy {
-            vars: starts.clone(),
-            selection: VarSelection::LowestMin,
-        });
         ScheduleModel {
             model,
             starts,
@@ -105,6 +127,40 @@ impl ScheduleModel {
             horizon,
             durations,
         }
+    }
+
+    /// Search start times first, smallest lower bound first, minimum value: left-justified
+    /// schedules come first, which proves makespan optima quickly (Pumpkin especially).
+    pub fn use_start_time_strategy(&mut self) {
+        self.model.set_strategy(DecisionStrategy {
+            vars: self.starts.clone(),
+            selection: VarSelection::LowestMin,
+        });
+    }
+
+    /// Start times of a full assignment, indexed like the problem's tasks.
+    pub fn starts_of(&self, values: &[i64]) -> Vec<i64> {
+        self.starts.iter().map(|v| values[v.index()]).collect()
+    }
+
+    /// Makespan of start times.
+    pub fn makespan_of(&self, starts: &[i64]) -> i64 {
+        starts
+            .iter()
+            .zip(&self.durations)
+            .map(|(s, d)| s + d)
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// Hint the solver with start times (and their makespan).
+    pub fn hint_starts(&mut self, starts: &[i64]) {
+        self.model.clear_hints();
+        for (v, &s) in self.starts.iter().zip(starts) {
+            self.model.add_hint(*v, s);
+        }
+        let m = self.makespan_of(starts);
+        self.model.add_hint(self.makespan, m);
     }
 
     /// `e_i = s_i + p_i`.
@@ -117,21 +173,11 @@ impl ScheduleModel {
         let starts: Vec<i64> = self.starts.iter().map(|v| values[v.index()]).collect();
         Schedule::from_starts(problem, &starts)
     }
-
-    /// Hint the solver with a schedule's start times and makespan.
-    pub fn hint(&mut self, problem: &Problem, schedule: &Schedule) {
-        if let Some(starts) = schedule.starts(problem) {
-            for (v, s) in self.starts.iter().zip(starts) {
-                self.model.add_hint(*v, s);
-            }
-            self.model.add_hint(self.makespan, schedule.makespan);
-        }
-    }
 }
 
 /// Earliest start of each task (longest path of durations from a source) and its tail
 /// (longest path of durations from its start to the end, its own duration included).
-fn heads_and_tails(problem: &Problem) -> (Vec<i64>, Vec<i64>) {
+pub fn heads_and_tails(problem: &Problem) -> (Vec<i64>, Vec<i64>) {
     let n = problem.tasks.len();
     let order = topological_order(problem);
     let mut succ = vec![Vec::new(); n];
@@ -226,6 +272,7 @@ pub fn solve_makespan(
     options: &MakespanOptions,
 ) -> Result<MakespanOutcome, PlanError> {
     let mut sm = ScheduleModel::new(problem, options.makespan_bound);
+    sm.use_start_time_strategy();
     sm.model.minimize(sm.makespan);
     let raw = backend.solve(&sm.model, &options.params)?;
     let checked = |values: &[i64]| -> Result<Schedule, PlanError> {
@@ -250,9 +297,14 @@ pub fn solve_makespan(
         .iter()
         .map(|v| checked(v))
         .collect::<Result<Vec<_>, _>>()?;
-    // The model's makespan variable must equal the schedule's.
     if let (Some(s), Some(obj)) = (&schedule, raw.objective) {
-        debug_assert_eq!(s.makespan, obj);
+        if s.makespan != obj {
+            return Err(PlanError::ObjectiveMismatch {
+                backend: backend.name(),
+                reported: obj,
+                evaluated: s.makespan,
+            });
+        }
     }
     Ok(MakespanOutcome {
         status: raw.status,

@@ -421,7 +421,19 @@ impl Backend for CpSat {
         drop(env);
         let resp = proto::CpSolverResponse::decode(bytes.as_slice())
             .map_err(|e| CpError::Library(format!("CP-SAT response did not decode: {e}")))?;
-        Ok(from_response(model, resp, seconds, stopped))
+        let result = from_response(model, resp, seconds, stopped);
+        for values in std::iter::once(&result.values)
+            .filter(|v| !v.is_empty())
+            .chain(&result.pool)
+        {
+            if let Some(detail) = model.violation(values) {
+                return Err(CpError::WrongSolution {
+                    backend: "cpsat",
+                    detail,
+                });
+            }
+        }
+        Ok(result)
     }
 }
 

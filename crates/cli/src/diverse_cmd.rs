@@ -1,0 +1,195 @@
+//! `prefsched diverse`: Algorithm 1 with a progress bar, a summary and a JSON file.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+use anyhow::{Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use prefsched_cp::backend_for;
+use prefsched_model::metrics::{normalised_l1, stats};
+use prefsched_model::Problem;
+use prefsched_plan::{diverse, DiverseConfig, DiverseOutcome, Limit, Plan, Progress, RoundStart};
+use serde_json::{json, Value};
+
+use crate::{bad, ctrl_c_token, describe, load, output, parse_seconds, SolverArgs};
+
+/// Arguments of `prefsched diverse`.
+#[derive(clap::Args)]
+pub(crate) struct DiverseArgs {
+    /// Instance JSON file.
+    instance: PathBuf,
+    /// Rounds after the makespan solve.
+    #[arg(long, default_value_t = 10)]
+    k: usize,
+    /// Makespan bound factor: plans keep t ≤ ⌊α·t_opt⌋.
+    #[arg(long, default_value_t = 1.2)]
+    alpha: f64,
+    /// Weight A of the makespan in each round's objective.
+    #[arg(long, default_value_t = 1)]
+    a: i64,
+    /// Weight B of the diversity (L1 to the plans chosen so far).
+    #[arg(long, default_value_t = 1)]
+    b: i64,
+    /// Wall seconds per round.
+    #[arg(long, value_name = "S", value_parser = parse_seconds, conflicts_with = "round_dtime")]
+    round_time: Option<f64>,
+    /// Deterministic time per round (reproducible: same seed, same plans); the makespan solve
+    /// then gets 10× as much.
+    #[arg(long, value_name = "D", value_parser = parse_seconds)]
+    round_dtime: Option<f64>,
+    /// How each round's search starts: far-hint (default), hint-last, or paper (no hint).
+    #[arg(long, default_value = "far-hint")]
+    start: RoundStart,
+    #[command(flatten)]
+    solver: SolverArgs,
+    /// Write the plans as JSON here.
+    #[arg(long, value_name = "OUT")]
+    json: Option<PathBuf>,
+}
+
+pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
+    let p = load(&args.instance)?;
+    if !(args.alpha.is_finite() && args.alpha >= 1.0) {
+        return Err(bad(format!(
+            "--alpha must be at least 1, got {}",
+            args.alpha
+        )));
+    }
+    if args.a < 0 || args.b < 0 {
+        return Err(bad("--a and --b must not be negative"));
+    }
+    let (backend, note) = backend_for(args.solver.backend)?;
+    if let Some(note) = note {
+        eprintln!("{note}");
+    }
+    let stop = ctrl_c_token();
+    let (round_limit, seed_limit) = match args.round_dtime {
+        Some(d) => (Limit::Deterministic(d), Limit::Deterministic(10.0 * d)),
+        None => (
+            Limit::Wall(Duration::from_secs_f64(args.round_time.unwrap_or(10.0))),
+            Limit::Wall(Duration::from_secs_f64(
+                args.solver.time_limit.unwrap_or(60.0),
+            )),
+        ),
+    };
+    let config = DiverseConfig {
+        k: args.k,
+        alpha: args.alpha,
+        a: args.a,
+        b: args.b,
+        round_limit,
+        seed_limit,
+        workers: args.solver.workers as usize,
+        seed: args.solver.seed,
+        start: args.start,
+        stop: Some(stop),
+        ..DiverseConfig::default()
+    };
+    println!("{}", describe(&p));
+    let bar = progress_bar(args.k as u64 + 1);
+    let mut on_progress = |ev: Progress| match ev {
+        Progress::RoundStarted { round, of } => {
+            bar.set_message(if round == 0 {
+                "solving for the optimal makespan".to_string()
+            } else {
+                format!("round {round}/{of}")
+            });
+        }
+        Progress::RoundDone(r) => {
+            bar.inc(1);
+            let line = format!(
+                "round {:>2}: {:<8} objective {:>8}  new plans {:>4}  plans {:>5}  L1(best) {:.4}  {:.1} s{}",
+                r.round,
+                r.status.as_str(),
+                r.objective.map_or("-".into(), |o| o.to_string()),
+                r.plans_new,
+                r.plans_total,
+                r.best_l1,
+                r.seconds,
+                if r.round > 0 && !r.best_is_new { "  (best plan seen before)" } else { "" }
+            );
+            bar.suspend(|| println!("{line}"));
+        }
+    };
+    let out = diverse(&p, backend.as_ref(), &config, None, &mut on_progress);
+    bar.finish_and_clear();
+    let out = out.context("diverse plan generation")?;
+    print_summary(&p, &out);
+    if let Some(path) = &args.json {
+        let doc = outcome_json(&p, &out, backend.name(), args);
+        output::write_atomic(path, serde_json::to_string(&doc)?.as_bytes())?;
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn progress_bar(len: u64) -> ProgressBar {
+    if !std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        return ProgressBar::hidden();
+    }
+    let pb = ProgressBar::new(len);
+    pb.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} {elapsed}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    pb.enable_steady_tick(Duration::from_millis(200));
+    pb
+}
+
+fn print_summary(p: &Problem, out: &DiverseOutcome) {
+    let starts = |plans: &[Plan]| plans.iter().map(|x| x.starts.clone()).collect::<Vec<_>>();
+    let ms = stats(out.all.iter().map(|x| x.makespan as f64));
+    let (lo, hi) = out.all.iter().fold((i64::MAX, i64::MIN), |(a, b), x| {
+        (a.min(x.makespan), b.max(x.makespan))
+    });
+    println!(
+        "t_opt {} ({}), bound {}; {} plans in Π_all, {} in Π_b{}",
+        out.t_opt,
+        out.t_opt_status,
+        out.bound,
+        out.all.len(),
+        out.best.len(),
+        if out.stopped { " (interrupted)" } else { "" }
+    );
+    if !out.all.is_empty() {
+        println!(
+            "makespan {lo}..{hi} (mean {:.1}, sd {:.1}); normalised L1: Π_all {:.4}, Π_b {:.4}; {} tasks",
+            ms.mean,
+            ms.sd,
+            normalised_l1(&starts(&out.all), out.t_opt).mean,
+            normalised_l1(&starts(&out.best), out.t_opt).mean,
+            p.tasks.len()
+        );
+    }
+}
+
+fn outcome_json(p: &Problem, out: &DiverseOutcome, backend: &str, args: &DiverseArgs) -> Value {
+    let sched = |plan: &Plan| {
+        let mut v = serde_json::to_value(DiverseOutcome::schedule(p, plan)).unwrap_or(Value::Null);
+        if let Value::Object(m) = &mut v {
+            m.insert("round".into(), json!(plan.round));
+            m.insert("penalties".into(), json!({}));
+        }
+        v
+    };
+    json!({
+        "instance": p.name,
+        "backend": backend,
+        "settings": {
+            "k": args.k, "alpha": args.alpha, "a": args.a, "b": args.b,
+            "round_time": args.round_time, "round_dtime": args.round_dtime,
+            "start": format!("{:?}", args.start), "workers": args.solver.workers, "seed": args.solver.seed,
+        },
+        "t_opt": out.t_opt,
+        "t_opt_status": out.t_opt_status.as_str(),
+        "bound": out.bound,
+        "stopped": out.stopped,
+        "best": out.best.iter().map(sched).collect::<Vec<_>>(),
+        "all": out.all.iter().map(sched).collect::<Vec<_>>(),
+        "rounds": out.rounds.iter().map(|r| json!({
+            "round": r.round, "status": r.status.as_str(), "objective": r.objective,
+            "plans_new": r.plans_new, "best_is_new": r.best_is_new, "seconds": r.seconds,
+        })).collect::<Vec<_>>(),
+    })
+}
