@@ -382,9 +382,13 @@ fn diverse_writes_valid_plans_within_the_bound() {
         ]);
         assert!(out.status.success(), "{}", text(&out.stderr));
         let stdout = text(&out.stdout);
-        assert!(stdout.contains("t_opt 217 (optimal), bound 260"), "{stdout}");
+        assert!(
+            stdout.contains("t_opt 217 (optimal), bound 260"),
+            "{stdout}"
+        );
         assert!(stdout.contains("round  2:"), "a line per round: {stdout}");
-        let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        let doc: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
         assert_eq!(doc["t_opt"], 217);
         assert_eq!(doc["bound"], 260);
         assert_eq!(doc["best"].as_array().unwrap().len(), 3);
@@ -415,6 +419,11 @@ fn diverse_rejects_bad_settings() {
         vec!["diverse", cs, "--start", "sideways"],
     ] {
         let out = run(&args);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", text(&out.stderr));
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
     }
 }

@@ -419,6 +419,17 @@ impl Model {
         None
     }
 
+    /// [`CpError::WrongSolution`] if the result's solution or a pool entry violates the model.
+    pub fn verify(&self, backend: &'static str, result: &SolveResult) -> Result<(), CpError> {
+        let solution = Some(&result.values).filter(|v| !v.is_empty());
+        for values in solution.into_iter().chain(&result.pool) {
+            if let Some(detail) = self.violation(values) {
+                return Err(CpError::WrongSolution { backend, detail });
+            }
+        }
+        Ok(())
+    }
+
     /// Structural checks that every backend relies on: domains non-empty, variables in range,
     /// interval sizes positive, max/min with at least one expression, literals on Booleans.
     pub fn validate(&self) -> Result<(), CpError> {

@@ -140,17 +140,7 @@ impl Backend for Pumpkin {
                 r
             }
         };
-        for values in std::iter::once(&result.values)
-            .filter(|v| !v.is_empty())
-            .chain(&result.pool)
-        {
-            if let Some(detail) = model.violation(values) {
-                return Err(CpError::WrongSolution {
-                    backend: NAME,
-                    detail,
-                });
-            }
-        }
+        model.verify(NAME, &result)?;
         if result.status.has_solution() {
             result.objective = model.objective().map(|o| crate::eval(o, &result.values));
             if result.status == Status::Optimal {

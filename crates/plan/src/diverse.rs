@@ -22,6 +22,7 @@ use prefsched_cp::{Backend, IntVar, LinearExpr, SolveParams, Status, StopToken};
 use prefsched_model::metrics::{l1, normalised_l1};
 use prefsched_model::{check, Problem, Schedule};
 
+use crate::schedule_model::list_schedule;
 use crate::{PlanError, ScheduleModel};
 
 /// Extra objective terms (the preference penalties Σ w·λ) added to every solve.
@@ -440,10 +441,19 @@ pub fn diverse(
                 raw.objective,
                 score(&starts, sm.makespan_of(&starts)),
             )?;
-            for v in &raw.pool {
-                report.plans_new += usize::from(col.add(&sm.starts_of(v), round)?);
+            // Candidates for the round's plan, most preferred first: stage 2's best, its pool
+            // (all as good as stage 1's best under the round's objective), stage 1's best,
+            // its pool. The first that is new is the round's plan.
+            let mut candidates: Vec<(Vec<i64>, bool)> = Vec::new();
+            let mut stage1_pool = Vec::new();
+            for v in raw.pool.iter().rev() {
+                let s = sm.starts_of(v);
+                let fresh = col.add(&s, round)?;
+                stage1_pool.push((s, fresh));
             }
-            let mut final_values = raw.values.clone();
+            let s1_new = col.add(&starts, round)?;
+            let mut stage1_plans = vec![(starts, s1_new)];
+            stage1_plans.append(&mut stage1_pool);
             if staged && !raw.stopped && !stopped() {
                 // Stage 2: among plans at least as good under the round's objective, the one
                 // farthest from its nearest plan of Π_b (ties of the sum objective are common:
@@ -476,18 +486,28 @@ pub fn diverse(
                     let min_d = best.iter().map(|p| l1(&s2, &p.starts)).min().unwrap_or(0);
                     verify_objective(backend, raw2.objective, -min_d)?;
                     report.objective = Some(paper);
-                    for v in &raw2.pool {
-                        report.plans_new += usize::from(col.add(&sm.starts_of(v), round)?);
+                    let mut pool2 = Vec::new();
+                    for v in raw2.pool.iter().rev() {
+                        let s = sm.starts_of(v);
+                        let fresh = col.add(&s, round)?;
+                        pool2.push((s, fresh));
                     }
-                    final_values = raw2.values;
+                    let s2_new = col.add(&s2, round)?;
+                    candidates.push((s2, s2_new));
+                    candidates.append(&mut pool2);
                 }
             }
-            let starts = sm.starts_of(&final_values);
+            candidates.append(&mut stage1_plans);
+            report.plans_new += candidates.iter().filter(|c| c.1).count();
+            // The model forbids the plans of Π_b, so the round's plan always joins it; when
+            // no candidate is new (an earlier pool held them all) the round counts as empty.
+            let (starts, fresh) = candidates
+                .iter()
+                .find(|c| c.1)
+                .unwrap_or(&candidates[0])
+                .clone();
+            report.best_is_new = fresh;
             let makespan = sm.makespan_of(&starts);
-            report.best_is_new = col.add(&starts, round)?;
-            report.plans_new += usize::from(report.best_is_new);
-            // The model forbids the plans of Π_b, so the round's best always joins it (even
-            // when an earlier pool already held it, in which case the round counts as empty).
             best.push(Plan {
                 starts,
                 makespan,
@@ -696,58 +716,6 @@ pub fn justify(problem: &Problem, starts: &[i64], bound: i64, right: bool) -> Ve
         }
     }
     out
-}
-
-/// Serial list scheduling with priorities `keys` (higher first among ready tasks).
-///
-/// Forward: each task starts as early as its predecessors and its agent allow. Backward: the
-/// same on the reversed precedence graph, read backwards in time, so tasks sit as late as
-/// possible; the result is shifted to start at 0, or to end at `right_align` when given.
-pub fn list_schedule(
-    problem: &Problem,
-    keys: &[u64],
-    backward: bool,
-    right_align: Option<i64>,
-) -> Vec<i64> {
-    let n = problem.tasks.len();
-    let mut preds_left = vec![0usize; n];
-    let mut succ = vec![Vec::new(); n];
-    for &(a, b) in &problem.precedences {
-        let (a, b) = if backward { (b, a) } else { (a, b) };
-        preds_left[b] += 1;
-        succ[a].push(b);
-    }
-    let mut ready_at = vec![0i64; n];
-    let mut agent_free = vec![0i64; problem.agents.len()];
-    let mut starts = vec![0i64; n];
-    let mut ready: Vec<usize> = (0..n).filter(|&i| preds_left[i] == 0).collect();
-    while !ready.is_empty() {
-        let (pos, &i) = ready
-            .iter()
-            .enumerate()
-            .max_by_key(|&(_, &i)| (keys[i], std::cmp::Reverse(i)))
-            .expect("non-empty");
-        ready.swap_remove(pos);
-        let task = &problem.tasks[i];
-        let s = ready_at[i].max(agent_free[task.agent]);
-        starts[i] = s;
-        agent_free[task.agent] = s + task.duration;
-        for &j in &succ[i] {
-            ready_at[j] = ready_at[j].max(s + task.duration);
-            preds_left[j] -= 1;
-            if preds_left[j] == 0 {
-                ready.push(j);
-            }
-        }
-    }
-    if backward {
-        let span = sm_makespan(problem, &starts);
-        let end = right_align.unwrap_or(span).max(span);
-        for (s, t) in starts.iter_mut().zip(&problem.tasks) {
-            *s = end - (*s + t.duration);
-        }
-    }
-    starts
 }
 
 /// A tiny, stable pseudo-random generator (SplitMix64): same seed, same numbers, on every

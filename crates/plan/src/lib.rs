@@ -14,8 +14,8 @@ mod diverse;
 mod schedule_model;
 
 pub use diverse::{
-    diverse, justify, list_schedule, makespan_bound, DiverseConfig, DiverseOutcome, Limit,
-    ObjectiveTerms, Plan, Progress, RoundReport, RoundStart, SplitMix64, TieBreak,
+    diverse, justify, makespan_bound, DiverseConfig, DiverseOutcome, Limit, ObjectiveTerms, Plan,
+    Progress, RoundReport, RoundStart, SplitMix64, TieBreak,
 };
 
 pub use schedule_model::{

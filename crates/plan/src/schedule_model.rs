@@ -201,11 +201,27 @@ pub fn heads_and_tails(problem: &Problem) -> (Vec<i64>, Vec<i64>) {
 /// A feasible schedule by serial list scheduling: repeatedly start, at its earliest feasible
 /// time, the ready task with the longest tail (ties: smallest index).
 pub fn greedy_schedule(problem: &Problem) -> Schedule {
-    let n = problem.tasks.len();
     let (_, tails) = heads_and_tails(problem);
+    let keys: Vec<u64> = tails.iter().map(|&t| t.max(0) as u64).collect();
+    Schedule::from_starts(problem, &list_schedule(problem, &keys, false, None))
+}
+
+/// Serial list scheduling with priorities `keys` (higher first among ready tasks).
+///
+/// Forward: each task starts as early as its predecessors and its agent allow. Backward: the
+/// same on the reversed precedence graph, read backwards in time, so tasks sit as late as
+/// possible; the result is shifted to start at 0, or to end at `right_align` when given.
+pub fn list_schedule(
+    problem: &Problem,
+    keys: &[u64],
+    backward: bool,
+    right_align: Option<i64>,
+) -> Vec<i64> {
+    let n = problem.tasks.len();
     let mut preds_left = vec![0usize; n];
     let mut succ = vec![Vec::new(); n];
     for &(a, b) in &problem.precedences {
+        let (a, b) = if backward { (b, a) } else { (a, b) };
         preds_left[b] += 1;
         succ[a].push(b);
     }
@@ -217,7 +233,7 @@ pub fn greedy_schedule(problem: &Problem) -> Schedule {
         let (pos, &i) = ready
             .iter()
             .enumerate()
-            .max_by_key(|&(_, &i)| (tails[i], std::cmp::Reverse(i)))
+            .max_by_key(|&(_, &i)| (keys[i], std::cmp::Reverse(i)))
             .expect("non-empty");
         ready.swap_remove(pos);
         let task = &problem.tasks[i];
@@ -232,7 +248,19 @@ pub fn greedy_schedule(problem: &Problem) -> Schedule {
             }
         }
     }
-    Schedule::from_starts(problem, &starts)
+    if backward {
+        let span = starts
+            .iter()
+            .zip(&problem.tasks)
+            .map(|(s, t)| s + t.duration)
+            .max()
+            .unwrap_or(0);
+        let end = right_align.unwrap_or(span).max(span);
+        for (s, t) in starts.iter_mut().zip(&problem.tasks) {
+            *s = end - (*s + t.duration);
+        }
+    }
+    starts
 }
 
 /// How to solve for the optimal makespan.

@@ -422,17 +422,7 @@ impl Backend for CpSat {
         let resp = proto::CpSolverResponse::decode(bytes.as_slice())
             .map_err(|e| CpError::Library(format!("CP-SAT response did not decode: {e}")))?;
         let result = from_response(model, resp, seconds, stopped);
-        for values in std::iter::once(&result.values)
-            .filter(|v| !v.is_empty())
-            .chain(&result.pool)
-        {
-            if let Some(detail) = model.violation(values) {
-                return Err(CpError::WrongSolution {
-                    backend: "cpsat",
-                    detail,
-                });
-            }
-        }
+        model.verify("cpsat", &result)?;
         Ok(result)
     }
 }
