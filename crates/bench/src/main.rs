@@ -74,9 +74,12 @@ enum Command {
         /// How rounds start (comma-separated to compare several).
         #[arg(long, default_value = "far-hint")]
         start: String,
-        /// Tie-break stage: max-min (default) or none.
-        #[arg(long, default_value = "max-min")]
+        /// Tie-break stage: none (default) or max-min.
+        #[arg(long, default_value = "none")]
         tie_break: String,
+        /// Hill-climbing steps of the far hint per round.
+        #[arg(long, default_value_t = 0)]
+        climb_steps: usize,
         /// Rounds.
         #[arg(long, default_value_t = 5)]
         k: usize,
@@ -111,11 +114,14 @@ fn main() -> Result<()> {
         } => {
             let table = table1::table1(
                 &instances(&dir)?,
-                k,
-                round_time,
                 &parse_backends(&backends)?,
                 start,
-                TieBreak::MaxMin,
+                Settings {
+                    k,
+                    round_time,
+                    tie_break: TieBreak::None,
+                    climb_steps: 0,
+                },
             )?;
             emit(&table, out)
         }
@@ -125,6 +131,7 @@ fn main() -> Result<()> {
             backend,
             start,
             tie_break,
+            climb_steps,
             k,
             round_time,
             out,
@@ -147,9 +154,12 @@ fn main() -> Result<()> {
                 &reference,
                 b.as_ref(),
                 &starts,
-                tie,
-                k,
-                round_time,
+                Settings {
+                    k,
+                    round_time,
+                    tie_break: tie,
+                    climb_steps,
+                },
             )?;
             emit(&table, out)
         }
@@ -176,20 +186,32 @@ fn parse_backends(list: &str) -> Result<Vec<Box<dyn Backend>>> {
         .collect()
 }
 
+/// Settings of a benchmark run of Algorithm 1 (the rest are the paper's defaults).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Settings {
+    /// Rounds.
+    pub k: usize,
+    /// Wall seconds per round.
+    pub round_time: f64,
+    /// Tie-break stage.
+    pub tie_break: TieBreak,
+    /// Hill-climbing steps of the far hint.
+    pub climb_steps: usize,
+}
+
 /// Algorithm 1 with the given settings and no preferences.
 pub(crate) fn run_diverse(
     problem: &Problem,
     backend: &dyn Backend,
-    k: usize,
-    round_time: f64,
     start: RoundStart,
-    tie_break: TieBreak,
+    s: Settings,
 ) -> Result<prefsched_plan::DiverseOutcome> {
     let config = DiverseConfig {
-        k,
-        round_limit: Limit::Wall(Duration::from_secs_f64(round_time)),
+        k: s.k,
+        round_limit: Limit::Wall(Duration::from_secs_f64(s.round_time)),
         start,
-        tie_break,
+        tie_break: s.tie_break,
+        climb_steps: s.climb_steps,
         ..DiverseConfig::default()
     };
     Ok(diverse(problem, backend, &config, None, &mut |_| {})?)

@@ -7,9 +7,9 @@ use anyhow::{Context, Result};
 use prefsched_cp::Backend;
 use prefsched_model::metrics::{normalised_l1, stats};
 use prefsched_model::Problem;
-use prefsched_plan::{DiverseOutcome, RoundStart, TieBreak};
+use prefsched_plan::{DiverseOutcome, RoundStart};
 
-use crate::run_diverse;
+use crate::{run_diverse, Settings};
 
 /// Π_all metrics over the plans found up to and including `round`.
 struct Snapshot {
@@ -46,12 +46,11 @@ fn empty_rounds(out: &DiverseOutcome) -> usize {
 /// The paper's Table I columns for rounds 1, 5 and 10 (or k), per instance and backend.
 pub fn table1(
     insts: &[(String, Problem)],
-    k: usize,
-    round_time: f64,
     backends: &[Box<dyn Backend>],
     start: RoundStart,
-    tie_break: TieBreak,
+    settings: Settings,
 ) -> Result<String> {
+    let Settings { k, round_time, .. } = settings;
     let checkpoints: Vec<usize> = [1, 5, 10].into_iter().filter(|&r| r <= k).collect();
     let mut t = String::new();
     write!(t, "| instance | backend |")?;
@@ -69,7 +68,7 @@ pub fn table1(
     for (name, p) in insts {
         for b in backends {
             let started = std::time::Instant::now();
-            let out = run_diverse(p, b.as_ref(), k, round_time, start, tie_break)?;
+            let out = run_diverse(p, b.as_ref(), start, settings)?;
             let secs = started.elapsed().as_secs_f64();
             write!(t, "| {name} | {} |", b.name())?;
             let mut last_l1 = 0.0;
@@ -171,10 +170,9 @@ pub fn versus_reference(
     reference: &Path,
     backend: &dyn Backend,
     starts: &[RoundStart],
-    tie_break: TieBreak,
-    k: usize,
-    round_time: f64,
+    settings: Settings,
 ) -> Result<String> {
+    let Settings { k, round_time, .. } = settings;
     let refs = read_reference(reference)?;
     let mut t = String::new();
     writeln!(t, "| instance | start | unique plans (ref) | empty rounds (ref) | round-best L1 over m (ref) | ratio | upper bound | bound/ref |")?;
@@ -203,7 +201,7 @@ pub fn versus_reference(
         ref_unique += r.unique;
         ref_empty += r.empty;
         for (si, &start) in starts.iter().enumerate() {
-            let out = run_diverse(p, backend, k, round_time, start, tie_break)?;
+            let out = run_diverse(p, backend, start, settings)?;
             let m = r.best_count;
             let bests: Vec<Vec<i64>> = out
                 .best

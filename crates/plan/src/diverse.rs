@@ -139,6 +139,8 @@ pub struct DiverseConfig {
     pub start: RoundStart,
     /// How rounds break ties of their objective.
     pub tie_break: TieBreak,
+    /// Hill-climbing steps of [`RoundStart::FarHint`] per round.
+    pub climb_steps: usize,
     /// Stop: ends the current round, keeps everything found.
     pub stop: Option<StopToken>,
 }
@@ -156,7 +158,8 @@ impl Default for DiverseConfig {
             seed: 0,
             pool_size: 1000,
             start: RoundStart::FarHint,
-            tie_break: TieBreak::MaxMin,
+            tie_break: TieBreak::None,
+            climb_steps: 0,
             stop: None,
         }
     }
@@ -407,6 +410,7 @@ pub fn diverse(
                         seen: &col.seen,
                         bound,
                         tails: &tails,
+                        climb_steps: config.climb_steps,
                     },
                     &mut rng,
                     &score,
@@ -541,6 +545,7 @@ struct FarHint<'a> {
     seen: &'a HashSet<Vec<i64>>,
     bound: i64,
     tails: &'a [i64],
+    climb_steps: usize,
 }
 
 /// How a priority vector becomes a schedule.
@@ -611,7 +616,7 @@ fn far_hint(
     // Hill climbing on the best priorities: swap two tasks' priorities or redraw one; keep
     // changes that do not make the score worse.
     if let Some((mut cur, mut keys, mode)) = keyed {
-        for _ in 0..CLIMB_STEPS {
+        for _ in 0..ctx.climb_steps {
             let i = (rng.next_u64() % n as u64) as usize;
             let j = (rng.next_u64() % n as u64) as usize;
             let old = (keys[i], keys[j]);
@@ -633,9 +638,6 @@ fn far_hint(
     }
     best.map(|(_, s)| s)
 }
-
-/// Hill-climbing steps per round of [`RoundStart::FarHint`].
-const CLIMB_STEPS: usize = 1500;
 
 /// Randomised list schedules tried per round by [`RoundStart::FarHint`].
 const LIST_SCHEDULES: usize = 256;

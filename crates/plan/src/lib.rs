@@ -19,6 +19,6 @@ pub use diverse::{
 };
 
 pub use schedule_model::{
-    greedy_schedule, heads_and_tails, solve_makespan, MakespanOptions, MakespanOutcome, PlanError,
-    ScheduleModel,
+    greedy_schedule, heads_and_tails, list_schedule, solve_makespan, MakespanOptions,
+    MakespanOutcome, PlanError, ScheduleModel,
 };

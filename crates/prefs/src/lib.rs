@@ -1,0 +1,148 @@
+//! Preferences: penalty expressions, typed templates, and their weighted sum as extra
+//! objective terms of every solve.
+//!
+//! A preference compiles to one [`Expr`] (its penalty λ, lower is better). The same expression
+//! is lowered into the CP model and evaluated on schedules, so the solver's value and the
+//! directly computed one can be compared on every solve ([`Preferences::evaluate`]).
+//!
+//! Status: expressions, templates and the weighted objective (issue 4, parts 1–2). Sandboxed
+//! scripts and the natural-language translators are not built yet.
+#![deny(missing_docs)]
+
+mod expr;
+mod template;
+
+pub use expr::Expr;
+pub use template::{Selector, Template};
+
+use prefsched_cp::LinearExpr;
+use prefsched_model::Problem;
+use prefsched_plan::{ObjectiveTerms, PlanError, ScheduleModel};
+
+/// Errors of resolving and compiling preferences.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum PrefError {
+    /// A feature the problem's tasks do not have.
+    #[error("unknown feature {name:?}; the tasks have: {}", known.join(", "))]
+    UnknownFeature {
+        /// The name asked for.
+        name: String,
+        /// The problem's features.
+        known: Vec<String>,
+    },
+    /// An agent the problem does not have.
+    #[error("unknown agent {id:?}; the agents are: {}", known.join(", "))]
+    UnknownAgent {
+        /// The id asked for.
+        id: String,
+        /// The problem's agents.
+        known: Vec<String>,
+    },
+    /// A selector that matches no task.
+    #[error("no task has {0}")]
+    EmptySet(String),
+    /// A weight that is not positive.
+    #[error("weight must be a positive integer, got {0}")]
+    BadWeight(i64),
+}
+
+/// One preference: what it is about, how much it matters, and where it came from.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Preference {
+    /// The kind and its task sets.
+    pub template: Template,
+    /// Weight w in Σ w·λ (ignored for hard preferences).
+    pub weight: i64,
+    /// A hard preference must be met fully (λ = 0 for the constraint kinds; for `early`,
+    /// `late` and `group`, which cannot be met "fully", hard means nothing extra).
+    pub hard: bool,
+    /// Where it came from (the sentence, the template call, the script line).
+    pub origin: String,
+}
+
+/// A compiled preference: its penalty over the problem's tasks.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Compiled {
+    /// The preference.
+    pub preference: Preference,
+    /// Its penalty λ.
+    pub penalty: Expr,
+}
+
+/// Preferences compiled for one problem; usable as [`ObjectiveTerms`] of any solve.
+#[derive(Clone, Debug, Default)]
+pub struct Preferences {
+    /// The compiled preferences, in order.
+    pub items: Vec<Compiled>,
+    durations: Vec<i64>,
+}
+
+impl Preferences {
+    /// Compile `prefs` for `problem`; `horizon` is the latest end a plan may have (H of
+    /// [`Template::Late`]; use the makespan bound of the run).
+    pub fn compile(
+        problem: &Problem,
+        prefs: &[Preference],
+        horizon: i64,
+    ) -> Result<Preferences, PrefError> {
+        let mut items = Vec::new();
+        for p in prefs {
+            if p.weight <= 0 {
+                return Err(PrefError::BadWeight(p.weight));
+            }
+            items.push(Compiled {
+                preference: p.clone(),
+                penalty: p.template.penalty(problem, horizon)?,
+            });
+        }
+        Ok(Preferences {
+            items,
+            durations: problem.tasks.iter().map(|t| t.duration).collect(),
+        })
+    }
+
+    /// Each preference's penalty λ on start times.
+    pub fn values(&self, starts: &[i64]) -> Vec<i64> {
+        self.items
+            .iter()
+            .map(|c| c.penalty.evaluate(&self.durations, starts))
+            .collect()
+    }
+
+    /// Whether the kind can be required to be met fully (λ = 0).
+    fn can_be_hard(t: &Template) -> bool {
+        matches!(
+            t,
+            Template::Precede { .. }
+                | Template::Avoid { .. }
+                | Template::Deadline { .. }
+                | Template::Release { .. }
+        )
+    }
+}
+
+impl ObjectiveTerms for Preferences {
+    fn add_to(&self, _problem: &Problem, sm: &mut ScheduleModel) -> Result<LinearExpr, PlanError> {
+        let mut total = LinearExpr::default();
+        for c in &self.items {
+            let lambda = c.penalty.lower(sm);
+            if c.preference.hard && Preferences::can_be_hard(&c.preference.template) {
+                sm.model.add_linear(lambda, i64::MIN, 0);
+            } else {
+                total = total + lambda * c.preference.weight;
+            }
+        }
+        Ok(total)
+    }
+
+    fn evaluate(&self, _problem: &Problem, starts: &[i64]) -> i64 {
+        self.items
+            .iter()
+            .zip(self.values(starts))
+            .filter(|(c, _)| {
+                !(c.preference.hard && Preferences::can_be_hard(&c.preference.template))
+            })
+            .map(|(c, v)| c.preference.weight * v)
+            .sum()
+    }
+}
