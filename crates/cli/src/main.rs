@@ -5,6 +5,7 @@
 
 mod diverse_cmd;
 mod output;
+mod prefs_cmd;
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -77,6 +78,16 @@ enum Command {
         /// Never use colours in the terminal chart.
         #[arg(long)]
         no_color: bool,
+        /// A preference in plain words (repeatable), e.g. "Finish assembly red as soon as possible".
+        #[arg(long, value_name = "TEXT")]
+        prefer: Vec<String>,
+        /// Preferences as typed templates: a JSON list in the `meaning` format of
+        /// shared/prefs/cases.json, e.g. [{"kind": "late", "tasks": {"low_stock": true}}].
+        #[arg(long, value_name = "FILE")]
+        prefs: Option<PathBuf>,
+        /// With preferences: keep the makespan within ⌊α·t_opt⌋.
+        #[arg(long, default_value_t = 1.2)]
+        alpha: f64,
     },
     /// Algorithm 1: the optimal makespan, then k rounds of diverse plans within ⌊α·t_opt⌋.
     Diverse(diverse_cmd::DiverseArgs),
@@ -129,7 +140,22 @@ fn run(cli: Cli) -> Result<ExitCode> {
             svg,
             color_by,
             no_color,
-        } => solve(&instance, &solver, json, svg, color_by, no_color),
+            prefer,
+            prefs,
+            alpha,
+        } => solve(
+            &instance,
+            &solver,
+            Outputs {
+                json,
+                svg,
+                color_by,
+                no_color,
+            },
+            &prefer,
+            prefs.as_deref(),
+            alpha,
+        ),
         Command::Diverse(args) => diverse_cmd::run(&args),
     }
 }
@@ -186,16 +212,37 @@ pub(crate) fn ctrl_c_token() -> StopToken {
     token
 }
 
-fn solve(
-    instance: &std::path::Path,
-    solver: &SolverArgs,
+/// Where and how `solve` writes its schedule.
+struct Outputs {
     json: Option<PathBuf>,
     svg: Option<PathBuf>,
     color_by: Option<String>,
     no_color: bool,
+}
+
+fn solve(
+    instance: &std::path::Path,
+    solver: &SolverArgs,
+    outputs: Outputs,
+    prefer: &[String],
+    prefs_file: Option<&std::path::Path>,
+    alpha: f64,
 ) -> Result<ExitCode> {
+    let Outputs {
+        json,
+        svg,
+        color_by,
+        no_color,
+    } = outputs;
     let p = load(instance)?;
     let feature = color_feature(&p, color_by)?;
+    if !(alpha.is_finite() && alpha >= 1.0) {
+        return Err(bad(format!("--alpha must be at least 1, got {alpha}")));
+    }
+    let preferences = prefs_cmd::gather(&p, prefer, prefs_file)?;
+    for line in prefs_cmd::echo_lines(&p, &preferences) {
+        eprintln!("I understood: {line}");
+    }
     let (backend, note) = backend_for(solver.backend)?;
     if let Some(note) = note {
         eprintln!("{note}");
@@ -215,6 +262,7 @@ fn solve(
         stop: Some(stop.clone()),
         ..SolveParams::default()
     };
+    let params_again = params.clone();
     let spinner = output::spinner(&format!("solving {} with {}", p.name, backend.name()));
     let out = solve_makespan(
         &p,
@@ -243,7 +291,62 @@ fn solve(
         out.best_bound.map_or("-".into(), |b| b.to_string()),
         out.seconds
     );
-    let Some(schedule) = &out.schedule else {
+    let mut extra = serde_json::Map::new();
+    let preferred;
+    let schedule =
+        match (&out.schedule, preferences.is_empty()) {
+            (Some(s), false) => {
+                let bound = prefsched_plan::makespan_bound(alpha, s.makespan);
+                let compiled = prefsched_prefs::Preferences::compile(&p, &preferences, bound)
+                    .map_err(|e| bad(e.to_string()))?;
+                let options = prefsched_plan::PreferredOptions {
+                    params: params_again.clone(),
+                    alpha,
+                    t_opt: Some(s.makespan),
+                    ..Default::default()
+                };
+                let spinner = output::spinner("solving with the preferences");
+                let r = prefsched_plan::solve_preferred(&p, backend.as_ref(), &compiled, &options);
+                spinner.finish_and_clear();
+                let r = r.context("solving with the preferences")?;
+                println!(
+                "with preferences: status {}  makespan {}  (bound {} = ⌊{alpha}·{}⌋)  time {:.3} s",
+                r.status,
+                r.schedule.as_ref().map_or("-".into(), |s| s.makespan.to_string()),
+                r.bound,
+                r.t_opt,
+                r.seconds
+            );
+                let Some(starts) = r.starts.clone() else {
+                    eprintln!(
+                        "error: no schedule meets the preferences within the bound ({})",
+                        r.status
+                    );
+                    return Ok(ExitCode::from(1));
+                };
+                let values = compiled.values(&starts);
+                let echoes = prefs_cmd::echo_lines(&p, &preferences);
+                let mut penalties = serde_json::Map::new();
+                let mut listed = Vec::new();
+                for ((pref, v), e) in preferences.iter().zip(&values).zip(&echoes) {
+                    println!("  {e}: penalty {v}");
+                    penalties.insert(pref.origin.clone(), serde_json::json!(v));
+                    listed.push(serde_json::json!({
+                        "origin": pref.origin, "echo": e, "penalty": v,
+                        "weight": pref.weight, "hard": pref.hard,
+                    }));
+                }
+                extra.insert("penalties".into(), serde_json::Value::Object(penalties));
+                extra.insert("preferences".into(), serde_json::Value::Array(listed));
+                extra.insert("t_opt".into(), serde_json::json!(r.t_opt));
+                extra.insert("bound".into(), serde_json::json!(r.bound));
+                extra.insert("status".into(), serde_json::json!(r.status.as_str()));
+                preferred = r.schedule;
+                preferred.as_ref()
+            }
+            (s, _) => s.as_ref(),
+        };
+    let Some(schedule) = schedule else {
         eprintln!(
             "error: no schedule found ({}){}",
             out.status,
@@ -273,7 +376,10 @@ fn solve(
         )
     );
     if let Some(path) = &json {
-        let doc = output::schedule_json(&p, schedule, &out);
+        let mut doc = output::schedule_json(&p, schedule, &out);
+        if let serde_json::Value::Object(m) = &mut doc {
+            m.extend(extra);
+        }
         output::write_atomic(path, serde_json::to_string_pretty(&doc)?.as_bytes())?;
         eprintln!("wrote {}", path.display());
     }

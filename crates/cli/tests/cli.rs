@@ -427,3 +427,130 @@ fn diverse_rejects_bad_settings() {
         );
     }
 }
+
+#[test]
+fn solve_with_preferences_reports_their_penalties() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("pref.json");
+    let prefs = dir.path().join("prefs.json");
+    std::fs::write(
+        &prefs,
+        r#"[{"kind": "deadline", "tasks": {"assembly": "orange"}, "time": 150, "hard": true}]"#,
+    )
+    .unwrap();
+    let problem = load_problem(&case_study()).unwrap();
+    let out = run(&[
+        "solve",
+        case_study().to_str().unwrap(),
+        "--prefer",
+        "Finish assembly red as soon as possible.",
+        "--prefs",
+        prefs.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("I understood: tasks with assembly = red (11 tasks)"),
+        "{}",
+        text(&out.stderr)
+    );
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(doc["bound"], 260);
+    let schedule: Schedule = serde_json::from_value(doc.clone()).unwrap();
+    assert!(check(&problem, &schedule, Some(260)).is_empty());
+    // The reported penalties are the metrics of the written schedule.
+    let end = |id: &str| schedule.tasks.iter().find(|t| t.id == id).unwrap().end;
+    let red_max_end = problem
+        .tasks
+        .iter()
+        .filter(|t| {
+            t.features
+                .get("assembly")
+                .map(ToString::to_string)
+                .as_deref()
+                == Some("red")
+        })
+        .map(|t| end(&t.id))
+        .max()
+        .unwrap();
+    assert_eq!(
+        doc["penalties"]["Finish assembly red as soon as possible."],
+        red_max_end
+    );
+    let orange_late: i64 = problem
+        .tasks
+        .iter()
+        .filter(|t| {
+            t.features
+                .get("assembly")
+                .map(ToString::to_string)
+                .as_deref()
+                == Some("orange")
+        })
+        .map(|t| (end(&t.id) - 150).max(0))
+        .sum();
+    assert_eq!(orange_late, 0, "the hard deadline holds");
+    assert_eq!(doc["preferences"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn unintelligible_preferences_are_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("out.json");
+    let out = run(&[
+        "solve",
+        case_study().to_str().unwrap(),
+        "--prefer",
+        "Make it nicer",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("could not understand \"Make it nicer\""),
+        "{}",
+        text(&out.stderr)
+    );
+    assert!(!json.exists());
+    let out = run(&[
+        "solve",
+        case_study().to_str().unwrap(),
+        "--prefer",
+        "Finish the purple assembly first.",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("purple"),
+        "{}",
+        text(&out.stderr)
+    );
+    let prefs = dir.path().join("prefs.json");
+    std::fs::write(&prefs, r#"[{"kind": "early", "tasks": {"colour": "red"}}]"#).unwrap();
+    let out = run(&[
+        "solve",
+        case_study().to_str().unwrap(),
+        "--prefs",
+        prefs.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("prefs.json") && err.contains("preferences[0]") && err.contains("colour"),
+        "{err}"
+    );
+    std::fs::write(&prefs, "[{").unwrap();
+    let out = run(&[
+        "solve",
+        case_study().to_str().unwrap(),
+        "--prefs",
+        prefs.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("malformed JSON"),
+        "{}",
+        text(&out.stderr)
+    );
+}

@@ -11,7 +11,10 @@
 #![deny(missing_docs)]
 
 mod diverse;
+mod preferred;
 mod schedule_model;
+
+pub use preferred::{solve_preferred, PreferredOptions, PreferredOutcome};
 
 pub use diverse::{
     diverse, justify, makespan_bound, DiverseConfig, DiverseOutcome, Limit, ObjectiveTerms, Plan,

@@ -5,14 +5,20 @@
 //! is lowered into the CP model and evaluated on schedules, so the solver's value and the
 //! directly computed one can be compared on every solve ([`Preferences::evaluate`]).
 //!
-//! Status: expressions, templates and the weighted objective (issue 4, parts 1–2). Sandboxed
-//! scripts and the natural-language translators are not built yet.
+//! Sentences become preferences through a [`Translator`]; [`OfflineTranslator`] is a
+//! grammar/lexicon translator built from the problem's own feature names, values and agents
+//! (see [`nl`]). Not built yet: sandboxed scripts and the LLM translator.
 #![deny(missing_docs)]
 
 mod expr;
+pub mod nl;
 mod template;
 
 pub use expr::Expr;
+pub use nl::{
+    canonical_selector, echo, preference_from_meaning, selector_from_json, OfflineTranslator,
+    TranslateError, Translation, Translator,
+};
 pub use template::{Selector, Template};
 
 use prefsched_cp::LinearExpr;

@@ -1,0 +1,1242 @@
+//! The lexicon: phrases and what they mean, matched longest first.
+//!
+//! Two tables. The **fixed table** ([`CUES`]) holds the words of the language that do not
+//! depend on the instance: kind cues ("as soon as possible", "delay", "together"), ordering
+//! words ("before", "then", "after"), time words ("by", "not", "between", "from … on"),
+//! strength words ("must", "if possible", "really") and the small words of noun phrases. The
+//! **problem table** ([`Lexicon::new`]) is built from the instance: every feature name and
+//! its words ("low_stock" → "low stock", "lowstock"), every string value alone and with its
+//! feature name ("red", "red assembly", "assembly red"), every boolean feature by name
+//! ("inspection tasks") and negated ("non-inspection", "without low stock"), every agent id
+//! ("robot2", "robot 2", "robot two"), the words for the agent kinds ("the robot" when there is
+//! one robot; "the person", "the operator", "my" for the single human agent).
+//!
+//! A phrase of the problem table wins a tie with the fixed table, so an instance whose values
+//! happen to be common words still has them understood as values. A phrase with several
+//! meanings in the problem (a value of two features, say) becomes [`Tag::Ambiguous`], never a
+//! silent choice.
+
+use std::fmt;
+
+use prefsched_model::{AgentKind, FeatureValue, Problem};
+
+use super::token::{number_words, parse_number, stem, Token};
+use crate::Selector;
+
+/// The kinds of preference (the templates).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Kind {
+    /// Finish as early as possible.
+    Early,
+    /// Start as late as possible.
+    Late,
+    /// Close together.
+    Group,
+    /// One set before another.
+    Precede,
+    /// Out of a window.
+    Avoid,
+    /// End by a time.
+    Deadline,
+    /// Start no earlier than a time.
+    Release,
+}
+
+impl fmt::Display for Kind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Kind::Early => "early",
+            Kind::Late => "late",
+            Kind::Group => "group",
+            Kind::Precede => "precede",
+            Kind::Avoid => "avoid",
+            Kind::Deadline => "deadline",
+            Kind::Release => "release",
+        })
+    }
+}
+
+/// Which way an ordering word points.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Dir {
+    /// "A before B", "A then B": the left side comes first.
+    Forward,
+    /// "A after B", "A once B": the right side comes first.
+    Backward,
+}
+
+/// What a time word says about the number after it (resolved with the clause's negation by
+/// the grammar: "before 150" is a deadline, "not before 120" a release time).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Rel {
+    /// "before N", "earlier than N".
+    Before,
+    /// "after N", "later than N", "from N on".
+    After,
+    /// "until N", "till N".
+    Until,
+    /// "by N", "deadline N", "within N", "N at the latest".
+    Deadline,
+    /// "wait until N", "N at the earliest".
+    NotBefore,
+    /// "from N" (without "to M").
+    From,
+    /// "at N".
+    At,
+    /// "between N and M".
+    Between,
+}
+
+/// The meaning of a phrase of the fixed table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Cue {
+    /// A kind cue; `true` for words that an ordering absorbs ("first … then").
+    Kind(Kind, bool),
+    /// An ordering word; `sub` when it can open a clause ("after A, B"); `time` when a number
+    /// after it makes it a time word instead.
+    Order {
+        /// Which side comes first.
+        dir: Dir,
+        /// Can open a subordinate clause.
+        sub: bool,
+        /// Its meaning before a number.
+        time: Option<Rel>,
+    },
+    /// A time word, meaningful before a number.
+    Time(Rel),
+    /// A time word after a number ("from 120 on", "150 at the latest").
+    Marker(Rel),
+    /// "to", "through": the middle of a window.
+    To,
+    /// "time", "t", "minute": may sit next to a number.
+    TimeFiller,
+    /// Hours or clock words, which are not converted.
+    Hours,
+    /// A negation.
+    Neg,
+    /// A negation that also makes the preference hard ("never", "cannot").
+    HardNeg,
+    /// An unavailability ("busy", "away", "on a break").
+    Unavail,
+    /// "free": unavailable in "keep/leave … free", otherwise ambiguous (available?).
+    Free,
+    /// "keep", "leave": turns a later "free" into an unavailability.
+    Keep,
+    /// A start or arrival verb ("start", "begin", "arrive").
+    StartVerb,
+    /// A must-word.
+    Hard,
+    /// A soft word; `true` when it rules out a hard reading ("if possible", "ideally").
+    Soft(bool),
+    /// An intensity word and its weight ("really" → 5, "slightly" → 1).
+    Strength(i64),
+    /// "weight", before a number.
+    WeightWord,
+    /// A conjunction between clauses ("and", "also", "but").
+    Conj,
+    /// "I", "me", "we": the speaker.
+    Speaker,
+    /// Every task.
+    Everything,
+    /// A small word inside a noun phrase ("the", "tasks", "of", "that need").
+    Np,
+    /// A known word with no meaning here ("please", "should").
+    Filler,
+}
+
+/// What one lexical item means.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) enum Tag {
+    /// A phrase of the fixed table.
+    Cue(Cue),
+    /// Part of a task set.
+    Task(Selector),
+    /// A string or integer feature's name, without a value next to it.
+    FeatureName(String),
+    /// A phrase with several meanings in this problem (the message says which).
+    Ambiguous(String),
+    /// A word for an agent kind that several agents have ("robot" with robot1…robot4): part of
+    /// an agent's name next to one of them ("robot arm 1"), else ambiguous.
+    KindWord {
+        /// The kind.
+        kind: String,
+        /// The agents of that kind.
+        ids: Vec<String>,
+    },
+    /// A number.
+    Number(i64),
+    /// A time word with its number ("by time 150").
+    When(Rel, i64),
+    /// A window `[from, to)` ("between 100 and 120").
+    Window(i64, i64),
+    /// An explicit weight ("weight 3").
+    Weight(i64),
+    /// Clause punctuation.
+    Punct,
+    /// A word starting with a digit that is not a number ("10:30", "1.5").
+    BadNumber,
+    /// A word not in the lexicon.
+    Unknown,
+}
+
+/// One lexical item: a matched phrase, a number, or a single word.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) struct Item {
+    /// Its meaning.
+    pub tag: Tag,
+    /// The words as written.
+    pub text: String,
+}
+
+impl Item {
+    /// The fixed-table meaning, if any.
+    pub fn cue(&self) -> Option<Cue> {
+        match self.tag {
+            Tag::Cue(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// Whether this item names tasks (or tries to).
+    pub fn is_mention(&self) -> bool {
+        matches!(
+            self.tag,
+            Tag::Task(_)
+                | Tag::FeatureName(_)
+                | Tag::Ambiguous(_)
+                | Tag::KindWord { .. }
+                | Tag::Cue(Cue::Speaker | Cue::Everything)
+        )
+    }
+}
+
+/// One word of a phrase: compared by stem, or exactly when the stem would confuse it with
+/// another word ("required" is a must-word, "requires" part of a noun phrase).
+#[derive(Clone, Debug, PartialEq, Eq)]
+struct Word {
+    stem: String,
+    exact: Option<String>,
+}
+
+/// A phrase and its meaning.
+#[derive(Clone, Debug)]
+struct Entry {
+    words: Vec<Word>,
+    tag: Tag,
+    /// Matches alone only when written as a capital letter inside the sentence (a value such
+    /// as "A", which would otherwise be the article).
+    capital: bool,
+}
+
+fn phrase(text: &str) -> Vec<Word> {
+    text.split_whitespace()
+        .map(|w| match w.strip_prefix('=') {
+            Some(exact) => Word {
+                stem: stem(exact),
+                exact: Some(exact.to_string()),
+            },
+            None => Word {
+                stem: stem(w),
+                exact: None,
+            },
+        })
+        .collect()
+}
+
+impl Entry {
+    fn matches(&self, tokens: &[Token], i: usize) -> bool {
+        let n = self.words.len();
+        if i + n > tokens.len() {
+            return false;
+        }
+        let words_match = self.words.iter().zip(&tokens[i..i + n]).all(|(w, t)| {
+            !t.punct
+                && match &w.exact {
+                    Some(e) => &t.norm == e,
+                    None => w.stem == t.stem,
+                }
+        });
+        words_match
+            && (!self.capital
+                || (i > 0
+                    && tokens[i].raw.chars().count() == 1
+                    && tokens[i].raw.chars().all(char::is_uppercase)))
+    }
+}
+
+/// How a feature's values look.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) struct FeatureInfo {
+    /// The feature name.
+    pub name: String,
+    /// Its distinct values, in order of first appearance over the tasks.
+    pub values: Vec<FeatureValue>,
+}
+
+impl FeatureInfo {
+    /// Whether some value is an integer.
+    pub fn has_int(&self) -> bool {
+        self.values
+            .iter()
+            .any(|v| matches!(v, FeatureValue::Int(_)))
+    }
+
+    /// Whether some value is a string.
+    pub fn has_str(&self) -> bool {
+        self.values
+            .iter()
+            .any(|v| matches!(v, FeatureValue::Str(_)))
+    }
+
+    /// The values as a list for messages.
+    pub fn value_list(&self) -> String {
+        let v: Vec<String> = self.values.iter().map(ToString::to_string).collect();
+        v.join(", ")
+    }
+}
+
+/// The lexicon of one problem: the fixed table and the problem's phrases.
+pub(crate) struct Lexicon {
+    entries: Vec<Entry>,
+    /// The problem's features.
+    pub features: Vec<FeatureInfo>,
+    /// The agent ids.
+    pub agents: Vec<String>,
+    /// The ids of the human agents.
+    pub humans: Vec<String>,
+}
+
+/// Words that are too common to stand alone as a value ("a", "on", "no").
+const FUNCTION_WORDS: &[&str] = &[
+    "a", "an", "the", "i", "me", "my", "we", "us", "it", "is", "be", "on", "off", "in", "out",
+    "at", "by", "to", "of", "or", "and", "no", "not", "yes", "up", "as", "do", "go", "so", "all",
+    "any", "for", "with",
+];
+
+/// The words of a name: split at `_`, `-`, blanks and letter/digit boundaries
+/// ("low_stock" → ["low", "stock"], "robot1" → ["robot", "1"]).
+fn name_words(name: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut cur = String::new();
+    let mut prev: Option<char> = None;
+    for c in name.to_lowercase().chars() {
+        if !c.is_alphanumeric() {
+            if !cur.is_empty() {
+                out.push(std::mem::take(&mut cur));
+            }
+            prev = None;
+            continue;
+        }
+        if let Some(p) = prev {
+            if p.is_ascii_digit() != c.is_ascii_digit() && !cur.is_empty() {
+                out.push(std::mem::take(&mut cur));
+            }
+        }
+        cur.push(c);
+        prev = Some(c);
+    }
+    if !cur.is_empty() {
+        out.push(cur);
+    }
+    out
+}
+
+/// The ways a name may be written: its words ("low stock"), glued ("lowstock"), and with a
+/// trailing number spelt out ("robot two").
+fn name_variants(name: &str) -> Vec<String> {
+    let words = name_words(name);
+    if words.is_empty() {
+        return vec![];
+    }
+    let mut out = vec![words.join(" ")];
+    let glued = words.concat();
+    if words.len() > 1 {
+        out.push(glued);
+    }
+    if let Some(last) = words.last() {
+        if let Ok(n) = last.parse::<u32>() {
+            if let Some(spelt) = number_words(n) {
+                let mut w = words[..words.len() - 1].to_vec();
+                w.push(spelt);
+                out.push(w.join(" "));
+            }
+        }
+    }
+    out.dedup();
+    out
+}
+
+/// Describe a selector part for messages: "feature assembly = red", "agent human".
+pub(crate) fn describe_selector(s: &Selector) -> String {
+    match s {
+        Selector::Feature { name, value } => format!("feature {name} = {value}"),
+        Selector::Agent(id) => format!("agent {id}"),
+        Selector::All(parts) => {
+            let v: Vec<String> = parts.iter().map(describe_selector).collect();
+            v.join(" and ")
+        }
+    }
+}
+
+impl Lexicon {
+    /// The lexicon for `problem`.
+    pub fn new(problem: &Problem) -> Lexicon {
+        let mut features: Vec<FeatureInfo> = Vec::new();
+        for name in problem.feature_names() {
+            let mut values = Vec::new();
+            for t in &problem.tasks {
+                if let Some(v) = t.features.get(&name) {
+                    if !values.contains(v) {
+                        values.push(v.clone());
+                    }
+                }
+            }
+            features.push(FeatureInfo { name, values });
+        }
+        let agents: Vec<String> = problem.agents.iter().map(|a| a.id.clone()).collect();
+        let humans: Vec<String> = problem
+            .agents
+            .iter()
+            .filter(|a| a.kind == AgentKind::Human)
+            .map(|a| a.id.clone())
+            .collect();
+
+        // (phrase, meaning, capital) before merging phrases with several meanings.
+        let mut raw: Vec<(String, Tag, bool)> = Vec::new();
+        for f in &features {
+            let names = name_variants(&f.name);
+            let feature = |v: FeatureValue| {
+                Tag::Task(Selector::Feature {
+                    name: f.name.clone(),
+                    value: v,
+                })
+            };
+            if f.values.iter().any(|v| matches!(v, FeatureValue::Bool(_))) {
+                for n in &names {
+                    raw.push((n.clone(), feature(FeatureValue::Bool(true)), false));
+                    for neg in [
+                        "non",
+                        "not",
+                        "without",
+                        "with no",
+                        "not need",
+                        "do not need",
+                        "not requiring",
+                        "does not need",
+                    ] {
+                        raw.push((
+                            format!("{neg} {n}"),
+                            feature(FeatureValue::Bool(false)),
+                            false,
+                        ));
+                    }
+                }
+            }
+            if f.has_str() || f.has_int() {
+                for n in &names {
+                    raw.push((n.clone(), Tag::FeatureName(f.name.clone()), false));
+                }
+            }
+            for v in &f.values {
+                let FeatureValue::Str(s) = v else { continue };
+                for vv in name_variants(s) {
+                    let weak = vv.chars().count() == 1
+                        || FUNCTION_WORDS.contains(&vv.as_str())
+                        || vv.chars().all(|c| c.is_ascii_digit() || c == ' ');
+                    let tag = feature(v.clone());
+                    raw.push((vv.clone(), tag.clone(), weak));
+                    for n in &names {
+                        raw.push((format!("{n} {vv}"), tag.clone(), false));
+                        raw.push((format!("{vv} {n}"), tag.clone(), false));
+                        raw.push((format!("{n} of {vv}"), tag.clone(), false));
+                    }
+                }
+            }
+        }
+        for a in &agents {
+            for v in name_variants(a) {
+                raw.push((v, Tag::Task(Selector::Agent(a.clone())), false));
+            }
+        }
+        // Words for an agent kind: the one agent of that kind, or an ambiguity.
+        let mut kinds: Vec<(String, Vec<String>)> = Vec::new();
+        for a in &problem.agents {
+            match kinds.iter_mut().find(|(k, _)| k == a.kind.as_str()) {
+                Some((_, ids)) => ids.push(a.id.clone()),
+                None => kinds.push((a.kind.as_str().to_string(), vec![a.id.clone()])),
+            }
+        }
+        // The word of numbered ids ("arm" of arm1, arm2) names them like a kind.
+        for a in &problem.agents {
+            let words = name_words(&a.id);
+            if let [base, n] = words.as_slice() {
+                if n.chars().all(|c| c.is_ascii_digit()) && !base.is_empty() {
+                    match kinds.iter_mut().find(|(k, _)| k == base) {
+                        Some((_, ids)) => {
+                            if !ids.contains(&a.id) {
+                                ids.push(a.id.clone());
+                            }
+                        }
+                        None => kinds.push((base.clone(), vec![a.id.clone()])),
+                    }
+                }
+            }
+        }
+        if !kinds.iter().any(|(k, _)| k == "human") {
+            kinds.push(("human".into(), vec![]));
+        }
+        for (kind, ids) in &kinds {
+            let mut words = name_variants(kind);
+            if kind == "human" {
+                words.extend(
+                    [
+                        "person",
+                        "operator",
+                        "worker",
+                        "technician",
+                        "my",
+                        "mine",
+                        "our",
+                        "ours",
+                        "my own",
+                    ]
+                    .map(String::from),
+                );
+            }
+            let tag = match ids.as_slice() {
+                [one] => Tag::Task(Selector::Agent(one.clone())),
+                [] => Tag::Ambiguous(format!("no agent is of kind {kind}")),
+                many => Tag::KindWord {
+                    kind: kind.clone(),
+                    ids: many.to_vec(),
+                },
+            };
+            for w in words {
+                raw.push((w, tag.clone(), false));
+            }
+        }
+
+        // Merge: one entry per phrase; several different meanings → ambiguous.
+        let mut entries: Vec<Entry> = Vec::new();
+        let mut meanings: Vec<Vec<Tag>> = Vec::new();
+        for (text, tag, capital) in raw {
+            let words = phrase(&text);
+            match entries
+                .iter()
+                .position(|e| e.words == words && e.capital == capital)
+            {
+                Some(k) => {
+                    if !meanings[k].contains(&tag) {
+                        meanings[k].push(tag);
+                    }
+                }
+                None => {
+                    entries.push(Entry {
+                        words,
+                        tag: tag.clone(),
+                        capital,
+                    });
+                    meanings.push(vec![tag]);
+                }
+            }
+        }
+        for (e, m) in entries.iter_mut().zip(meanings) {
+            if m.len() > 1 {
+                let text: Vec<&str> = e.words.iter().map(|w| w.stem.as_str()).collect();
+                let options: Vec<String> = m.iter().map(describe_tag).collect();
+                e.tag = Tag::Ambiguous(format!(
+                    "\"{}\" could mean {}",
+                    text.join(" "),
+                    options.join(" or ")
+                ));
+            }
+        }
+        // The fixed table after the problem's phrases: the problem wins ties.
+        entries.extend(CUES.iter().map(|&(text, cue)| Entry {
+            words: phrase(text),
+            tag: Tag::Cue(cue),
+            capital: false,
+        }));
+        Lexicon {
+            entries,
+            features,
+            agents,
+            humans,
+        }
+    }
+
+    /// A feature by name.
+    pub fn feature(&self, name: &str) -> Option<&FeatureInfo> {
+        self.features.iter().find(|f| f.name == name)
+    }
+
+    /// What the tasks can be selected by, for messages.
+    pub fn selectable(&self) -> String {
+        let mut parts: Vec<String> = self
+            .features
+            .iter()
+            .map(|f| {
+                if f.has_str() || f.has_int() {
+                    format!("{} ({})", f.name, f.value_list())
+                } else {
+                    f.name.clone()
+                }
+            })
+            .collect();
+        parts.push(format!("agent ({})", self.agents.join(", ")));
+        parts.join(", ")
+    }
+
+    /// Split tokens into items: the longest phrase at each position (problem phrases first on
+    /// a tie), else a number, else one unknown word.
+    pub fn lex(&self, tokens: &[Token]) -> Vec<Item> {
+        let mut items = Vec::new();
+        let mut i = 0;
+        while i < tokens.len() {
+            if tokens[i].punct {
+                items.push(Item {
+                    tag: Tag::Punct,
+                    text: tokens[i].raw.clone(),
+                });
+                i += 1;
+                continue;
+            }
+            let mut best: Option<&Entry> = None;
+            for e in &self.entries {
+                if e.matches(tokens, i) && best.is_none_or(|b| e.words.len() > b.words.len()) {
+                    best = Some(e);
+                }
+            }
+            let (tag, end) = if let Some(e) = best {
+                (e.tag.clone(), i + e.words.len())
+            } else if let Some((v, end)) = parse_number(tokens, i) {
+                (Tag::Number(v), end)
+            } else if tokens[i].norm.starts_with(|c: char| c.is_ascii_digit()) {
+                (Tag::BadNumber, i + 1)
+            } else {
+                (Tag::Unknown, i + 1)
+            };
+            let text: Vec<&str> = tokens[i..end].iter().map(|t| t.raw.as_str()).collect();
+            items.push(Item {
+                tag,
+                text: text.join(" "),
+            });
+            i = end;
+        }
+        items
+    }
+}
+
+/// Describe a meaning for messages.
+pub(crate) fn describe_tag(t: &Tag) -> String {
+    match t {
+        Tag::Task(s) => describe_selector(s),
+        Tag::FeatureName(f) => format!("the feature {f}"),
+        other => format!("{other:?}"),
+    }
+}
+
+use Cue::{
+    Conj, Everything, Filler, Free, Hard, HardNeg, Hours, Keep, Marker, Neg, Np, Soft, Speaker,
+    StartVerb, Strength, Time, TimeFiller, To, Unavail, WeightWord,
+};
+
+/// Early cue, `Kind(Early, false)`.
+const EARLY: Cue = Cue::Kind(Kind::Early, false);
+/// Late cue.
+const LATE: Cue = Cue::Kind(Kind::Late, false);
+/// Group cue.
+const GROUP: Cue = Cue::Kind(Kind::Group, false);
+/// "before": an ordering, or a time word before a number.
+const BEFORE: Cue = Cue::Order {
+    dir: Dir::Forward,
+    sub: true,
+    time: Some(Rel::Before),
+};
+/// "after".
+const AFTER: Cue = Cue::Order {
+    dir: Dir::Backward,
+    sub: true,
+    time: Some(Rel::After),
+};
+/// "until".
+const UNTIL: Cue = Cue::Order {
+    dir: Dir::Backward,
+    sub: true,
+    time: Some(Rel::Until),
+};
+/// "then", "followed by": forward, never opening a clause.
+const THEN: Cue = Cue::Order {
+    dir: Dir::Forward,
+    sub: false,
+    time: None,
+};
+/// "once", "as soon as": backward, may open a clause.
+const ONCE: Cue = Cue::Order {
+    dir: Dir::Backward,
+    sub: true,
+    time: None,
+};
+
+/// The fixed table. A word written `=word` matches exactly, other words by stem.
+pub(crate) const CUES: &[(&str, Cue)] = &[
+    // --- early: finish as early as possible
+    ("as soon as possible", EARLY),
+    ("as soon as you can", EARLY),
+    ("as soon as we can", EARLY),
+    ("asap", EARLY),
+    ("as early as possible", EARLY),
+    ("as early as you can", EARLY),
+    ("as quickly as possible", EARLY),
+    ("as fast as possible", EARLY),
+    ("early", EARLY),
+    ("early on", EARLY),
+    ("earlier", EARLY),
+    ("earliest", EARLY),
+    ("soon", EARLY),
+    ("sooner", EARLY),
+    ("soonest", EARLY),
+    ("quickly", EARLY),
+    ("quick", EARLY),
+    ("fast", EARLY),
+    ("promptly", EARLY),
+    ("right away", EARLY),
+    ("straight away", EARLY),
+    ("immediately", EARLY),
+    ("without delay", EARLY),
+    ("with no delay", EARLY),
+    ("prioritise", EARLY),
+    ("prioritize", EARLY),
+    ("give priority to", EARLY),
+    ("out of the way", EARLY),
+    ("up front", EARLY),
+    ("upfront", EARLY),
+    ("at the start", EARLY),
+    ("at the beginning", EARLY),
+    ("in the beginning", EARLY),
+    ("before anything else", EARLY),
+    ("before everything else", EARLY),
+    ("before all else", EARLY),
+    ("before the rest", EARLY),
+    ("before the others", EARLY),
+    ("before all other tasks", EARLY),
+    ("before the other tasks", EARLY),
+    ("hurry", EARLY),
+    ("urgent", EARLY),
+    ("has priority", EARLY),
+    ("have priority", EARLY),
+    ("take priority", EARLY),
+    ("given priority", EARLY),
+    ("urgently", EARLY),
+    ("sooner rather than later", EARLY),
+    ("rush", EARLY),
+    ("first", Cue::Kind(Kind::Early, true)),
+    ("firstly", Cue::Kind(Kind::Early, true)),
+    ("first of all", Cue::Kind(Kind::Early, true)),
+    ("initially", Cue::Kind(Kind::Early, true)),
+    ("to begin with", Cue::Kind(Kind::Early, true)),
+    ("to start with", Cue::Kind(Kind::Early, true)),
+    ("start with", Cue::Kind(Kind::Early, true)),
+    ("begin with", Cue::Kind(Kind::Early, true)),
+    // --- late: start as late as possible
+    ("as late as possible", LATE),
+    ("as late as you can", LATE),
+    ("as late as we can", LATE),
+    ("late", LATE),
+    ("later", LATE),
+    ("latest possible", LATE),
+    ("delay", LATE),
+    ("postpone", LATE),
+    ("defer", LATE),
+    ("deferred", LATE),
+    ("put off", LATE),
+    ("hold off", LATE),
+    ("hold back", LATE),
+    ("push back", LATE),
+    ("for later", LATE),
+    ("until the end", LATE),
+    ("till the end", LATE),
+    ("to the end", LATE),
+    ("at the end", LATE),
+    ("towards the end", LATE),
+    ("near the end", LATE),
+    ("at the last moment", LATE),
+    ("last minute", LATE),
+    ("no rush", LATE),
+    ("no hurry", LATE),
+    ("not urgent", LATE),
+    ("after everything else", LATE),
+    ("after all else", LATE),
+    ("after the rest", LATE),
+    ("after the others", LATE),
+    ("after all other tasks", LATE),
+    ("after the other tasks", LATE),
+    ("procrastinate", LATE),
+    ("later rather than sooner", LATE),
+    ("can wait", LATE),
+    ("last", Cue::Kind(Kind::Late, true)),
+    ("lastly", Cue::Kind(Kind::Late, true)),
+    ("finally", Cue::Kind(Kind::Late, true)),
+    ("afterwards", Cue::Kind(Kind::Late, true)),
+    ("end with", Cue::Kind(Kind::Late, true)),
+    // --- group: close together
+    ("together", GROUP),
+    ("close together", GROUP),
+    ("closer together", GROUP),
+    ("close to each other", GROUP),
+    ("close to one another", GROUP),
+    ("near each other", GROUP),
+    ("near one another", GROUP),
+    ("next to each other", GROUP),
+    ("close in time", GROUP),
+    ("in one go", GROUP),
+    ("in a single go", GROUP),
+    ("in one sitting", GROUP),
+    ("in a single sitting", GROUP),
+    ("in one session", GROUP),
+    ("in a single session", GROUP),
+    ("in one block", GROUP),
+    ("in a single block", GROUP),
+    ("in a block", GROUP),
+    ("as a block", GROUP),
+    ("in one stretch", GROUP),
+    ("in one chunk", GROUP),
+    ("in a row", GROUP),
+    ("back to back", GROUP),
+    ("one after another", GROUP),
+    ("one after the other", GROUP),
+    ("consecutively", GROUP),
+    ("consecutive", GROUP),
+    ("in sequence", GROUP),
+    ("contiguous", GROUP),
+    ("contiguously", GROUP),
+    ("batch", GROUP),
+    ("in a batch", GROUP),
+    ("in one batch", GROUP),
+    ("as a batch", GROUP),
+    ("bundle", GROUP),
+    ("cluster", GROUP),
+    ("group", GROUP),
+    ("as a group", GROUP),
+    ("without gaps", GROUP),
+    ("with no gaps", GROUP),
+    ("no gaps", GROUP),
+    ("without breaks", GROUP),
+    ("without a break", GROUP),
+    ("without interruption", GROUP),
+    ("uninterrupted", GROUP),
+    ("not spread out", GROUP),
+    ("not scattered", GROUP),
+    ("do not spread", GROUP),
+    ("not split up", GROUP),
+    ("do not split", GROUP),
+    ("compact", GROUP),
+    ("tight", GROUP),
+    ("tightly", GROUP),
+    ("minimise gap", GROUP),
+    ("minimize gap", GROUP),
+    ("minimise the gap", GROUP),
+    ("minimize the gap", GROUP),
+    ("small gap", GROUP),
+    ("few gap", GROUP),
+    ("compactly", GROUP),
+    // --- orderings
+    ("before", BEFORE),
+    ("prior to", BEFORE),
+    ("earlier than", BEFORE),
+    ("ahead of", BEFORE),
+    ("precede", THEN),
+    ("then", THEN),
+    ("and then", THEN),
+    ("followed by", THEN),
+    ("after that", THEN),
+    ("after which", THEN),
+    ("and after that", THEN),
+    ("next", THEN),
+    ("after", AFTER),
+    ("only after", AFTER),
+    ("later than", AFTER),
+    ("subsequent to", AFTER),
+    ("until", UNTIL),
+    ("till", UNTIL),
+    ("til", UNTIL),
+    ("follow", ONCE),
+    ("once", ONCE),
+    ("only once", ONCE),
+    ("as soon as", ONCE),
+    ("when", ONCE),
+    ("wait for", ONCE),
+    (
+        "preceded by",
+        Cue::Order {
+            dir: Dir::Backward,
+            sub: false,
+            time: None,
+        },
+    ),
+    // --- time words
+    ("by", Time(Rel::Deadline)),
+    ("within", Time(Rel::Deadline)),
+    ("within the first", Time(Rel::Deadline)),
+    ("in the first", Time(Rel::Deadline)),
+    ("deadline", Time(Rel::Deadline)),
+    ("due", Time(Rel::Deadline)),
+    ("leave at", Time(Rel::Deadline)),
+    ("go home at", Time(Rel::Deadline)),
+    ("stop at", Time(Rel::Deadline)),
+    ("stop working at", Time(Rel::Deadline)),
+    ("finish at", Time(Rel::Deadline)),
+    ("done at", Time(Rel::Deadline)),
+    ("end at", Time(Rel::Deadline)),
+    ("wait until", Time(Rel::NotBefore)),
+    ("wait till", Time(Rel::NotBefore)),
+    ("between", Time(Rel::Between)),
+    ("from", Time(Rel::From)),
+    ("at", Time(Rel::At)),
+    ("at the latest", Marker(Rel::Deadline)),
+    ("at the earliest", Marker(Rel::NotBefore)),
+    ("or later", Marker(Rel::After)),
+    ("or earlier", Marker(Rel::Before)),
+    ("on", Marker(Rel::After)),
+    ("onwards", Marker(Rel::After)),
+    ("to", To),
+    ("through", To),
+    ("time", TimeFiller),
+    ("t", TimeFiller),
+    ("minute", TimeFiller),
+    ("min", TimeFiller),
+    ("unit", TimeFiller),
+    ("time unit", TimeFiller),
+    ("m", TimeFiller),
+    ("sec", TimeFiller),
+    ("timestep", TimeFiller),
+    ("time step", TimeFiller),
+    ("hour", Hours),
+    ("h", Hours),
+    ("hr", Hours),
+    ("hrs", Hours),
+    ("oclock", Hours),
+    ("o clock", Hours),
+    ("pm", Hours),
+    // --- negation, availability, starting
+    ("not", Neg),
+    ("no", Neg),
+    ("nothing", Neg),
+    ("none", Neg),
+    ("nobody", Neg),
+    ("neither", Neg),
+    ("nor", Neg),
+    ("avoid", Neg),
+    ("never", HardNeg),
+    ("can not", HardNeg),
+    ("under no circumstances", HardNeg),
+    ("by no means", HardNeg),
+    ("unavailable", Unavail),
+    ("away", Unavail),
+    ("busy", Unavail),
+    ("break", Unavail),
+    ("pause", Unavail),
+    ("off", Unavail),
+    ("absent", Unavail),
+    ("out", Unavail),
+    ("out of office", Unavail),
+    ("lunch", Unavail),
+    ("meeting", Unavail),
+    ("occupied", Unavail),
+    ("blocked", Unavail),
+    ("gone", Unavail),
+    ("on leave", Unavail),
+    ("day off", Unavail),
+    ("time off", Unavail),
+    ("free", Free),
+    ("keep", Keep),
+    ("leave", Keep),
+    ("start", StartVerb),
+    ("begin", StartVerb),
+    ("commence", StartVerb),
+    ("kick off", StartVerb),
+    ("arrive", StartVerb),
+    ("come in", StartVerb),
+    ("delivered", StartVerb),
+    ("ready", StartVerb),
+    ("available", StartVerb),
+    // --- hard and soft
+    ("must", Hard),
+    ("have to", Hard),
+    ("has to", Hard),
+    ("had to", Hard),
+    ("need to", Hard),
+    ("=required", Hard),
+    ("=requirement", Hard),
+    ("=mandatory", Hard),
+    ("=compulsory", Hard),
+    ("strictly", Hard),
+    ("strict", Hard),
+    ("always", Hard),
+    ("no matter what", Hard),
+    ("at all costs", Hard),
+    ("without exception", Hard),
+    ("hard constraint", Hard),
+    ("non negotiable", Hard),
+    ("shall", Hard),
+    ("make sure", Hard),
+    ("ensure", Hard),
+    ("guarantee", Hard),
+    ("if possible", Soft(true)),
+    ("if it is possible", Soft(true)),
+    ("where possible", Soft(true)),
+    ("when possible", Soft(true)),
+    ("if you can", Soft(true)),
+    ("if feasible", Soft(true)),
+    ("if convenient", Soft(true)),
+    ("ideally", Soft(true)),
+    ("preferably", Soft(true)),
+    ("try", Soft(true)),
+    ("try to", Soft(true)),
+    ("attempt", Soft(true)),
+    ("soft", Soft(true)),
+    ("optional", Soft(true)),
+    ("nice to have", Soft(true)),
+    ("would be nice", Soft(true)),
+    ("would be good", Soft(true)),
+    ("prefer", Soft(false)),
+    ("would prefer", Soft(false)),
+    ("would rather", Soft(false)),
+    ("rather", Soft(false)),
+    ("would like", Soft(false)),
+    // --- strength
+    ("very important", Strength(5)),
+    ("really important", Strength(5)),
+    ("extremely important", Strength(5)),
+    ("so important", Strength(5)),
+    ("really", Strength(5)),
+    ("strongly", Strength(5)),
+    ("a lot", Strength(5)),
+    ("very much", Strength(5)),
+    ("so much", Strength(5)),
+    ("extremely", Strength(5)),
+    ("absolutely", Strength(5)),
+    ("definitely", Strength(5)),
+    ("crucial", Strength(5)),
+    ("critical", Strength(5)),
+    ("essential", Strength(5)),
+    ("top priority", Strength(5)),
+    ("high priority", Strength(5)),
+    ("highest priority", Strength(5)),
+    ("above all", Strength(5)),
+    ("important", Strength(3)),
+    ("matters", Strength(3)),
+    ("slightly", Strength(1)),
+    ("a little", Strength(1)),
+    ("a bit", Strength(1)),
+    ("somewhat", Strength(1)),
+    ("not important", Strength(1)),
+    ("not very important", Strength(1)),
+    ("not so important", Strength(1)),
+    ("low priority", Strength(1)),
+    ("weight", WeightWord),
+    ("with weight", WeightWord),
+    ("weight of", WeightWord),
+    ("with a weight of", WeightWord),
+    // --- clause conjunctions
+    ("and", Conj),
+    ("or", Conj),
+    ("plus", Conj),
+    ("also", Conj),
+    ("and also", Conj),
+    ("as well as", Conj),
+    ("but", Conj),
+    ("additionally", Conj),
+    ("in addition", Conj),
+    ("moreover", Conj),
+    ("furthermore", Conj),
+    ("while", Conj),
+    ("whereas", Conj),
+    ("however", Conj),
+    ("so", Conj),
+    ("because", Conj),
+    ("since", Conj),
+    // --- the speaker, everything
+    ("i", Speaker),
+    ("me", Speaker),
+    ("myself", Speaker),
+    ("we", Speaker),
+    ("us", Speaker),
+    ("ourselves", Speaker),
+    ("everything", Everything),
+    ("every task", Everything),
+    ("all tasks", Everything),
+    ("all the tasks", Everything),
+    ("all of the tasks", Everything),
+    ("all jobs", Everything),
+    ("all the work", Everything),
+    ("all work", Everything),
+    ("the whole plan", Everything),
+    ("the whole schedule", Everything),
+    ("the entire schedule", Everything),
+    // --- noun-phrase words
+    ("the", Np),
+    ("a", Np),
+    ("an", Np),
+    ("all", Np),
+    ("any", Np),
+    ("every", Np),
+    ("each", Np),
+    ("of", Np),
+    ("task", Np),
+    ("job", Np),
+    ("item", Np),
+    ("step", Np),
+    ("operation", Np),
+    ("activity", Np),
+    ("=ones", Np),
+    ("work", Np),
+    ("part", Np),
+    ("that", Np),
+    ("which", Np),
+    ("who", Np),
+    ("need", Np),
+    ("=needing", Np),
+    ("=require", Np),
+    ("=requires", Np),
+    ("=requiring", Np),
+    ("with", Np),
+    ("using", Np),
+    ("involve", Np),
+    ("its", Np),
+    ("their", Np),
+    ("his", Np),
+    ("her", Np),
+    ("your", Np),
+    ("them", Np),
+    ("those", Np),
+    ("these", Np),
+    ("it", Np),
+    ("they", Np),
+    ("this", Np),
+    ("'s", Np),
+    ("for", Np),
+    ("in", Np),
+    ("belong to", Np),
+    ("assigned to", Np),
+    ("set", Np),
+    ("stuff", Np),
+    ("agent", Np),
+    // --- known words without meaning here
+    ("please", Filler),
+    ("should", Filler),
+    ("would", Filler),
+    ("could", Filler),
+    ("can", Filler),
+    ("will", Filler),
+    ("may", Filler),
+    ("might", Filler),
+    ("be", Filler),
+    ("is", Filler),
+    ("are", Filler),
+    ("am", Filler),
+    ("was", Filler),
+    ("were", Filler),
+    ("been", Filler),
+    ("do", Filler),
+    ("does", Filler),
+    ("did", Filler),
+    ("done", Filler),
+    ("get", Filler),
+    ("got", Filler),
+    ("make", Filler),
+    ("have", Filler),
+    ("has", Filler),
+    ("had", Filler),
+    ("want", Filler),
+    ("like", Filler),
+    ("let", Filler),
+    ("put", Filler),
+    ("go", Filler),
+    ("come", Filler),
+    ("happen", Filler),
+    ("schedule", Filler),
+    ("plan", Filler),
+    ("place", Filler),
+    ("finish", Filler),
+    ("complete", Filler),
+    ("end", Filler),
+    ("handle", Filler),
+    ("perform", Filler),
+    ("execute", Filler),
+    ("run", Filler),
+    ("too", Filler),
+    ("very", Filler),
+    ("more", Filler),
+    ("most", Filler),
+    ("much", Filler),
+    ("as", Filler),
+    ("possible", Filler),
+    ("up", Filler),
+    ("there", Filler),
+    ("only", Filler),
+    ("just", Filler),
+    ("what", Filler),
+    ("if", Filler),
+    ("you", Filler),
+    ("some", Filler),
+    ("other", Filler),
+    ("rest", Filler),
+    ("remaining", Filler),
+    ("whole", Filler),
+    ("entire", Filler),
+    ("own", Filler),
+    ("individual", Filler),
+    ("single", Filler),
+    ("current", Filler),
+    ("relevant", Filler),
+    ("anything", Filler),
+    ("something", Filler),
+    ("thing", Filler),
+    ("ok", Filler),
+    ("okay", Filler),
+    ("thank", Filler),
+    ("think", Filler),
+    ("sure", Filler),
+    ("able", Filler),
+    ("allowed", Filler),
+    ("wait", Filler),
+    ("around", Filler),
+    ("during", Filler),
+    ("slot", Filler),
+    ("period", Filler),
+    ("window", Filler),
+    ("interval", Filler),
+    ("now", Filler),
+    ("take", Filler),
+    ("give", Filler),
+    ("both", Filler),
+    ("same", Filler),
+    ("where", Filler),
+    ("how", Filler),
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn name_variants_cover_spellings() {
+        assert_eq!(name_variants("low_stock"), ["low stock", "lowstock"]);
+        assert_eq!(name_variants("robot1"), ["robot 1", "robot1", "robot one"]);
+        assert_eq!(name_variants("red"), ["red"]);
+    }
+
+    #[test]
+    fn fixed_table_has_no_duplicate_phrases() {
+        let mut dups = Vec::new();
+        for (k, (a, _)) in CUES.iter().enumerate() {
+            for (b, _) in &CUES[k + 1..] {
+                if phrase(a) == phrase(b) {
+                    dups.push(format!("{a:?} / {b:?}"));
+                }
+            }
+        }
+        assert!(dups.is_empty(), "{dups:?}");
+    }
+}

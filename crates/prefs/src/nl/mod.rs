@@ -1,0 +1,347 @@
+//! Natural-language preferences: translators from an English sentence to [`Preference`]s, the
+//! plain-words [`echo`] shown back to the person, and the reading of the `meaning` objects of
+//! `shared/prefs/cases.json` ([`preference_from_meaning`]).
+//!
+//! # The offline translator
+//!
+//! [`OfflineTranslator`] is a small grammar over a lexicon built from the problem; it needs no
+//! network and no model, and it never guesses: what it cannot read completely is a
+//! [`TranslateError::NotUnderstood`] that says what was missing and what was recognised.
+//!
+//! 1. **Tokens** (`token`): lower case, contractions expanded ("don't" → "do not", "I'd" →
+//!    "I would"), "low-stock" → "low stock", "100-120" → "100 to 120", "[100, 120)" →
+//!    "between 100 and 120", "t=150" → "t 150"; numbers as digits or words ("one hundred and
+//!    twenty"). Words compare by a light stem ("delayed" = "delay").
+//! 2. **Lexicon** (`lexicon`), matched longest phrase first:
+//!    - from the problem: feature names and their words ("low stock", "lowstock"), string
+//!      values alone and with their feature ("red", "red assembly", "assembly red"; a value
+//!      that is a common word, such as "A", only with its feature or as a capital letter),
+//!      boolean features by name ("inspection tasks", "tasks that need low-stock parts") and
+//!      negated ("non-inspection", "without low stock"), integer features with a number
+//!      ("priority 2"), agent ids ("robot2", "robot 2", "robot two"), agent kinds and the word
+//!      of numbered ids ("the robot", "the arm": the agent if there is one, ambiguous if there
+//!      are several, part of the name in "robot arm 1"), and for the one human agent "my",
+//!      "the person", "the operator", "the worker"; "I", "me", "we" are the speaker, who is the human agent only when the
+//!      clause names no other tasks ("I'd like the inspection tasks together" is about the
+//!      inspection tasks; "I am not available …" about the human's);
+//!    - fixed cue words: early ("as soon as possible", "asap", "early", "quickly",
+//!      "prioritise", "first", "before anything else"), late ("as late as possible", "delay",
+//!      "postpone", "defer", "later", "for later", "at the end", "last"), group ("together",
+//!      "in one go", "back to back", "in a row", "batch", "consecutively", "one after
+//!      another"), orderings ("before", "prior to", "ahead of", "precede", "then", "followed
+//!      by"; "after", "once", "until", "follow", "as soon as", which put the right side first),
+//!      time words ("by", "before", "no later than", "within", "deadline"; "not before", "no
+//!      earlier than", "after", "from … on", "starting at", "arrive at"; "between … and",
+//!      "from … to"), negations and unavailability ("not", "never", "busy", "away", "on a
+//!      break"), strength words.
+//! 3. **Grammar** (`grammar`): values and times attach to their words, the sentence splits
+//!    into clauses at punctuation and conjunctions (pieces without a kind of their own stay
+//!    with their clause), and each clause gives one preference: one kind, one task set (or
+//!    two for an ordering), its time or window. A chain "A then B then C" (or "C after B
+//!    after A") gives one ordering per link; "delay X until 120" is a release time; "…
+//!    arrive at 120, so don't start … before then" reads "then" as the time said before;
+//!    "keep … free after 200" blocks the time, while a bare "free" is refused (it can mean
+//!    available).
+//!
+//! **Hard or soft:** "must", "have to", "has to", "required", "cannot", "never", "strictly",
+//! "make sure" make a preference hard, but only for the kinds that can be met fully (precede,
+//! avoid, deadline, release); "prefer", "would like", "ideally", "if possible", "try" keep it
+//! soft, and a must-word together with "if possible"/"ideally"/"try" is an error. Without
+//! either a preference is soft. A clause without strength words takes those of the clause
+//! before ("I must have orange by 150 and red by 200": both hard).
+//!
+//! **Weights:** 1 by default; "very important", "really", "strongly", "a lot", "extremely",
+//! "crucial", "top priority" → 5; "important" → 3; "slightly", "a little", "a bit", "not
+//! important" → 1 (the largest said wins); "weight 3" → 3 (overrides the words).
+//!
+//! **Not understood** (each an error naming what is missing): no kind ("make it nicer"); no
+//! tasks; an unknown value ("the purple assembly" lists the known ones); two kinds in one
+//! clause ("together as late as possible"); two values of one feature or sets joined by
+//! "and" (a union, which a selector cannot say); every task ("everything"); a window without
+//! a negation ("do red between 100 and 120"); a latest start; negated early/late/group; a
+//! number that no rule uses; hours and clock times; an ambiguous word; an unknown word inside
+//! a task description ("the final inspection tasks", which would otherwise silently widen the
+//! set to all inspection tasks). Other unknown words are ignored, but listed in every error.
+
+mod grammar;
+mod lexicon;
+mod token;
+
+use prefsched_model::{FeatureValue, Problem};
+use serde_json::Value;
+
+use crate::{PrefError, Preference, Preferences, Selector, Template};
+
+/// What a translator produced for one sentence.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Translation {
+    /// The preferences, in the order the sentence says them (usually one).
+    pub preferences: Vec<Preference>,
+    /// The [`echo`] of each preference, to show the person what was understood.
+    pub echo: Vec<String>,
+}
+
+/// Why a sentence did not become preferences.
+#[derive(thiserror::Error, Debug, Clone, PartialEq)]
+pub enum TranslateError {
+    /// The sentence could not be read completely.
+    #[error(
+        "could not understand \"{sentence}\": {reason}; recognised: {}",
+        list_or_nothing(recognised)
+    )]
+    NotUnderstood {
+        /// The sentence.
+        sentence: String,
+        /// What is missing or wrong.
+        reason: String,
+        /// What was recognised, e.g. `feature assembly = red`, `a time ("by 150")`.
+        recognised: Vec<String>,
+    },
+    /// The preference does not fit the problem (a task set that is empty, say).
+    #[error(transparent)]
+    Invalid(#[from] PrefError),
+}
+
+fn list_or_nothing(items: &[String]) -> String {
+    if items.is_empty() {
+        "nothing".to_string()
+    } else {
+        items.join(", ")
+    }
+}
+
+/// Turns one sentence about a problem into preferences.
+pub trait Translator {
+    /// The preferences `sentence` states about `problem`, each with its echo.
+    fn translate(&self, problem: &Problem, sentence: &str) -> Result<Translation, TranslateError>;
+}
+
+/// The grammar-and-lexicon translator (see the [module documentation](self)); offline and
+/// deterministic.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct OfflineTranslator;
+
+impl Translator for OfflineTranslator {
+    fn translate(&self, problem: &Problem, sentence: &str) -> Result<Translation, TranslateError> {
+        let lexicon = lexicon::Lexicon::new(problem);
+        let preferences = grammar::translate(&lexicon, sentence)?;
+        let echo = preferences
+            .iter()
+            .map(|p| echo(problem, p))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Translation { preferences, echo })
+    }
+}
+
+/// Plain-words echo of one preference, e.g. "tasks with low_stock = true (4 tasks): start as
+/// late as possible, weight 1" or "tasks with agent = human (12 tasks): no task overlaps
+/// [100, 120), hard". Fails when a selector does not fit the problem.
+pub fn echo(problem: &Problem, p: &Preference) -> Result<String, PrefError> {
+    let set = |s: &Selector| -> Result<String, PrefError> {
+        let n = s.resolve(problem)?.len();
+        Ok(format!(
+            "tasks with {s} ({n} task{})",
+            if n == 1 { "" } else { "s" }
+        ))
+    };
+    let what = match &p.template {
+        Template::Early(s) => format!("{}: finish as early as possible", set(s)?),
+        Template::Late(s) => format!("{}: start as late as possible", set(s)?),
+        Template::Group(s) => format!("{}: do close together", set(s)?),
+        Template::Precede { before, after } => {
+            format!("{} end before {} start", set(before)?, set(after)?)
+        }
+        Template::Avoid { tasks, from, to } => {
+            format!("{}: no task overlaps [{from}, {to})", set(tasks)?)
+        }
+        Template::Deadline { tasks, time } => {
+            format!("{}: every task ends by {time}", set(tasks)?)
+        }
+        Template::Release { tasks, time } => {
+            format!("{}: no task starts before {time}", set(tasks)?)
+        }
+    };
+    if p.weight <= 0 {
+        return Err(PrefError::BadWeight(p.weight));
+    }
+    let strength = if p.hard && Preferences::can_be_hard(&p.template) {
+        "hard".to_string()
+    } else {
+        format!("weight {}", p.weight)
+    };
+    Ok(format!("{what}, {strength}"))
+}
+
+/// The canonical form of a selector: nested [`Selector::All`] flattened, parts sorted (agent
+/// first, then features by name) and deduplicated, a single part unwrapped. Translators and
+/// [`preference_from_meaning`] both return it, so equal meanings compare equal.
+pub fn canonical_selector(selector: Selector) -> Selector {
+    fn flatten(s: Selector, out: &mut Vec<Selector>) {
+        match s {
+            Selector::All(parts) => parts.into_iter().for_each(|p| flatten(p, out)),
+            other => out.push(other),
+        }
+    }
+    fn key(s: &Selector) -> (u8, &str, Option<&FeatureValue>) {
+        match s {
+            Selector::Agent(id) => (0, id, None),
+            Selector::Feature { name, value } => (1, name, Some(value)),
+            Selector::All(_) => (2, "", None),
+        }
+    }
+    let mut parts = Vec::new();
+    flatten(selector, &mut parts);
+    parts.sort_by(|a, b| key(a).cmp(&key(b)));
+    parts.dedup();
+    if parts.len() == 1 {
+        parts.remove(0)
+    } else {
+        Selector::All(parts)
+    }
+}
+
+pub(crate) use canonical_selector as canonical;
+
+/// A selector from a JSON object of cases.json: `{"assembly": "red"}` → a feature,
+/// `{"agent": "human"}` → an agent, several keys → [`Selector::All`] (canonical order). A
+/// string `"true"`/`"false"` for a boolean feature is a boolean, a numeric string for an
+/// integer feature an integer (looked up in the problem's values). Unknown features and
+/// agents are [`TranslateError::Invalid`].
+pub fn selector_from_json(problem: &Problem, value: &Value) -> Result<Selector, TranslateError> {
+    let bad = |reason: String| TranslateError::NotUnderstood {
+        sentence: value.to_string(),
+        reason,
+        recognised: vec![],
+    };
+    let obj = value
+        .as_object()
+        .ok_or_else(|| bad("a task selector must be a JSON object".into()))?;
+    if obj.is_empty() {
+        return Err(bad("an empty task selector".into()));
+    }
+    let mut parts = Vec::new();
+    for (key, v) in obj {
+        if key == "agent" {
+            let id = v
+                .as_str()
+                .ok_or_else(|| bad(format!("agent must be a string, got {v}")))?;
+            if problem.agent_index(id).is_none() {
+                return Err(PrefError::UnknownAgent {
+                    id: id.to_string(),
+                    known: problem.agents.iter().map(|a| a.id.clone()).collect(),
+                }
+                .into());
+            }
+            parts.push(Selector::Agent(id.to_string()));
+            continue;
+        }
+        if !problem.feature_names().contains(key) {
+            return Err(PrefError::UnknownFeature {
+                name: key.clone(),
+                known: problem.feature_names(),
+            }
+            .into());
+        }
+        let values = || problem.tasks.iter().filter_map(|t| t.features.get(key));
+        let value = match v {
+            Value::Bool(b) => FeatureValue::Bool(*b),
+            Value::Number(n) => FeatureValue::Int(
+                n.as_i64()
+                    .ok_or_else(|| bad(format!("{key}: {n} is not an integer")))?,
+            ),
+            Value::String(s) => {
+                let is_bool = values().any(|x| matches!(x, FeatureValue::Bool(_)));
+                let is_int = values().any(|x| matches!(x, FeatureValue::Int(_)));
+                match (s.as_str(), s.parse::<i64>()) {
+                    ("true", _) if is_bool => FeatureValue::Bool(true),
+                    ("false", _) if is_bool => FeatureValue::Bool(false),
+                    (_, Ok(n)) if is_int => FeatureValue::Int(n),
+                    _ => FeatureValue::Str(s.clone()),
+                }
+            }
+            other => return Err(bad(format!("{key}: unsupported value {other}"))),
+        };
+        parts.push(Selector::Feature {
+            name: key.clone(),
+            value,
+        });
+    }
+    Ok(canonical(Selector::All(parts)))
+}
+
+/// A preference from a `meaning` object of cases.json: `{"kind": "early"|"late"|"group",
+/// "tasks": {…}}`, `{"kind": "precede", "before": {…}, "after": {…}}`, `{"kind": "avoid",
+/// "tasks": {…}, "start": a, "end": b}`, `{"kind": "deadline"|"release", "tasks": {…},
+/// "time": t}`, with optional `"weight"` (default 1) and `"hard"` (default false); `origin`
+/// is kept as the preference's origin. Every selector is resolved against the problem; a
+/// malformed object is [`TranslateError::NotUnderstood`] with the object as its sentence.
+pub fn preference_from_meaning(
+    problem: &Problem,
+    meaning: &Value,
+    origin: &str,
+) -> Result<Preference, TranslateError> {
+    let bad = |reason: String| TranslateError::NotUnderstood {
+        sentence: meaning.to_string(),
+        reason,
+        recognised: vec![],
+    };
+    let obj = meaning
+        .as_object()
+        .ok_or_else(|| bad("a meaning must be a JSON object".into()))?;
+    let field = |k: &str| obj.get(k).ok_or_else(|| bad(format!("missing \"{k}\"")));
+    let sel = |k: &str| selector_from_json(problem, field(k)?);
+    let int = |k: &str| {
+        field(k)?
+            .as_i64()
+            .ok_or_else(|| bad(format!("\"{k}\" must be an integer")))
+    };
+    let kind = field("kind")?
+        .as_str()
+        .ok_or_else(|| bad("\"kind\" must be a string".into()))?;
+    let template = match kind {
+        "early" => Template::Early(sel("tasks")?),
+        "late" => Template::Late(sel("tasks")?),
+        "group" => Template::Group(sel("tasks")?),
+        "precede" => Template::Precede {
+            before: sel("before")?,
+            after: sel("after")?,
+        },
+        "avoid" => Template::Avoid {
+            tasks: sel("tasks")?,
+            from: int("start")?,
+            to: int("end")?,
+        },
+        "deadline" => Template::Deadline {
+            tasks: sel("tasks")?,
+            time: int("time")?,
+        },
+        "release" => Template::Release {
+            tasks: sel("tasks")?,
+            time: int("time")?,
+        },
+        other => return Err(bad(format!("unknown kind \"{other}\""))),
+    };
+    let weight = match obj.get("weight") {
+        None => 1,
+        Some(w) => w
+            .as_i64()
+            .ok_or_else(|| bad("\"weight\" must be an integer".into()))?,
+    };
+    if weight <= 0 {
+        return Err(PrefError::BadWeight(weight).into());
+    }
+    let hard = match obj.get("hard") {
+        None => false,
+        Some(h) => h
+            .as_bool()
+            .ok_or_else(|| bad("\"hard\" must be true or false".into()))?,
+    };
+    let p = Preference {
+        template,
+        weight,
+        hard,
+        origin: origin.to_string(),
+    };
+    echo(problem, &p)?; // every selector resolves
+    Ok(p)
+}

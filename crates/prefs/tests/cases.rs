@@ -1,0 +1,98 @@
+//! The 12 sentences of shared/prefs/cases.json: solving the case study with each meaning
+//! (makespan ≤ ⌊1.2·217⌋ = 260) brings the kind's metric, computed here on the output schedule
+//! itself, to within 10% of the gap between "without the preference" and "best within bound".
+
+use std::time::Duration;
+
+use prefsched_cp::{cpsat::CpSat, SolveParams};
+use prefsched_model::{check, load_problem, Problem};
+use prefsched_plan::{solve_preferred, PreferredOptions};
+use prefsched_prefs::{preference_from_meaning, Preferences, Template};
+
+fn shared() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared")
+}
+
+/// The metric of cases.json's `about` (lower is better), on start times.
+fn metric(p: &Problem, t: &Template, starts: &[i64]) -> f64 {
+    let end = |i: usize| starts[i] + p.tasks[i].duration;
+    let set = |s: &prefsched_prefs::Selector| s.resolve(p).unwrap();
+    match t {
+        Template::Early(s) => set(s).into_iter().map(end).max().unwrap() as f64,
+        Template::Late(s) => {
+            let v = set(s);
+            -(v.iter().map(|&i| starts[i]).sum::<i64>() as f64) / v.len() as f64
+        }
+        Template::Group(s) => {
+            let v = set(s);
+            let mut total = 0;
+            for &i in &v {
+                for &j in v.iter().filter(|&&j| j != i) {
+                    total += (starts[j] - end(i)).abs();
+                }
+            }
+            total as f64
+        }
+        Template::Precede { before, after } => {
+            let (a, b) = (set(before), set(after));
+            let mut n = 0;
+            for &i in &a {
+                for &j in b.iter().filter(|&&j| j != i) {
+                    n += i64::from(end(i) > starts[j]);
+                }
+            }
+            n as f64
+        }
+        Template::Avoid { tasks, from, to } => set(tasks)
+            .into_iter()
+            .map(|i| (end(i).min(*to) - starts[i].max(*from)).max(0))
+            .sum::<i64>() as f64,
+        Template::Deadline { tasks, time } => set(tasks)
+            .into_iter()
+            .map(|i| (end(i) - time).max(0))
+            .sum::<i64>() as f64,
+        Template::Release { tasks, time } => set(tasks)
+            .into_iter()
+            .map(|i| (time - starts[i]).max(0))
+            .sum::<i64>() as f64,
+    }
+}
+
+#[test]
+fn every_case_reaches_its_target_on_the_case_study() {
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(shared().join("prefs/cases.json")).unwrap())
+            .unwrap();
+    let p = load_problem(&shared().join("bench/case-study.json")).unwrap();
+    let cpsat = CpSat::load().unwrap_or_else(|e| panic!("{e}"));
+    let mut failures = Vec::new();
+    for case in doc["cases"].as_array().unwrap() {
+        let text = case["text"].as_str().unwrap();
+        let pref = preference_from_meaning(&p, &case["meaning"], text).unwrap();
+        let prefs = Preferences::compile(&p, std::slice::from_ref(&pref), 260).unwrap();
+        let options = PreferredOptions {
+            params: SolveParams {
+                time_limit: Some(Duration::from_secs(5)),
+                ..SolveParams::default()
+            },
+            t_opt: Some(217),
+            ..PreferredOptions::default()
+        };
+        let out = solve_preferred(&p, &cpsat, &prefs, &options).unwrap();
+        let starts = out.starts.expect("a schedule");
+        assert!(check(&p, out.schedule.as_ref().unwrap(), Some(260)).is_empty());
+        let got = metric(&p, &pref.template, &starts);
+        let without = case["reference"]["metric_without_preference"]
+            .as_f64()
+            .unwrap();
+        let best = case["reference"]["best_within_bound"].as_f64().unwrap();
+        let target = best + 0.1 * (without - best);
+        eprintln!(
+            "{text:60} metric {got:9.2} target ≤ {target:9.2} (best {best}, without {without})"
+        );
+        if got > target + 1e-9 || (pref.hard && got != 0.0 && best == 0.0) {
+            failures.push(format!("{text}: {got} > {target}"));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}

@@ -1,0 +1,841 @@
+//! The offline natural-language translator: the 12 sentences of shared/prefs/cases.json,
+//! paraphrases of every kind, a different instance with other features and agents, the
+//! sentences it must refuse, and the echo.
+
+use prefsched_model::{load_problem, parse_problem, FeatureValue, Problem};
+use prefsched_prefs::{
+    canonical_selector, echo, preference_from_meaning, selector_from_json, OfflineTranslator,
+    PrefError, Preference, Selector, Template, TranslateError, Translator,
+};
+use serde_json::{json, Value};
+
+fn shared(path: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared")
+        .join(path)
+}
+
+fn case_study() -> Problem {
+    load_problem(&shared("bench/case-study.json")).unwrap()
+}
+
+/// A small instance unlike the case study: stations A/B, a `fragile` flag, an integer
+/// `priority`, the human called "operator" and two robot arms.
+fn cell() -> Problem {
+    let tasks: Vec<Value> = [
+        ("a0", "arm1", "A", false, 1),
+        ("a1", "arm2", "A", true, 2),
+        ("a2", "operator", "A", true, 1),
+        ("b0", "arm1", "B", false, 2),
+        ("b1", "arm2", "B", false, 1),
+        ("b2", "operator", "B", true, 3),
+        ("b3", "operator", "B", false, 1),
+    ]
+    .iter()
+    .map(|(id, agent, station, fragile, priority)| {
+        json!({"id": id, "agent": agent, "duration": 5,
+               "features": {"station": station, "fragile": fragile, "priority": priority}})
+    })
+    .collect();
+    let doc = json!({
+        "name": "cell",
+        "agents": [{"id": "operator", "kind": "human"}, {"id": "arm1", "kind": "robot"},
+                   {"id": "arm2", "kind": "robot"}],
+        "tasks": tasks,
+    });
+    parse_problem(&doc.to_string(), "cell.json").unwrap()
+}
+
+fn feature(name: &str, value: FeatureValue) -> Selector {
+    Selector::Feature {
+        name: name.into(),
+        value,
+    }
+}
+
+fn s(name: &str, v: &str) -> Selector {
+    feature(name, FeatureValue::Str(v.into()))
+}
+
+fn b(name: &str, v: bool) -> Selector {
+    feature(name, FeatureValue::Bool(v))
+}
+
+fn agent(id: &str) -> Selector {
+    Selector::Agent(id.into())
+}
+
+fn all(parts: Vec<Selector>) -> Selector {
+    canonical_selector(Selector::All(parts))
+}
+
+fn translate(p: &Problem, sentence: &str) -> Vec<Preference> {
+    match OfflineTranslator.translate(p, sentence) {
+        Ok(t) => {
+            assert_eq!(t.echo.len(), t.preferences.len());
+            t.preferences
+        }
+        Err(e) => panic!("{sentence:?}: {e}"),
+    }
+}
+
+/// The one preference of a sentence.
+fn one(p: &Problem, sentence: &str) -> Preference {
+    let mut v = translate(p, sentence);
+    assert_eq!(v.len(), 1, "{sentence:?} gave {v:#?}");
+    v.remove(0)
+}
+
+fn refused(p: &Problem, sentence: &str) -> TranslateError {
+    match OfflineTranslator.translate(p, sentence) {
+        Ok(t) => panic!("{sentence:?} should be refused, gave {:#?}", t.preferences),
+        Err(e) => e,
+    }
+}
+
+/// Check (sentence, template, hard) triples; all failures are reported together.
+fn check_all(p: &Problem, table: &[(&str, Template, bool)]) {
+    let mut failures = Vec::new();
+    for (sentence, expected, hard) in table {
+        match OfflineTranslator.translate(p, sentence) {
+            Ok(t) if t.preferences.len() == 1 => {
+                let got = &t.preferences[0];
+                if &got.template != expected || got.hard != *hard {
+                    failures.push(format!(
+                        "{sentence:?}: got {:?} hard={}, expected {expected:?} hard={hard}",
+                        got.template, got.hard
+                    ));
+                }
+            }
+            Ok(t) => failures.push(format!("{sentence:?}: got {:?}", t.preferences)),
+            Err(e) => failures.push(format!("{sentence:?}: {e}")),
+        }
+    }
+    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+}
+
+#[test]
+fn the_twelve_sentences_of_cases_json_translate_to_their_meaning() {
+    let p = case_study();
+    let doc: Value =
+        serde_json::from_str(&std::fs::read_to_string(shared("prefs/cases.json")).unwrap())
+            .unwrap();
+    let cases = doc["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 12);
+    for case in cases {
+        let text = case["text"].as_str().unwrap();
+        let expected = preference_from_meaning(&p, &case["meaning"], text).unwrap();
+        let got = one(&p, text);
+        assert_eq!(got.template, expected.template, "{text}");
+        assert_eq!(got.hard, expected.hard, "{text}");
+        assert_eq!(got.weight, expected.weight, "{text}");
+        assert_eq!(got.origin, text);
+    }
+}
+
+#[test]
+fn paraphrases_of_early() {
+    let p = case_study();
+    check_all(
+        &p,
+        &[
+            (
+                "Please get the green tasks out of the way quickly.",
+                Template::Early(s("assembly", "green")),
+                false,
+            ),
+            (
+                "Prioritise the orange assembly.",
+                Template::Early(s("assembly", "orange")),
+                false,
+            ),
+            (
+                "I want the red ones done asap",
+                Template::Early(s("assembly", "red")),
+                false,
+            ),
+            (
+                "Robot 3 should finish its blue tasks first.",
+                Template::Early(all(vec![agent("robot3"), s("assembly", "blue")])),
+                false,
+            ),
+            (
+                "Do the inspection tasks before anything else.",
+                Template::Early(b("inspection", true)),
+                false,
+            ),
+        ],
+    );
+}
+
+#[test]
+fn paraphrases_of_late() {
+    let p = case_study();
+    check_all(
+        &p,
+        &[
+            (
+                "Postpone the inspection tasks as much as possible.",
+                Template::Late(b("inspection", true)),
+                false,
+            ),
+            (
+                "Leave the low stock tasks for later.",
+                Template::Late(b("low_stock", true)),
+                false,
+            ),
+            (
+                "The blue assembly can wait until the end.",
+                Template::Late(s("assembly", "blue")),
+                false,
+            ),
+            (
+                "Push back my tasks, please.",
+                Template::Late(agent("human")),
+                false,
+            ),
+            (
+                "Defer the tasks without low-stock parts.",
+                Template::Late(b("low_stock", false)),
+                false,
+            ),
+        ],
+    );
+}
+
+#[test]
+fn paraphrases_of_group() {
+    let p = case_study();
+    check_all(
+        &p,
+        &[
+            (
+                "Batch the low-stock tasks.",
+                Template::Group(b("low_stock", true)),
+                false,
+            ),
+            (
+                "Do the red tasks back to back.",
+                Template::Group(s("assembly", "red")),
+                false,
+            ),
+            (
+                "Could the inspections happen one after another?",
+                Template::Group(b("inspection", true)),
+                false,
+            ),
+            (
+                "I'd like my tasks in a row",
+                Template::Group(agent("human")),
+                false,
+            ),
+            (
+                "Keep the blue assembly tasks close to each other",
+                Template::Group(s("assembly", "blue")),
+                false,
+            ),
+        ],
+    );
+}
+
+#[test]
+fn paraphrases_of_precede() {
+    let p = case_study();
+    let order = |a: Selector, b: Selector| Template::Precede {
+        before: a,
+        after: b,
+    };
+    let (red, green, blue, orange) = (
+        s("assembly", "red"),
+        s("assembly", "green"),
+        s("assembly", "blue"),
+        s("assembly", "orange"),
+    );
+    check_all(
+        &p,
+        &[
+            (
+                "Do the blue tasks after the green ones.",
+                order(green.clone(), blue.clone()),
+                false,
+            ),
+            (
+                "Finish the inspection tasks prior to the low stock ones.",
+                order(b("inspection", true), b("low_stock", true)),
+                false,
+            ),
+            (
+                "First the orange assembly, then the red one.",
+                order(orange.clone(), red.clone()),
+                false,
+            ),
+            (
+                "Don't start the blue tasks until the green tasks are done.",
+                order(green.clone(), blue.clone()),
+                false,
+            ),
+            (
+                "After the red tasks, do the green ones.",
+                order(red.clone(), green.clone()),
+                false,
+            ),
+            (
+                "The blue assembly must come after the green assembly.",
+                order(green.clone(), blue.clone()),
+                true,
+            ),
+            (
+                "I don't want blue before orange.",
+                order(orange, blue),
+                false,
+            ),
+        ],
+    );
+}
+
+#[test]
+fn paraphrases_of_avoid() {
+    let p = case_study();
+    let avoid = |t: Selector, from, to| Template::Avoid { tasks: t, from, to };
+    check_all(
+        &p,
+        &[
+            (
+                "I'm on a break from 100 to 120.",
+                avoid(agent("human"), 100, 120),
+                false,
+            ),
+            (
+                "Nothing for me between 60 and 80, please.",
+                avoid(agent("human"), 60, 80),
+                false,
+            ),
+            (
+                "Keep the robot 1 tasks out of the window 100-120.",
+                avoid(agent("robot1"), 100, 120),
+                false,
+            ),
+            (
+                "I cannot work between one hundred and one hundred and twenty.",
+                avoid(agent("human"), 100, 120),
+                true,
+            ),
+            (
+                "The operator is busy during [30, 45).",
+                avoid(agent("human"), 30, 45),
+                false,
+            ),
+        ],
+    );
+}
+
+#[test]
+fn paraphrases_of_deadline() {
+    let p = case_study();
+    let by = |t: Selector, time| Template::Deadline { tasks: t, time };
+    check_all(
+        &p,
+        &[
+            (
+                "The orange tasks have to be finished no later than 150.",
+                by(s("assembly", "orange"), 150),
+                true,
+            ),
+            (
+                "Get red done by t=150",
+                by(s("assembly", "red"), 150),
+                false,
+            ),
+            (
+                "All blue tasks should end before 200.",
+                by(s("assembly", "blue"), 200),
+                false,
+            ),
+            (
+                "The deadline for the green assembly is 180.",
+                by(s("assembly", "green"), 180),
+                false,
+            ),
+            (
+                "Orange within 150 minutes, strictly.",
+                by(s("assembly", "orange"), 150),
+                true,
+            ),
+            (
+                "I'm not available after two hundred.",
+                by(agent("human"), 200),
+                false,
+            ),
+            (
+                "Keep my afternoon free after 200.",
+                by(agent("human"), 200),
+                false,
+            ),
+            ("I have to leave at 200.", by(agent("human"), 200), true),
+        ],
+    );
+}
+
+#[test]
+fn paraphrases_of_release() {
+    let p = case_study();
+    let from = |t: Selector, time| Template::Release { tasks: t, time };
+    let low = || b("low_stock", true);
+    check_all(
+        &p,
+        &[
+            (
+                "The low stock tasks can't begin before 120.",
+                from(low(), 120),
+                true,
+            ),
+            (
+                "Start the inspection tasks no earlier than 60.",
+                from(b("inspection", true), 60),
+                false,
+            ),
+            ("Low-stock work only from 120 on.", from(low(), 120), false),
+            (
+                "Wait until ninety before starting the green tasks.",
+                from(s("assembly", "green"), 90),
+                false,
+            ),
+            (
+                "The parts for the low stock tasks arrive at 120.",
+                from(low(), 120),
+                false,
+            ),
+            (
+                "I'm not available before 50.",
+                from(agent("human"), 50),
+                false,
+            ),
+            // a delay "until" a time is a release time
+            (
+                "Hold off on the low stock tasks until 120.",
+                from(low(), 120),
+                false,
+            ),
+            (
+                "Postpone the low stock tasks until after 120.",
+                from(low(), 120),
+                false,
+            ),
+            // "then" is the time said before
+            (
+                "Low-stock parts come in at 120, so don't start those tasks before then.",
+                from(low(), 120),
+                false,
+            ),
+        ],
+    );
+}
+
+#[test]
+fn several_preferences_in_one_sentence() {
+    let p = case_study();
+    let v = translate(&p, "Finish red first and delay the low-stock tasks.");
+    let t: Vec<&Template> = v.iter().map(|p| &p.template).collect();
+    assert_eq!(
+        t,
+        [
+            &Template::Early(s("assembly", "red")),
+            &Template::Late(b("low_stock", true))
+        ]
+    );
+    // A clause without tasks is about the tasks of the clause before.
+    let v = translate(&p, "Do the green tasks early, but not after 150.");
+    assert_eq!(v[0].template, Template::Early(s("assembly", "green")));
+    assert_eq!(
+        v[1].template,
+        Template::Deadline {
+            tasks: s("assembly", "green"),
+            time: 150
+        }
+    );
+    // Strength words carry to the clauses after them.
+    let v = translate(&p, "I must have orange done by 150 and blue by 200.");
+    assert_eq!(v.len(), 2);
+    assert!(v.iter().all(|p| p.hard));
+    assert_eq!(
+        v[1].template,
+        Template::Deadline {
+            tasks: s("assembly", "blue"),
+            time: 200
+        }
+    );
+    let v = translate(&p, "Delay red; make sure the blue tasks are done by 180.");
+    assert!(!v[0].hard && v[1].hard);
+    // chains of orderings
+    let order = |a: &str, b: &str| Template::Precede {
+        before: s("assembly", a),
+        after: s("assembly", b),
+    };
+    for sentence in [
+        "Do red, then green, then blue.",
+        "red before green before blue",
+        "Blue after green after red.",
+    ] {
+        let mut t: Vec<Template> = translate(&p, sentence)
+            .into_iter()
+            .map(|p| p.template)
+            .collect();
+        t.sort_by_key(|t| format!("{t:?}"));
+        let mut expected = vec![order("red", "green"), order("green", "blue")];
+        expected.sort_by_key(|t| format!("{t:?}"));
+        assert_eq!(t, expected, "{sentence}");
+    }
+    // "before that" keeps the earlier time and applies it to the later clause
+    let v = translate(&p, "Finish red by 100, and before that do green.");
+    assert_eq!(
+        v.iter().map(|p| &p.template).collect::<Vec<_>>(),
+        [
+            &Template::Deadline {
+                tasks: s("assembly", "red"),
+                time: 100
+            },
+            &Template::Deadline {
+                tasks: s("assembly", "green"),
+                time: 100
+            }
+        ]
+    );
+}
+
+#[test]
+fn weights_and_hardness() {
+    let p = case_study();
+    let w = |sentence: &str| one(&p, sentence).weight;
+    assert_eq!(
+        w("It is very important that the red tasks finish early."),
+        5
+    );
+    assert_eq!(w("I'd really like the inspection tasks together."), 5);
+    assert_eq!(w("Delay the blue tasks, it's important."), 3);
+    assert_eq!(w("Slightly delay the blue tasks."), 1);
+    assert_eq!(w("Delay the green tasks, weight 3."), 3);
+    assert_eq!(w("Delay the green tasks."), 1);
+    // hard only for the kinds that can be met fully
+    assert!(!one(&p, "If possible, finish the orange tasks by 150.").hard);
+    assert!(one(&p, "The orange tasks must be done by 150.").hard);
+    assert!(!one(&p, "Red must be finished as soon as possible.").hard);
+    assert!(one(&p, "Never schedule my tasks between 100 and 120.").hard);
+    let e = refused(&p, "Ideally the orange tasks must be done by 150.");
+    assert!(e.to_string().contains("both hard"), "{e}");
+    assert!(matches!(
+        refused(&p, "Delay the green tasks, weight 0."),
+        TranslateError::Invalid(PrefError::BadWeight(0))
+    ));
+}
+
+#[test]
+fn another_instance_with_other_features_and_agents() {
+    let p = cell();
+    let order = |a: Selector, b: Selector| Template::Precede {
+        before: a,
+        after: b,
+    };
+    check_all(
+        &p,
+        &[
+            (
+                "Do the fragile tasks as early as possible.",
+                Template::Early(b("fragile", true)),
+                false,
+            ),
+            (
+                "Station B tasks should come after station A tasks.",
+                order(s("station", "A"), s("station", "B")),
+                false,
+            ),
+            (
+                "I'm away between 30 and 50.",
+                Template::Avoid {
+                    tasks: agent("operator"),
+                    from: 30,
+                    to: 50,
+                },
+                false,
+            ),
+            (
+                "The person is unavailable from 10 to 20.",
+                Template::Avoid {
+                    tasks: agent("operator"),
+                    from: 10,
+                    to: 20,
+                },
+                false,
+            ),
+            (
+                "Arm one should do its tasks back to back.",
+                Template::Group(agent("arm1")),
+                false,
+            ),
+            (
+                "Non-fragile tasks can wait until the end.",
+                Template::Late(b("fragile", false)),
+                false,
+            ),
+            (
+                "The operator must finish the fragile tasks by 40.",
+                Template::Deadline {
+                    tasks: all(vec![agent("operator"), b("fragile", true)]),
+                    time: 40,
+                },
+                true,
+            ),
+            (
+                "Delay the A tasks.",
+                Template::Late(s("station", "A")),
+                false,
+            ),
+            (
+                "Priority 3 tasks first, please.",
+                Template::Early(feature("priority", FeatureValue::Int(3))),
+                false,
+            ),
+            (
+                "arm2's station-B jobs must not start before 25.",
+                Template::Release {
+                    tasks: all(vec![agent("arm2"), s("station", "B")]),
+                    time: 25,
+                },
+                true,
+            ),
+        ],
+    );
+    // The case study's words mean nothing here.
+    let e = refused(&p, "Finish the red assembly first.").to_string();
+    assert!(e.contains("red") && e.contains("station (A, B)"), "{e}");
+    let e = refused(&p, "Finish robot1's tasks first.").to_string();
+    assert!(
+        e.contains("robot1") && e.contains("operator, arm1, arm2"),
+        "{e}"
+    );
+    let e = refused(&p, "Do station C first.").to_string();
+    assert!(
+        e.contains("unknown station \"C\"") && e.contains("A, B"),
+        "{e}"
+    );
+    // two robots: "the robot", "the arms" do not pick one; next to an id they are its name
+    let e = refused(&p, "The robot should do its tasks early.").to_string();
+    assert!(e.contains("arm1, arm2"), "{e}");
+    let e = refused(&p, "The arms should do station A early.").to_string();
+    assert!(
+        e.contains("\"arms\" is ambiguous") && e.contains("arm1, arm2"),
+        "{e}"
+    );
+    assert_eq!(
+        one(&p, "Robot arm 1 should start late.").template,
+        Template::Late(agent("arm1"))
+    );
+    let e = refused(&p, "Do the heavy tasks first.").to_string();
+    assert!(
+        e.contains("unknown word \"heavy\" in a task description"),
+        "{e}"
+    );
+}
+
+#[test]
+fn unknown_and_unsupported_sentences_are_refused_with_what_was_recognised() {
+    let p = case_study();
+    let not_understood = |sentence: &str| match refused(&p, sentence) {
+        e @ TranslateError::NotUnderstood { .. } => e,
+        e => panic!("{sentence:?}: expected NotUnderstood, got {e:?}"),
+    };
+    let e = not_understood("Make it nicer");
+    let msg = e.to_string();
+    assert!(
+        msg.starts_with("could not understand \"Make it nicer\""),
+        "{msg}"
+    );
+    assert!(msg.contains("no kind") && msg.contains("no tasks"), "{msg}");
+    assert!(
+        msg.contains("nicer") && msg.ends_with("recognised: nothing"),
+        "{msg}"
+    );
+
+    let msg = not_understood("Finish the purple assembly first").to_string();
+    assert!(msg.contains("unknown assembly \"purple\""), "{msg}");
+    assert!(msg.contains("red, green, orange, blue"), "{msg}");
+    assert!(
+        msg.contains("recognised: ") && msg.contains("early (\"first\")"),
+        "{msg}"
+    );
+
+    let msg = not_understood("Finish purple first").to_string();
+    assert!(
+        msg.contains("no tasks named") && msg.contains("purple"),
+        "{msg}"
+    );
+    assert!(msg.contains("assembly (red, green, orange, blue)"), "{msg}");
+
+    let e = not_understood("Do the red tasks together as late as possible.");
+    let TranslateError::NotUnderstood {
+        reason, recognised, ..
+    } = &e
+    else {
+        unreachable!()
+    };
+    assert!(
+        reason.contains("two kinds") && reason.contains("group"),
+        "{e}"
+    );
+    assert!(
+        recognised.contains(&"feature assembly = red".to_string()),
+        "{recognised:?}"
+    );
+    let e = not_understood("Delay the red tasks by 150.").to_string();
+    assert!(
+        e.contains("two kinds")
+            && e.ends_with(
+                "recognised: late (\"Delay\"), feature assembly = red, a deadline 150 (\"by 150\")"
+            ),
+        "{e}"
+    );
+
+    for (sentence, needle) in [
+        ("Do the red tasks between 100 and 120.", "stay out of it"),
+        ("Finish the red and green tasks first.", "several task sets"),
+        ("Finish the red blue tasks first.", "no task has both"),
+        ("Finish everything early.", "every task"),
+        ("I'm busy.", "needs a time window"),
+        ("Do blue before.", "needs tasks on both sides"),
+        ("Start red before 100.", "latest start"),
+        ("Finish red by 10:30.", "10:30"),
+        ("Finish the red tasks by 2 pm.", "not converted"),
+        ("Do the red tasks 3 times first.", "number 3"),
+        ("Don't delay the red tasks.", "negated late"),
+        ("Orange by time 150 before 200.", "several times"),
+        ("Green before blue after red.", "more than one ordering"),
+        (
+            "I'm free after 200.",
+            "\"free\" can mean available or blocked",
+        ),
+        (
+            "Do the final inspection tasks last.",
+            "unknown word \"final\"",
+        ),
+    ] {
+        let msg = not_understood(sentence).to_string();
+        assert!(msg.contains(sentence), "{msg}");
+        assert!(msg.contains(needle), "{sentence:?}: {msg}");
+    }
+
+    // A task set that fits the grammar but not the problem: robot1 does no inspection.
+    match refused(&p, "robot1's inspection tasks early") {
+        TranslateError::Invalid(PrefError::EmptySet(what)) => {
+            assert!(
+                what.contains("robot1") && what.contains("inspection"),
+                "{what}"
+            )
+        }
+        e => panic!("expected an empty set, got {e:?}"),
+    }
+}
+
+#[test]
+fn echo_names_the_set_its_size_and_the_strength() {
+    let p = case_study();
+    let pref = |template, weight, hard| Preference {
+        template,
+        weight,
+        hard,
+        origin: "test".into(),
+    };
+    assert_eq!(
+        echo(&p, &pref(Template::Late(b("low_stock", true)), 1, false)).unwrap(),
+        "tasks with low_stock = true (4 tasks): start as late as possible, weight 1"
+    );
+    let avoid = Template::Avoid {
+        tasks: agent("human"),
+        from: 100,
+        to: 120,
+    };
+    assert_eq!(
+        echo(&p, &pref(avoid, 1, true)).unwrap(),
+        "tasks with agent = human (12 tasks): no task overlaps [100, 120), hard"
+    );
+    let red2 = all(vec![s("assembly", "red"), agent("robot2")]);
+    let n = red2.resolve(&p).unwrap().len();
+    assert_eq!(
+        echo(&p, &pref(Template::Early(red2), 5, false)).unwrap(),
+        format!("tasks with agent = robot2 and assembly = red ({n} tasks): finish as early as possible, weight 5")
+    );
+    let order = Template::Precede {
+        before: s("assembly", "green"),
+        after: s("assembly", "blue"),
+    };
+    assert_eq!(
+        echo(&p, &pref(order, 2, false)).unwrap(),
+        "tasks with assembly = green (11 tasks) end before tasks with assembly = blue (11 tasks) start, weight 2"
+    );
+    // early cannot be hard: the echo shows its weight
+    assert!(echo(&p, &pref(Template::Group(agent("robot1")), 3, true))
+        .unwrap()
+        .ends_with("do close together, weight 3"));
+    assert!(matches!(
+        echo(
+            &p,
+            &pref(Template::Early(s("assembly", "purple")), 1, false)
+        ),
+        Err(PrefError::EmptySet(_))
+    ));
+    // The translator's echo is the same function's.
+    let t = OfflineTranslator
+        .translate(&p, "All orange tasks must be done by time 150.")
+        .unwrap();
+    assert_eq!(
+        t.echo,
+        ["tasks with assembly = orange (11 tasks): every task ends by 150, hard"]
+    );
+}
+
+#[test]
+fn meanings_from_json() {
+    let p = case_study();
+    // a string "true" for a boolean feature is the boolean
+    let m = json!({"kind": "late", "tasks": {"low_stock": "true"}, "weight": 4});
+    let pref = preference_from_meaning(&p, &m, "x").unwrap();
+    assert_eq!(pref.template, Template::Late(b("low_stock", true)));
+    assert_eq!(
+        (pref.weight, pref.hard, pref.origin.as_str()),
+        (4, false, "x")
+    );
+    // several keys, in either order, give the same canonical selector
+    let a = selector_from_json(&p, &json!({"assembly": "red", "agent": "robot2"})).unwrap();
+    let c = selector_from_json(&p, &json!({"agent": "robot2", "assembly": "red"})).unwrap();
+    assert_eq!(a, c);
+    assert_eq!(
+        a,
+        Selector::All(vec![agent("robot2"), s("assembly", "red")])
+    );
+    assert!(matches!(
+        selector_from_json(&p, &json!({"colour": "red"})),
+        Err(TranslateError::Invalid(PrefError::UnknownFeature { .. }))
+    ));
+    assert!(matches!(
+        selector_from_json(&p, &json!({"agent": "robot9"})),
+        Err(TranslateError::Invalid(PrefError::UnknownAgent { .. }))
+    ));
+    let e = preference_from_meaning(
+        &p,
+        &json!({"kind": "deadline", "tasks": {"assembly": "red"}}),
+        "x",
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("missing \"time\""), "{e}");
+    let e = preference_from_meaning(
+        &p,
+        &json!({"kind": "soon", "tasks": {"assembly": "red"}}),
+        "x",
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("unknown kind"), "{e}");
+    // an instance with integer features
+    let q = cell();
+    assert_eq!(
+        selector_from_json(&q, &json!({"priority": "2"})).unwrap(),
+        feature("priority", FeatureValue::Int(2))
+    );
+}
