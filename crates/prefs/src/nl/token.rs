@@ -308,78 +308,55 @@ pub(crate) fn parse_number(tokens: &[Token], i: usize) -> Option<(i64, usize)> {
     Some((total + current, j))
 }
 
+/// Number words zero … nineteen.
+const NUMBER_WORDS: [&str; 20] = [
+    "zero",
+    "one",
+    "two",
+    "three",
+    "four",
+    "five",
+    "six",
+    "seven",
+    "eight",
+    "nine",
+    "ten",
+    "eleven",
+    "twelve",
+    "thirteen",
+    "fourteen",
+    "fifteen",
+    "sixteen",
+    "seventeen",
+    "eighteen",
+    "nineteen",
+];
+/// Number words twenty … ninety.
+const TENS: [&str; 8] = [
+    "twenty", "thirty", "forty", "fifty", "sixty", "seventy", "eighty", "ninety",
+];
+
 /// zero … nineteen.
 fn small_number(w: &str) -> Option<i64> {
-    const WORDS: [&str; 20] = [
-        "zero",
-        "one",
-        "two",
-        "three",
-        "four",
-        "five",
-        "six",
-        "seven",
-        "eight",
-        "nine",
-        "ten",
-        "eleven",
-        "twelve",
-        "thirteen",
-        "fourteen",
-        "fifteen",
-        "sixteen",
-        "seventeen",
-        "eighteen",
-        "nineteen",
-    ];
-    WORDS.iter().position(|&x| x == w).map(|p| p as i64)
+    NUMBER_WORDS.iter().position(|&x| x == w).map(|p| p as i64)
 }
 
 /// twenty … ninety.
 fn tens(w: &str) -> Option<i64> {
-    const WORDS: [&str; 8] = [
-        "twenty", "thirty", "forty", "fifty", "sixty", "seventy", "eighty", "ninety",
-    ];
-    WORDS
-        .iter()
+    TENS.iter()
         .position(|&x| x == w)
         .map(|p| (p as i64 + 2) * 10)
 }
 
 /// The number words of `n` (0 ≤ n < 100), for agent ids such as "robot two".
 pub(crate) fn number_words(n: u32) -> Option<String> {
-    const UNITS: [&str; 20] = [
-        "zero",
-        "one",
-        "two",
-        "three",
-        "four",
-        "five",
-        "six",
-        "seven",
-        "eight",
-        "nine",
-        "ten",
-        "eleven",
-        "twelve",
-        "thirteen",
-        "fourteen",
-        "fifteen",
-        "sixteen",
-        "seventeen",
-        "eighteen",
-        "nineteen",
-    ];
-    const TENS: [&str; 8] = [
-        "twenty", "thirty", "forty", "fifty", "sixty", "seventy", "eighty", "ninety",
-    ];
     match n {
-        0..=19 => Some(UNITS[n as usize].to_string()),
+        0..=19 => Some(NUMBER_WORDS[n as usize].to_string()),
         20..=99 if n.is_multiple_of(10) => Some(TENS[(n / 10 - 2) as usize].to_string()),
         20..=99 => Some(format!(
             "{} {}",
             TENS[(n / 10 - 2) as usize],
-            UNITS[(n % 10) as usize]
+            NUMBER_WORDS[(n % 10) as usize]
         )),
         _ => None,
     }
