@@ -91,6 +91,19 @@ enum Command {
     },
     /// Algorithm 1: the optimal makespan, then k rounds of diverse plans within ⌊α·t_opt⌋.
     Diverse(diverse_cmd::DiverseArgs),
+    /// What each preference costs in a given schedule (and whether the schedule is valid).
+    Explain {
+        /// Instance JSON file.
+        instance: PathBuf,
+        /// A schedule JSON file (as written by `solve --json`).
+        schedule: PathBuf,
+        /// A preference in plain words (repeatable).
+        #[arg(long, value_name = "TEXT")]
+        prefer: Vec<String>,
+        /// Preferences as typed templates (JSON list).
+        #[arg(long, value_name = "FILE")]
+        prefs: Option<PathBuf>,
+    },
     /// Only check an instance file; print every problem found.
     Validate {
         /// Instance JSON file.
@@ -157,6 +170,12 @@ fn run(cli: Cli) -> Result<ExitCode> {
             alpha,
         ),
         Command::Diverse(args) => diverse_cmd::run(&args),
+        Command::Explain {
+            instance,
+            schedule,
+            prefer,
+            prefs,
+        } => explain(&instance, &schedule, &prefer, prefs.as_deref()),
     }
 }
 
@@ -395,5 +414,57 @@ fn solve(
         eprintln!("wrote {}", path.display());
     }
     let _ = stop;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `prefsched explain`: the checker's verdict and each preference's penalty on a schedule.
+fn explain(
+    instance: &std::path::Path,
+    schedule_path: &std::path::Path,
+    prefer: &[String],
+    prefs_file: Option<&std::path::Path>,
+) -> Result<ExitCode> {
+    let p = load(instance)?;
+    let text = std::fs::read_to_string(schedule_path)
+        .map_err(|e| bad(format!("could not read {}: {e}", schedule_path.display())))?;
+    let schedule: prefsched_model::Schedule = serde_json::from_str(&text).map_err(|e| {
+        bad(format!(
+            "{}:{}:{}: not a schedule: {e}",
+            schedule_path.display(),
+            e.line(),
+            e.column()
+        ))
+    })?;
+    let violations = prefsched_model::check(&p, &schedule, None);
+    if !violations.is_empty() {
+        let list: Vec<String> = violations.iter().map(|v| format!("  {v}")).collect();
+        return Err(bad(format!(
+            "{} is not a valid schedule of {}:\n{}",
+            schedule_path.display(),
+            p.name,
+            list.join("\n")
+        )));
+    }
+    let starts = schedule.starts(&p).ok_or_else(|| {
+        bad(format!(
+            "{} does not list every task once",
+            schedule_path.display()
+        ))
+    })?;
+    let preferences = prefs_cmd::gather(&p, prefer, prefs_file)?;
+    let compiled = prefsched_prefs::Preferences::compile(&p, &preferences, schedule.makespan)
+        .map_err(|e| bad(e.to_string()))?;
+    println!(
+        "{}: valid schedule of {}, makespan {}",
+        schedule_path.display(),
+        p.name,
+        schedule.makespan
+    );
+    for (line, v) in prefs_cmd::echo_lines(&p, &preferences)
+        .iter()
+        .zip(compiled.values(&starts))
+    {
+        println!("  {line}: penalty {v}");
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -554,3 +554,54 @@ fn unintelligible_preferences_are_bad_input() {
         text(&out.stderr)
     );
 }
+
+#[test]
+fn explain_reports_the_penalties_of_a_written_schedule() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("s.json");
+    let sentence = "Finish assembly red as soon as possible.";
+    let out = run(&[
+        "solve",
+        case_study().to_str().unwrap(),
+        "--prefer",
+        sentence,
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let out = run(&[
+        "explain",
+        case_study().to_str().unwrap(),
+        json.to_str().unwrap(),
+        "--prefer",
+        sentence,
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let expected = format!("penalty {}", doc["penalties"][sentence]);
+    assert!(
+        text(&out.stdout).contains(&expected),
+        "{} vs {expected}",
+        text(&out.stdout)
+    );
+    // A schedule that breaks a precedence is refused with the checker's words.
+    let mut broken = doc.clone();
+    for t in broken["tasks"].as_array_mut().unwrap() {
+        t["start"] = 0.into();
+    }
+    std::fs::write(&json, broken.to_string()).unwrap();
+    let out = run(&[
+        "explain",
+        case_study().to_str().unwrap(),
+        json.to_str().unwrap(),
+        "--prefer",
+        sentence,
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("not a valid schedule"),
+        "{}",
+        text(&out.stderr)
+    );
+}
