@@ -31,6 +31,10 @@ pub trait ObjectiveTerms {
     fn add_to(&self, problem: &Problem, sm: &mut ScheduleModel) -> Result<LinearExpr, PlanError>;
     /// Σ w·λ computed directly on start times (must equal the lowered expression's value).
     fn evaluate(&self, problem: &Problem, starts: &[i64]) -> i64;
+    /// The hard requirements that start times break, in words (none by default).
+    fn violations(&self, _problem: &Problem, _starts: &[i64]) -> Vec<String> {
+        Vec::new()
+    }
 }
 
 /// A limit for one solve.
@@ -248,6 +252,7 @@ pub fn makespan_bound(alpha: f64, t: i64) -> i64 {
 
 struct Collector<'p> {
     problem: &'p Problem,
+    terms: Option<&'p dyn ObjectiveTerms>,
     bound: Option<i64>,
     seen: HashSet<Vec<i64>>,
     all: Vec<Plan>,
@@ -266,6 +271,16 @@ impl Collector<'_> {
             return Err(PlanError::InvalidSchedule {
                 backend: self.backend,
                 violations,
+            });
+        }
+        let broken = self
+            .terms
+            .map(|t| t.violations(self.problem, starts))
+            .unwrap_or_default();
+        if !broken.is_empty() {
+            return Err(PlanError::HardPreferenceBroken {
+                backend: self.backend,
+                violations: broken,
             });
         }
         self.seen.insert(starts.to_vec());
@@ -301,6 +316,7 @@ pub fn diverse(
     let penalty = |starts: &[i64]| terms.map_or(0, |t| t.evaluate(problem, starts));
     let mut col = Collector {
         problem,
+        terms,
         bound: None,
         seen: HashSet::new(),
         all: Vec::new(),

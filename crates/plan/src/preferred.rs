@@ -112,6 +112,13 @@ pub fn solve_preferred(
                 violations,
             });
         }
+        let broken = terms.violations(problem, &starts);
+        if !broken.is_empty() {
+            return Err(PlanError::HardPreferenceBroken {
+                backend: backend.name(),
+                violations: broken,
+            });
+        }
         let reported = prefsched_cp::eval(&penalty, &raw.values);
         let evaluated = terms.evaluate(problem, &starts);
         if reported != evaluated {

@@ -30,6 +30,14 @@ pub enum PlanError {
         /// What the schedule gives.
         evaluated: i64,
     },
+    /// A returned schedule breaks a hard preference (a solver or lowering bug).
+    #[error("the {backend} backend returned a schedule that breaks hard preferences: {}", .violations.join("; "))]
+    HardPreferenceBroken {
+        /// Backend name.
+        backend: &'static str,
+        /// What is broken.
+        violations: Vec<String>,
+    },
     /// A solver returned a schedule the independent checker rejects (a solver or model bug).
     #[error("the {backend} backend returned an invalid schedule: {}", .violations.iter().map(|v| v.to_string()).collect::<Vec<_>>().join("; "))]
     InvalidSchedule {

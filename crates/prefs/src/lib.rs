@@ -141,6 +141,22 @@ impl ObjectiveTerms for Preferences {
         Ok(total)
     }
 
+    fn violations(&self, _problem: &Problem, starts: &[i64]) -> Vec<String> {
+        self.items
+            .iter()
+            .zip(self.values(starts))
+            .filter(|(c, v)| {
+                *v > 0 && c.preference.hard && Preferences::can_be_hard(&c.preference.template)
+            })
+            .map(|(c, v)| {
+                format!(
+                    "{:?} (from {:?}) has penalty {v}, must be 0",
+                    c.preference.template, c.preference.origin
+                )
+            })
+            .collect()
+    }
+
     fn evaluate(&self, _problem: &Problem, starts: &[i64]) -> i64 {
         self.items
             .iter()

@@ -184,3 +184,27 @@ fn bad_selectors_say_what_the_problem_has() {
     .to_string();
     assert!(err.contains("robot9") && err.contains("human"), "{err}");
 }
+
+#[test]
+fn hard_violations_are_reported_on_schedules_that_break_them() {
+    let p = case_study();
+    let deadline = Template::Deadline {
+        tasks: feature("assembly", FeatureValue::Str("orange".into())),
+        time: 150,
+    };
+    let hard = Preference {
+        hard: true,
+        ..soft(deadline.clone())
+    };
+    let compiled = Preferences::compile(&p, &[hard], 260).unwrap();
+    // Every task as late as a backward list schedule puts it: orange ends far after 150.
+    let keys: Vec<u64> = (0..p.tasks.len() as u64).collect();
+    let late = list_schedule(&p, &keys, true, Some(260));
+    assert!(compiled.values(&late)[0] > 0);
+    let v = compiled.violations(&p, &late);
+    assert_eq!(v.len(), 1, "{v:?}");
+    assert!(v[0].contains("must be 0"));
+    // A soft preference is never a violation.
+    let soft_only = Preferences::compile(&p, &[soft(deadline)], 260).unwrap();
+    assert!(soft_only.violations(&p, &late).is_empty());
+}
