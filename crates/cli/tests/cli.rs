@@ -22,6 +22,16 @@ fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
 
+/// Run and expect exit code 2 (bad input) with every `needle` on stderr.
+fn assert_bad_input(args: &[&str], needles: &[&str]) {
+    let out = run(args);
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: expected {n:?} in {err}");
+    }
+}
+
 #[test]
 fn solve_writes_a_checked_optimal_schedule_on_each_backend() {
     let dir = tempfile::tempdir().unwrap();
@@ -316,28 +326,28 @@ fn all_problems_are_reported_at_once() {
 
 #[test]
 fn missing_file_and_bad_arguments() {
-    let out = run(&["solve", "/nonexistent/instance.json"]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(text(&out.stderr).contains("/nonexistent/instance.json"));
-    let out = run(&[
-        "solve",
-        case_study().to_str().unwrap(),
-        "--color-by",
-        "colour",
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(
-        text(&out.stderr).contains("assembly, inspection, low_stock"),
-        "{}",
-        text(&out.stderr)
+    assert_bad_input(
+        &["solve", "/nonexistent/instance.json"],
+        &["/nonexistent/instance.json"],
     );
-    let out = run(&[
-        "solve",
-        case_study().to_str().unwrap(),
-        "--time-limit",
-        "-1",
-    ]);
-    assert_eq!(out.status.code(), Some(2));
+    assert_bad_input(
+        &[
+            "solve",
+            case_study().to_str().unwrap(),
+            "--color-by",
+            "colour",
+        ],
+        &["assembly, inspection, low_stock"],
+    );
+    assert_bad_input(
+        &[
+            "solve",
+            case_study().to_str().unwrap(),
+            "--time-limit",
+            "-1",
+        ],
+        &[],
+    );
     let out = run(&[
         "solve",
         case_study().to_str().unwrap(),
@@ -462,34 +472,23 @@ fn solve_with_preferences_reports_their_penalties() {
     assert!(check(&problem, &schedule, Some(260)).is_empty());
     // The reported penalties are the metrics of the written schedule.
     let end = |id: &str| schedule.tasks.iter().find(|t| t.id == id).unwrap().end;
-    let red_max_end = problem
-        .tasks
-        .iter()
-        .filter(|t| {
-            t.features
-                .get("assembly")
-                .map(ToString::to_string)
-                .as_deref()
-                == Some("red")
-        })
-        .map(|t| end(&t.id))
-        .max()
-        .unwrap();
+    let of_assembly = |a: &str| -> Vec<String> {
+        let a = prefsched_model::FeatureValue::Str(a.into());
+        problem
+            .tasks
+            .iter()
+            .filter(|t| t.features.get("assembly") == Some(&a))
+            .map(|t| t.id.clone())
+            .collect()
+    };
+    let red_max_end = of_assembly("red").iter().map(|id| end(id)).max().unwrap();
     assert_eq!(
         doc["penalties"]["Finish assembly red as soon as possible."],
         red_max_end
     );
-    let orange_late: i64 = problem
-        .tasks
+    let orange_late: i64 = of_assembly("orange")
         .iter()
-        .filter(|t| {
-            t.features
-                .get("assembly")
-                .map(ToString::to_string)
-                .as_deref()
-                == Some("orange")
-        })
-        .map(|t| (end(&t.id) - 150).max(0))
+        .map(|id| (end(id) - 150).max(0))
         .sum();
     assert_eq!(orange_late, 0, "the hard deadline holds");
     assert_eq!(doc["preferences"].as_array().unwrap().len(), 2);
@@ -499,32 +498,26 @@ fn solve_with_preferences_reports_their_penalties() {
 fn unintelligible_preferences_are_bad_input() {
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("out.json");
-    let out = run(&[
-        "solve",
-        case_study().to_str().unwrap(),
-        "--prefer",
-        "Make it nicer",
-        "--json",
-        json.to_str().unwrap(),
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(
-        text(&out.stderr).contains("could not understand \"Make it nicer\""),
-        "{}",
-        text(&out.stderr)
+    assert_bad_input(
+        &[
+            "solve",
+            case_study().to_str().unwrap(),
+            "--prefer",
+            "Make it nicer",
+            "--json",
+            json.to_str().unwrap(),
+        ],
+        &["could not understand \"Make it nicer\""],
     );
     assert!(!json.exists());
-    let out = run(&[
-        "solve",
-        case_study().to_str().unwrap(),
-        "--prefer",
-        "Finish the purple assembly first.",
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(
-        text(&out.stderr).contains("purple"),
-        "{}",
-        text(&out.stderr)
+    assert_bad_input(
+        &[
+            "solve",
+            case_study().to_str().unwrap(),
+            "--prefer",
+            "Finish the purple assembly first.",
+        ],
+        &["purple"],
     );
     let prefs = dir.path().join("prefs.json");
     std::fs::write(&prefs, r#"[{"kind": "early", "tasks": {"colour": "red"}}]"#).unwrap();
@@ -541,17 +534,14 @@ fn unintelligible_preferences_are_bad_input() {
         "{err}"
     );
     std::fs::write(&prefs, "[{").unwrap();
-    let out = run(&[
-        "solve",
-        case_study().to_str().unwrap(),
-        "--prefs",
-        prefs.to_str().unwrap(),
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(
-        text(&out.stderr).contains("malformed JSON"),
-        "{}",
-        text(&out.stderr)
+    assert_bad_input(
+        &[
+            "solve",
+            case_study().to_str().unwrap(),
+            "--prefs",
+            prefs.to_str().unwrap(),
+        ],
+        &["malformed JSON"],
     );
 }
 
@@ -591,17 +581,14 @@ fn explain_reports_the_penalties_of_a_written_schedule() {
         t["start"] = 0.into();
     }
     std::fs::write(&json, broken.to_string()).unwrap();
-    let out = run(&[
-        "explain",
-        case_study().to_str().unwrap(),
-        json.to_str().unwrap(),
-        "--prefer",
-        sentence,
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(
-        text(&out.stderr).contains("not a valid schedule"),
-        "{}",
-        text(&out.stderr)
+    assert_bad_input(
+        &[
+            "explain",
+            case_study().to_str().unwrap(),
+            json.to_str().unwrap(),
+            "--prefer",
+            sentence,
+        ],
+        &["not a valid schedule"],
     );
 }
