@@ -41,6 +41,12 @@ pub(crate) struct DiverseArgs {
     /// How each round's search starts: far-hint (default), hint-last, or paper (no hint).
     #[arg(long, default_value = "far-hint")]
     start: RoundStart,
+    /// A preference in plain words (repeatable); its weighted penalty joins every round.
+    #[arg(long, value_name = "TEXT")]
+    prefer: Vec<String>,
+    /// Preferences as typed templates (JSON list, the `meaning` format of cases.json).
+    #[arg(long, value_name = "FILE")]
+    prefs: Option<PathBuf>,
     #[command(flatten)]
     solver: SolverArgs,
     /// Write the plans as JSON here.
@@ -59,6 +65,18 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
     if args.a < 0 || args.b < 0 {
         return Err(bad("--a and --b must not be negative"));
     }
+    let preferences = crate::prefs_cmd::gather(&p, &args.prefer, args.prefs.as_deref())?;
+    for line in crate::prefs_cmd::echo_lines(&p, &preferences) {
+        eprintln!("I understood: {line}");
+    }
+    // H of "as late as possible" (a constant offset of its penalty): the bound of the greedy
+    // schedule, which is at least the run's bound, so penalties stay non-negative.
+    let horizon =
+        prefsched_plan::makespan_bound(args.alpha, prefsched_plan::greedy_schedule(&p).makespan);
+    let compiled = prefsched_prefs::Preferences::compile(&p, &preferences, horizon)
+        .map_err(|e| bad(e.to_string()))?;
+    let terms: Option<&dyn prefsched_plan::ObjectiveTerms> =
+        (!preferences.is_empty()).then_some(&compiled as &dyn prefsched_plan::ObjectiveTerms);
     let (backend, note) = backend_for(args.solver.backend)?;
     if let Some(note) = note {
         eprintln!("{note}");
@@ -112,12 +130,12 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
             bar.suspend(|| println!("{line}"));
         }
     };
-    let out = diverse(&p, backend.as_ref(), &config, None, &mut on_progress);
+    let out = diverse(&p, backend.as_ref(), &config, terms, &mut on_progress);
     bar.finish_and_clear();
     let out = out.context("diverse plan generation")?;
     print_summary(&p, &out);
     if let Some(path) = &args.json {
-        let doc = outcome_json(&p, &out, backend.name(), args);
+        let doc = outcome_json(&p, &out, backend.name(), args, &compiled);
         output::write_atomic(path, serde_json::to_string(&doc)?.as_bytes())?;
         eprintln!("wrote {}", path.display());
     }
@@ -164,12 +182,24 @@ fn print_summary(p: &Problem, out: &DiverseOutcome) {
     }
 }
 
-fn outcome_json(p: &Problem, out: &DiverseOutcome, backend: &str, args: &DiverseArgs) -> Value {
+fn outcome_json(
+    p: &Problem,
+    out: &DiverseOutcome,
+    backend: &str,
+    args: &DiverseArgs,
+    prefs: &prefsched_prefs::Preferences,
+) -> Value {
     let sched = |plan: &Plan| {
         let mut v = serde_json::to_value(DiverseOutcome::schedule(p, plan)).unwrap_or(Value::Null);
         if let Value::Object(m) = &mut v {
             m.insert("round".into(), json!(plan.round));
-            m.insert("penalties".into(), json!({}));
+            let penalties: serde_json::Map<String, Value> = prefs
+                .items
+                .iter()
+                .zip(prefs.values(&plan.starts))
+                .map(|(c, v)| (c.preference.origin.clone(), json!(v)))
+                .collect();
+            m.insert("penalties".into(), Value::Object(penalties));
         }
         v
     };

@@ -592,3 +592,48 @@ fn explain_reports_the_penalties_of_a_written_schedule() {
         &["not a valid schedule"],
     );
 }
+
+#[test]
+fn diverse_with_a_preference_keeps_it_in_every_round() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("plans.json");
+    let sentence = "Finish assembly red as soon as possible.";
+    let problem = load_problem(&case_study()).unwrap();
+    let out = run(&[
+        "diverse",
+        case_study().to_str().unwrap(),
+        "--k",
+        "2",
+        "--round-dtime",
+        "0.2",
+        "--prefer",
+        sentence,
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    // The bound is relative to the optimal makespan without the preference.
+    assert_eq!(doc["t_opt"], 217);
+    assert_eq!(doc["bound"], 260);
+    let best = doc["best"].as_array().unwrap();
+    assert_eq!(best.len(), 3);
+    for s in best.iter().chain(doc["all"].as_array().unwrap()) {
+        let schedule: Schedule = serde_json::from_value(s.clone()).unwrap();
+        assert!(check(&problem, &schedule, Some(260)).is_empty());
+        let red_end = schedule
+            .tasks
+            .iter()
+            .filter(|t| t.id.starts_with("red_"))
+            .map(|t| t.end)
+            .max()
+            .unwrap();
+        assert_eq!(
+            s["penalties"][sentence], red_end,
+            "penalty = max end of red"
+        );
+    }
+    // The seed plan is the best possible for the preference within the bound (cases.json: 79).
+    assert_eq!(best[0]["penalties"][sentence], 79);
+}

@@ -1,6 +1,7 @@
 //! Algorithm 1: diverse plan generation.
 //!
-//! Solve once (A·t plus any penalties) for the seed plan π_b; Π_b = {π_b}; add
+//! Solve once for the seed plan π_b (A·t; with preferences, the bound comes from the optimal
+//! makespan without them and π_b minimises W·Σw·λ + A·t within it); Π_b = {π_b}; add
 //! `t ≤ ⌊α·t_b⌋`; then `k` rounds, each minimising `A·t + Σ w·λ − B·Σ_{π∈Π_b} Σ_i |s_i − s_iπ|`
 //! under a per-round limit. Each round's best plan joins Π_b; every plan the solver met (its
 //! solution pool) joins Π_all. Plans are deduplicated by start times and every one passes the
@@ -313,7 +314,6 @@ pub fn diverse(
         limit.apply(&mut p);
         p
     };
-    let penalty = |starts: &[i64]| terms.map_or(0, |t| t.evaluate(problem, starts));
     let mut col = Collector {
         problem,
         terms,
@@ -324,23 +324,51 @@ pub fn diverse(
     };
     let mut rounds = Vec::new();
 
-    // Seed solve: A·t + Σ w·λ.
+    // Seed solve. Without preferences: minimise A·t, the paper's π_b. With preferences, the
+    // bound comes from the optimal makespan without them (stating a preference never loosens
+    // the makespan bound) and π_b minimises W·Σw·λ + A·t within it, W = bound − LB + 1 as in
+    // `solve_preferred`; the rounds keep the same scaled penalty next to −B·D.
     progress(Progress::RoundStarted {
         round: 0,
         of: config.k,
     });
-    let mut sm = ScheduleModel::new(problem, None);
-    sm.use_start_time_strategy();
-    let pen = match terms {
-        Some(t) => t.add_to(problem, &mut sm)?,
-        None => LinearExpr::default(),
+    let (t_opt, scale, sm, raw) = match terms {
+        None => {
+            let mut sm = ScheduleModel::new(problem, None);
+            sm.use_start_time_strategy();
+            sm.model.minimize(LinearExpr::from(sm.makespan) * config.a);
+            let raw = backend.solve(&sm.model, &params(config.seed_limit, 0))?;
+            let t = raw
+                .status
+                .has_solution()
+                .then(|| sm.makespan_of(&sm.starts_of(&raw.values)));
+            (t, 1, sm, raw)
+        }
+        Some(t) => {
+            let mk = crate::solve_makespan(
+                problem,
+                backend,
+                &crate::MakespanOptions {
+                    params: params(config.seed_limit, 0),
+                    makespan_bound: None,
+                },
+            )?;
+            let t_opt = mk.schedule.map(|s| s.makespan);
+            let bound = t_opt.map_or(0, |t| makespan_bound(config.alpha, t));
+            let scale = (bound - prefsched_model::lower_bound(problem).value()).max(0) + 1;
+            let mut sm = ScheduleModel::new(problem, Some(bound));
+            sm.use_start_time_strategy();
+            let pen = t.add_to(problem, &mut sm)?;
+            sm.model
+                .minimize(LinearExpr::from(sm.makespan) * config.a + pen * scale);
+            let raw = backend.solve(&sm.model, &params(config.seed_limit, 0))?;
+            (t_opt, scale, sm, raw)
+        }
     };
-    sm.model
-        .minimize(LinearExpr::from(sm.makespan) * config.a + pen);
-    let raw = backend.solve(&sm.model, &params(config.seed_limit, 0))?;
-    if !raw.status.has_solution() {
+    let penalty = |starts: &[i64]| scale * terms.map_or(0, |t| t.evaluate(problem, starts));
+    let Some(t_opt) = t_opt.filter(|_| raw.status.has_solution()) else {
         return Err(PlanError::NoPlan { status: raw.status });
-    }
+    };
     let seed_starts = sm.starts_of(&raw.values);
     let seed_makespan = sm.makespan_of(&seed_starts);
     verify_objective(
@@ -348,7 +376,6 @@ pub fn diverse(
         raw.objective,
         config.a * seed_makespan + penalty(&seed_starts),
     )?;
-    let t_opt = seed_makespan;
     let bound = makespan_bound(config.alpha, t_opt);
     let mut plans_new = usize::from(col.add(&seed_starts, 0)?);
     for v in &raw.pool {
@@ -406,7 +433,8 @@ pub fn diverse(
             distance = distance + to_plan.clone();
             to_plans.push(to_plan);
         }
-        let objective = LinearExpr::from(sm.makespan) * config.a + pen - distance * config.b;
+        let objective =
+            LinearExpr::from(sm.makespan) * config.a + pen * scale - distance * config.b;
         sm.model.minimize(objective.clone());
         let score = |starts: &[i64], makespan: i64| -> i64 {
             let d: i64 = best.iter().map(|p| l1(starts, &p.starts)).sum();
