@@ -421,8 +421,20 @@ impl Backend for CpSat {
         drop(env);
         let resp = proto::CpSolverResponse::decode(bytes.as_slice())
             .map_err(|e| CpError::Library(format!("CP-SAT response did not decode: {e}")))?;
+        let reported = resp.objective_value;
         let result = from_response(model, resp, seconds, stopped);
         model.verify("cpsat", &result)?;
+        // CP-SAT's own objective value must be the model's objective on its solution.
+        if let Some(o) = result.objective {
+            if (reported - o as f64).abs() > 0.5 {
+                return Err(CpError::WrongSolution {
+                    backend: "cpsat",
+                    detail: format!(
+                        "CP-SAT reports objective {reported}, its solution evaluates to {o}"
+                    ),
+                });
+            }
+        }
         Ok(result)
     }
 }
@@ -444,7 +456,10 @@ fn from_response(
     let mut result = SolveResult::empty(status, seconds);
     result.deterministic_time = Some(resp.deterministic_time);
     result.stopped = stopped;
-    if status.has_solution() && resp.solution.len() == model.vars().len() {
+    if status.has_solution() && resp.solution.len() != model.vars().len() {
+        // Never hand on a status that promises a solution without one.
+        result.status = Status::Unknown;
+    } else if status.has_solution() {
         let obj = model.objective();
         result.objective = obj.map(|o| crate::eval(o, &resp.solution));
         if obj.is_some() {
