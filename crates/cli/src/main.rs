@@ -281,7 +281,7 @@ fn solve(
         stop: Some(stop.clone()),
         ..SolveParams::default()
     };
-    let params_again = params.clone();
+    let preference_params = params.clone();
     let spinner = output::spinner(&format!("solving {} with {}", p.name, backend.name()));
     let out = solve_makespan(
         &p,
@@ -319,7 +319,7 @@ fn solve(
                 let compiled = prefsched_prefs::Preferences::compile(&p, &preferences, bound)
                     .map_err(|e| bad(e.to_string()))?;
                 let options = prefsched_plan::PreferredOptions {
-                    params: params_again.clone(),
+                    params: preference_params.clone(),
                     alpha,
                     t_opt: Some(s.makespan),
                     ..Default::default()
@@ -425,16 +425,9 @@ fn explain(
     prefs_file: Option<&std::path::Path>,
 ) -> Result<ExitCode> {
     let p = load(instance)?;
-    let text = std::fs::read_to_string(schedule_path)
-        .map_err(|e| bad(format!("could not read {}: {e}", schedule_path.display())))?;
-    let schedule: prefsched_model::Schedule = serde_json::from_str(&text).map_err(|e| {
-        bad(format!(
-            "{}:{}:{}: not a schedule: {e}",
-            schedule_path.display(),
-            e.line(),
-            e.column()
-        ))
-    })?;
+    let doc = prefs_cmd::read_json(schedule_path)?;
+    let schedule: prefsched_model::Schedule = serde_json::from_value(doc)
+        .map_err(|e| bad(format!("{}: not a schedule: {e}", schedule_path.display())))?;
     let violations = prefsched_model::check(&p, &schedule, None);
     if !violations.is_empty() {
         let list: Vec<String> = violations.iter().map(|v| format!("  {v}")).collect();

@@ -18,16 +18,7 @@ pub(crate) fn gather(
 ) -> Result<Vec<Preference>> {
     let mut out = Vec::new();
     if let Some(path) = file {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| bad(format!("could not read {}: {e}", path.display())))?;
-        let doc: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
-            bad(format!(
-                "{}:{}:{}: malformed JSON: {e}",
-                path.display(),
-                e.line(),
-                e.column()
-            ))
-        })?;
+        let doc = read_json(path)?;
         let items = match &doc {
             serde_json::Value::Array(items) => items.clone(),
             serde_json::Value::Object(o) if o.contains_key("preferences") => {
@@ -57,4 +48,18 @@ pub(crate) fn echo_lines(problem: &Problem, prefs: &[Preference]) -> Vec<String>
         .iter()
         .map(|p| echo(problem, p).unwrap_or_else(|e| format!("(cannot describe: {e})")))
         .collect()
+}
+
+/// A JSON file given by the user; unreadable or malformed (with line and column) is bad input.
+pub(crate) fn read_json(path: &Path) -> Result<serde_json::Value> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| bad(format!("could not read {}: {e}", path.display())))?;
+    serde_json::from_str(&text).map_err(|e| {
+        bad(format!(
+            "{}:{}:{}: malformed JSON: {e}",
+            path.display(),
+            e.line(),
+            e.column()
+        ))
+    })
 }

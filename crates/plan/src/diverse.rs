@@ -23,7 +23,7 @@ use prefsched_cp::{Backend, IntVar, LinearExpr, SolveParams, Status, StopToken};
 use prefsched_model::metrics::{l1, normalised_l1};
 use prefsched_model::{check, Problem, Schedule};
 
-use crate::schedule_model::list_schedule;
+use crate::schedule_model::{list_schedule, makespan};
 use crate::{PlanError, ScheduleModel};
 
 /// Extra objective terms (the preference penalties Σ w·λ) added to every solve.
@@ -56,10 +56,10 @@ impl Limit {
         }
     }
 
-    /// What is left of `self` after a first solve under `first` that took `seconds` (and
-    /// `dtime`, where the backend measures it); at least a tenth of the limit. Deterministic
+    /// What is left of `self` after a first solve under `first` that took `seconds`; at least
+    /// a tenth of the limit. Deterministic
     /// limits use the planned split, so runs stay reproducible.
-    fn remaining(self, first: Limit, seconds: f64, _dtime: Option<f64>) -> Limit {
+    fn remaining(self, first: Limit, seconds: f64) -> Limit {
         match (self, first) {
             (Limit::Wall(d), _) => {
                 let left = d.as_secs_f64() - seconds;
@@ -355,12 +355,9 @@ pub fn diverse(
             )?;
             let t_opt = mk.schedule.map(|s| s.makespan);
             let bound = t_opt.map_or(0, |t| makespan_bound(config.alpha, t));
-            let scale = (bound - prefsched_model::lower_bound(problem).value()).max(0) + 1;
-            let mut sm = ScheduleModel::new(problem, Some(bound));
+            let (mut sm, _, scale) =
+                crate::preferred::preference_model(problem, t, bound, config.a)?;
             sm.use_start_time_strategy();
-            let pen = t.add_to(problem, &mut sm)?;
-            sm.model
-                .minimize(LinearExpr::from(sm.makespan) * config.a + pen * scale);
             let raw = backend.solve(&sm.model, &params(config.seed_limit, 0))?;
             (t_opt, scale, sm, raw)
         }
@@ -520,10 +517,7 @@ pub fn diverse(
                 sm.model.add_min(nearest, to_plans.clone());
                 sm.model.minimize(-LinearExpr::from(nearest));
                 sm.model.hint_all(&raw.values);
-                let rest =
-                    config
-                        .round_limit
-                        .remaining(stage1, raw.seconds, raw.deterministic_time);
+                let rest = config.round_limit.remaining(stage1, raw.seconds);
                 let raw2 = backend.solve(&sm.model, &params(rest, round + config.k + 1))?;
                 report.seconds += raw2.seconds;
                 report.stopped |= raw2.stopped;
@@ -612,7 +606,7 @@ fn far_hint(
     let p = ctx.problem;
     let n = p.tasks.len();
     let eval = |starts: &[i64]| -> Option<i64> {
-        let m = sm_makespan(p, starts);
+        let m = makespan(p, starts);
         (m <= ctx.bound && !ctx.seen.contains(starts)).then(|| score(starts, m))
     };
     let decode = |keys: &[u64], mode: Decode| match mode {
@@ -701,15 +695,6 @@ fn verify_objective(
         }),
         _ => Ok(()),
     }
-}
-
-fn sm_makespan(problem: &Problem, starts: &[i64]) -> i64 {
-    starts
-        .iter()
-        .zip(&problem.tasks)
-        .map(|(s, t)| s + t.duration)
-        .max()
-        .unwrap_or(0)
 }
 
 /// The same agent orders and precedences as `starts`, every task as early as possible

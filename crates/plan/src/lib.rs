@@ -14,7 +14,7 @@ mod diverse;
 mod preferred;
 mod schedule_model;
 
-pub use preferred::{solve_preferred, PreferredOptions, PreferredOutcome};
+pub use preferred::{penalty_scale, solve_preferred, PreferredOptions, PreferredOutcome};
 
 pub use diverse::{
     diverse, justify, makespan_bound, DiverseConfig, DiverseOutcome, Limit, ObjectiveTerms, Plan,

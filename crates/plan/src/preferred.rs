@@ -59,6 +59,27 @@ pub struct PreferredOutcome {
     pub seconds: f64,
 }
 
+/// W: one unit of weighted penalty outweighs any difference of makespans inside `bound`.
+pub fn penalty_scale(problem: &Problem, bound: i64) -> i64 {
+    (bound - lower_bound(problem).value()).max(0) + 1
+}
+
+/// The model of a preference solve: `t ≤ bound`, minimise `W·Σ w·λ + A·t`. Returns the model,
+/// Σ w·λ as an expression of it, and W.
+pub(crate) fn preference_model(
+    problem: &Problem,
+    terms: &dyn ObjectiveTerms,
+    bound: i64,
+    a: i64,
+) -> Result<(ScheduleModel, LinearExpr, i64), PlanError> {
+    let scale = penalty_scale(problem, bound);
+    let mut sm = ScheduleModel::new(problem, Some(bound));
+    let penalty = terms.add_to(problem, &mut sm)?;
+    sm.model
+        .minimize(penalty.clone() * scale + LinearExpr::from(sm.makespan) * a);
+    Ok((sm, penalty, scale))
+}
+
 /// Solve for `t_opt` (unless given), then minimise `W·Σ w·λ + A·t` within the bound.
 pub fn solve_preferred(
     problem: &Problem,
@@ -85,11 +106,7 @@ pub fn solve_preferred(
         }
     };
     let bound = makespan_bound(options.alpha, t_opt);
-    let scale = (bound - lower_bound(problem).value()).max(0) + 1;
-    let mut sm = ScheduleModel::new(problem, Some(bound));
-    let penalty = terms.add_to(problem, &mut sm)?;
-    sm.model
-        .minimize(penalty.clone() * scale + LinearExpr::from(sm.makespan) * options.a);
+    let (sm, penalty, scale) = preference_model(problem, terms, bound, options.a)?;
     let raw = backend.solve(&sm.model, &options.params)?;
     seconds += raw.seconds;
     let mut out = PreferredOutcome {

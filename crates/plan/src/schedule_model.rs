@@ -75,8 +75,7 @@ impl ScheduleModel {
     pub fn new(problem: &Problem, makespan_bound: Option<i64>) -> ScheduleModel {
         let n = problem.tasks.len();
         let durations: Vec<i64> = problem.tasks.iter().map(|t| t.duration).collect();
-        let greedy = greedy_schedule(problem).makespan;
-        let horizon = makespan_bound.unwrap_or(greedy);
+        let horizon = makespan_bound.unwrap_or_else(|| greedy_schedule(problem).makespan);
         let (heads, tails) = heads_and_tails(problem);
         let mut model = Model::new();
         let starts: Vec<IntVar> = (0..n)
@@ -206,6 +205,16 @@ pub fn heads_and_tails(problem: &Problem) -> (Vec<i64>, Vec<i64>) {
     (heads, tails)
 }
 
+/// Makespan of start times indexed like the problem's tasks (0 without tasks).
+pub fn makespan(problem: &Problem, starts: &[i64]) -> i64 {
+    starts
+        .iter()
+        .zip(&problem.tasks)
+        .map(|(s, t)| s + t.duration)
+        .max()
+        .unwrap_or(0)
+}
+
 /// A feasible schedule by serial list scheduling: repeatedly start, at its earliest feasible
 /// time, the ready task with the longest tail (ties: smallest index).
 pub fn greedy_schedule(problem: &Problem) -> Schedule {
@@ -257,12 +266,7 @@ pub fn list_schedule(
         }
     }
     if backward {
-        let span = starts
-            .iter()
-            .zip(&problem.tasks)
-            .map(|(s, t)| s + t.duration)
-            .max()
-            .unwrap_or(0);
+        let span = makespan(problem, &starts);
         let end = right_align.unwrap_or(span).max(span);
         for (s, t) in starts.iter_mut().zip(&problem.tasks) {
             *s = end - (*s + t.duration);
