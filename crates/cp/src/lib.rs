@@ -248,7 +248,7 @@ impl Model {
         if ub == i64::MAX {
             self.add_linear_if(expr, i64::MIN, lb.saturating_sub(1), &[!b]);
         } else {
-            debug_assert!(lb == i64::MIN, "reified ranges are one-sided");
+            assert!(lb == i64::MIN, "reified ranges are one-sided");
             self.add_linear_if(expr, ub.saturating_add(1), i64::MAX, &[!b]);
         }
     }
