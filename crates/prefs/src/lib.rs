@@ -12,6 +12,7 @@
 
 mod expr;
 pub mod nl;
+pub mod script;
 mod template;
 
 pub use expr::Expr;
@@ -19,6 +20,7 @@ pub use nl::{
     canonical_selector, echo, preference_from_meaning, selector_from_json, OfflineTranslator,
     TranslateError, Translation, Translator,
 };
+pub use script::{ScriptError, ScriptErrorKind, ScriptLimits};
 pub use template::{Selector, Template};
 
 use prefsched_cp::LinearExpr;
@@ -50,6 +52,36 @@ pub enum PrefError {
     /// A weight that is not positive.
     #[error("weight must be a positive integer, got {0}")]
     BadWeight(i64),
+    /// A preference script failed (syntax, a sandbox limit, a primitive's error).
+    #[error("script error: {0}")]
+    Script(#[from] ScriptError),
+}
+
+/// A hard constraint `min ≤ expr ≤ max` on every plan (from a script).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct HardConstraint {
+    /// The constrained quantity.
+    pub expr: Expr,
+    /// Least allowed value (`i64::MIN`: none).
+    pub min: i64,
+    /// Largest allowed value (`i64::MAX`: none).
+    pub max: i64,
+    /// Where it came from (the script line).
+    pub origin: String,
+}
+
+impl HardConstraint {
+    /// How far the value on `starts` is outside `[min, max]` (0 when met).
+    pub fn excess(&self, durations: &[i64], starts: &[i64]) -> i64 {
+        let v = self.expr.evaluate(durations, starts);
+        if v < self.min {
+            self.min - v
+        } else if v > self.max {
+            v - self.max
+        } else {
+            0
+        }
+    }
 }
 
 /// One preference: what it is about, how much it matters, and where it came from.
@@ -73,6 +105,8 @@ pub struct Compiled {
     pub preference: Preference,
     /// Its penalty λ.
     pub penalty: Expr,
+    /// Hard constraints it adds besides (a script's `apply_constraint(a <= b)`).
+    pub hard: Vec<HardConstraint>,
 }
 
 /// Preferences compiled for one problem; usable as [`ObjectiveTerms`] of any solve.
@@ -96,9 +130,11 @@ impl Preferences {
             if p.weight <= 0 {
                 return Err(PrefError::BadWeight(p.weight));
             }
+            let (penalty, hard) = p.template.compile(problem, horizon)?;
             items.push(Compiled {
                 preference: p.clone(),
-                penalty: p.template.penalty(problem, horizon)?,
+                penalty,
+                hard,
             });
         }
         Ok(Preferences {
@@ -131,6 +167,10 @@ impl ObjectiveTerms for Preferences {
     fn add_to(&self, _problem: &Problem, sm: &mut ScheduleModel) -> Result<LinearExpr, PlanError> {
         let mut total = LinearExpr::default();
         for c in &self.items {
+            for h in &c.hard {
+                let v = h.expr.lower(sm);
+                sm.model.add_linear(v, h.min, h.max);
+            }
             let lambda = c.penalty.lower(sm);
             if c.preference.hard && Preferences::can_be_hard(&c.preference.template) {
                 sm.model.add_linear(lambda, i64::MIN, 0);
@@ -142,7 +182,8 @@ impl ObjectiveTerms for Preferences {
     }
 
     fn violations(&self, _problem: &Problem, starts: &[i64]) -> Vec<String> {
-        self.items
+        let mut out: Vec<String> = self
+            .items
             .iter()
             .zip(self.values(starts))
             .filter(|(c, v)| {
@@ -154,7 +195,19 @@ impl ObjectiveTerms for Preferences {
                     c.preference.template, c.preference.origin
                 )
             })
-            .collect()
+            .collect();
+        for c in &self.items {
+            for h in &c.hard {
+                let excess = h.excess(&self.durations, starts);
+                if excess > 0 {
+                    out.push(format!(
+                        "{} (from {:?}) is missed by {excess}",
+                        h.origin, c.preference.origin
+                    ));
+                }
+            }
+        }
+        out
     }
 
     fn evaluate(&self, _problem: &Problem, starts: &[i64]) -> i64 {

@@ -5,7 +5,8 @@ use std::fmt;
 use prefsched_model::{FeatureValue, Problem};
 
 use crate::expr::Expr;
-use crate::PrefError;
+use crate::script::{run_script, ScriptLimits};
+use crate::{HardConstraint, PrefError};
 
 /// Which tasks a preference is about.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -121,12 +122,36 @@ pub enum Template {
         /// Earliest start.
         time: i64,
     },
+    /// Anything else, as a sandboxed script over the paper's primitives ([`crate::script`]):
+    /// λ = the sum of its weighted soft terms; its hard constraints join every solve.
+    Script {
+        /// The rhai source.
+        source: String,
+        /// What it means, in plain words (shown in the echo).
+        description: String,
+    },
 }
 
 impl Template {
-    /// The penalty expression over `problem`'s tasks; `horizon` is H of [`Template::Late`].
+    /// The penalty expression over `problem`'s tasks and the hard constraints that come with it
+    /// (only scripts have any); `horizon` is H of [`Template::Late`] and a script's `horizon()`.
+    pub fn compile(
+        &self,
+        problem: &Problem,
+        horizon: i64,
+    ) -> Result<(Expr, Vec<HardConstraint>), PrefError> {
+        if let Template::Script { source, .. } = self {
+            let out = run_script(problem, source, horizon, &ScriptLimits::default())?;
+            return Ok((out.penalty(), out.hard));
+        }
+        Ok((self.penalty(problem, horizon)?, Vec::new()))
+    }
+
+    /// The penalty expression over `problem`'s tasks; `horizon` is H of [`Template::Late`]. For a
+    /// script, its soft terms only ([`Template::compile`] gives its hard constraints too).
     pub fn penalty(&self, problem: &Problem, horizon: i64) -> Result<Expr, PrefError> {
         Ok(match self {
+            Template::Script { .. } => self.compile(problem, horizon)?.0,
             Template::Precede { before, after } => {
                 let (a, b) = (before.resolve(problem)?, after.resolve(problem)?);
                 let mut terms = Vec::new();

@@ -55,6 +55,7 @@ fn metric(p: &Problem, t: &Template, starts: &[i64]) -> f64 {
             .into_iter()
             .map(|i| (time - starts[i]).max(0))
             .sum::<i64>() as f64,
+        Template::Script { .. } => panic!("cases.json has no scripts"),
     }
 }
 

@@ -58,7 +58,7 @@ pub(crate) fn translate(
                 Template::Avoid { tasks, .. }
                 | Template::Deadline { tasks, .. }
                 | Template::Release { tasks, .. } => Some(tasks.clone()),
-                Template::Precede { .. } => None,
+                Template::Precede { .. } | Template::Script { .. } => None,
             };
             if !out.contains(&p) {
                 out.push(p);

@@ -160,6 +160,31 @@ pub fn echo(problem: &Problem, p: &Preference) -> Result<String, PrefError> {
         Template::Release { tasks, time } => {
             format!("{}: no task starts before {time}", set(tasks)?)
         }
+        Template::Script {
+            source,
+            description,
+        } => {
+            let out = crate::script::run_script(
+                problem,
+                source,
+                crate::script::nominal_horizon(problem),
+                &crate::ScriptLimits::default(),
+            )?;
+            let plural =
+                |n: usize, what: &str| format!("{n} {what}{}", if n == 1 { "" } else { "s" });
+            let description = printable(description, 200);
+            format!(
+                "script{}: {}, {} over {}",
+                if description.is_empty() {
+                    String::new()
+                } else {
+                    format!(" \"{description}\"")
+                },
+                plural(out.soft.len(), "penalty term"),
+                plural(out.hard.len(), "hard constraint"),
+                plural(out.tasks, "task")
+            )
+        }
     };
     if p.weight <= 0 {
         return Err(PrefError::BadWeight(p.weight));
@@ -170,6 +195,23 @@ pub fn echo(problem: &Problem, p: &Preference) -> Result<String, PrefError> {
         format!("weight {}", p.weight)
     };
     Ok(format!("{what}, {strength}"))
+}
+
+/// `text` fit for a terminal line: control characters (escape sequences, newlines) become
+/// spaces, runs of spaces one, at most `max` characters.
+pub(crate) fn printable(text: &str, max: usize) -> String {
+    let cleaned: String = text
+        .chars()
+        .map(|c| if c.is_control() { ' ' } else { c })
+        .collect();
+    let words: Vec<&str> = cleaned.split_whitespace().collect();
+    let joined = words.join(" ");
+    if joined.chars().count() > max {
+        let cut: String = joined.chars().take(max).collect();
+        format!("{cut}…")
+    } else {
+        joined
+    }
 }
 
 /// The canonical form of a selector: nested [`Selector::All`] flattened, parts sorted (agent
@@ -272,7 +314,9 @@ pub fn selector_from_json(problem: &Problem, value: &Value) -> Result<Selector, 
 /// A preference from a `meaning` object of cases.json: `{"kind": "early"|"late"|"group",
 /// "tasks": {…}}`, `{"kind": "precede", "before": {…}, "after": {…}}`, `{"kind": "avoid",
 /// "tasks": {…}, "start": a, "end": b}`, `{"kind": "deadline"|"release", "tasks": {…},
-/// "time": t}`, with optional `"weight"` (default 1) and `"hard"` (default false); `origin`
+/// "time": t}`, `{"script": "rhai source", "description": "…"}` (`"kind": "script"` optional; see
+/// [`crate::script`]), with optional `"weight"` (default 1) and `"hard"` (default false; not for
+/// scripts, which state their own hard constraints); `origin`
 /// is kept as the preference's origin. Every selector is resolved against the problem; a
 /// malformed object is [`TranslateError::NotUnderstood`] with the object as its sentence.
 pub fn preference_from_meaning(
@@ -295,10 +339,49 @@ pub fn preference_from_meaning(
             .as_i64()
             .ok_or_else(|| bad(format!("\"{k}\" must be an integer")))
     };
-    let kind = field("kind")?
-        .as_str()
-        .ok_or_else(|| bad("\"kind\" must be a string".into()))?;
+    let is_script = obj.contains_key("script") || obj.get("kind") == Some(&Value::from("script"));
+    let kind = if is_script {
+        match obj.get("kind") {
+            None => "script",
+            Some(k) if k == "script" => "script",
+            Some(k) => {
+                return Err(bad(format!(
+                    "a \"script\" entry has kind {k}; leave \"kind\" out or make it \"script\""
+                )))
+            }
+        }
+    } else {
+        field("kind")?
+            .as_str()
+            .ok_or_else(|| bad("\"kind\" must be a string".into()))?
+    };
     let template = match kind {
+        "script" => {
+            if obj.get("hard").is_some_and(|h| h != &Value::Bool(false)) {
+                return Err(bad(
+                    "\"hard\" does not apply to a script: it states its own hard constraints \
+                     with apply_constraint(a <= b)"
+                        .into(),
+                ));
+            }
+            let text = |k: &str| -> Result<String, TranslateError> {
+                match obj.get(k) {
+                    None => Ok(String::new()),
+                    Some(Value::String(s)) => Ok(s.clone()),
+                    Some(_) => Err(bad(format!("\"{k}\" must be a string"))),
+                }
+            };
+            let source = text("script")?;
+            if source.trim().is_empty() {
+                return Err(bad(
+                    "\"script\" must be a non-empty string of rhai source".into()
+                ));
+            }
+            Template::Script {
+                source,
+                description: text("description")?,
+            }
+        }
         "early" => Template::Early(sel("tasks")?),
         "late" => Template::Late(sel("tasks")?),
         "group" => Template::Group(sel("tasks")?),
