@@ -12,6 +12,7 @@ use prefsched_plan::{
     diverse, solve_makespan, DiverseConfig, Limit, MakespanOptions, RoundStart, TieBreak,
 };
 
+mod selection;
 mod table1;
 
 #[derive(Parser)]
@@ -90,6 +91,72 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Stage timings of selecting 20 plans (graphs, WL, PV-DBOW, linkage, choice), per thread
+    /// count, with a determinism check across thread counts.
+    Selection {
+        /// Plans file (JSON, optionally .gz).
+        plans: PathBuf,
+        /// The instance the plans belong to.
+        #[arg(long)]
+        instance: PathBuf,
+        /// Features of interest.
+        #[arg(long, default_value = "assembly,low_stock,inspection")]
+        features: String,
+        /// Thread counts to time, comma-separated.
+        #[arg(long, default_value = "1,2")]
+        threads: String,
+        /// Repetitions; the median is reported.
+        #[arg(long, default_value_t = 3)]
+        repeat: usize,
+        /// Also write the table to this file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Write the schedule graphs of the first plans as JSON (labels, edges): the input of
+    /// scripts/graph2vec_oracle.py.
+    ExportGraphs {
+        /// Plans file (JSON, optionally .gz).
+        plans: PathBuf,
+        /// The instance the plans belong to.
+        #[arg(long)]
+        instance: PathBuf,
+        /// Features of interest.
+        #[arg(long, default_value = "assembly,low_stock,inspection")]
+        features: String,
+        /// How many plans.
+        #[arg(long, default_value_t = 200)]
+        limit: usize,
+        /// Output file.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// The paper's case study: three rounds (none, P1 + P2, P1–P3 in force), each a
+    /// deterministic diverse run and selections; coverage tables, scatter plots and Gantt charts.
+    Casestudy {
+        /// The case-study instance.
+        instance: PathBuf,
+        /// Rounds of Algorithm 1 per elicitation round.
+        #[arg(long, default_value_t = 10)]
+        k: usize,
+        /// Deterministic seconds per round.
+        #[arg(long, default_value_t = 1.0)]
+        round_dtime: f64,
+        /// Plans shown.
+        #[arg(long, default_value_t = 20)]
+        n: usize,
+        /// Seeds of the random baseline.
+        #[arg(long, default_value_t = 20)]
+        random_seeds: u64,
+        /// Linkage of `cluster`: ward, average, complete or single.
+        #[arg(long, default_value = "average")]
+        linkage: String,
+        /// Folder for the SVGs.
+        #[arg(long, default_value = "docs/casestudy")]
+        svg_dir: PathBuf,
+        /// Also write the report to this file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 fn main() -> Result<()> {
@@ -162,6 +229,79 @@ fn main() -> Result<()> {
                 },
             )?;
             emit(&table, out)
+        }
+        Command::Selection {
+            plans,
+            instance,
+            features,
+            threads,
+            repeat,
+            out,
+        } => {
+            let p = load_problem(&instance)?;
+            let plans = selection::read_plans(&p, &plans)?;
+            let threads = threads
+                .split(',')
+                .map(|t| t.trim().parse::<usize>().context("thread count"))
+                .collect::<Result<Vec<_>>>()?;
+            let features: Vec<String> = features.split(',').map(|f| f.trim().to_string()).collect();
+            let table = selection::timing_table(&p, &plans, &features, &threads, repeat)?;
+            emit(&table, out)
+        }
+        Command::ExportGraphs {
+            plans,
+            instance,
+            features,
+            limit,
+            out,
+        } => {
+            let p = load_problem(&instance)?;
+            let plans = selection::read_plans(&p, &plans)?;
+            let features: Vec<String> = features.split(',').map(|f| f.trim().to_string()).collect();
+            let labels = prefsched_select::node_labels(&p, &features)?;
+            let graphs: Vec<serde_json::Value> = plans
+                .iter()
+                .take(limit)
+                .map(|s| {
+                    let g = prefsched_select::schedule_graph(&p, &labels, s);
+                    let edges: Vec<[usize; 2]> = g
+                        .succ
+                        .iter()
+                        .enumerate()
+                        .flat_map(|(i, v)| v.iter().map(move |&j| [i, j]))
+                        .collect();
+                    serde_json::json!({"labels": g.labels, "edges": edges})
+                })
+                .collect();
+            std::fs::write(&out, serde_json::json!({ "graphs": graphs }).to_string())
+                .with_context(|| format!("writing {}", out.display()))?;
+            Ok(())
+        }
+        Command::Casestudy {
+            instance,
+            k,
+            round_dtime,
+            n,
+            random_seeds,
+            linkage,
+            svg_dir,
+            out,
+        } => {
+            let p = load_problem(&instance)?;
+            let backend = CpSat::load()?;
+            let report = selection::case_study(
+                &p,
+                &backend,
+                &selection::CaseStudy {
+                    k,
+                    round_dtime,
+                    n,
+                    random_seeds,
+                    linkage: linkage.parse().map_err(anyhow::Error::msg)?,
+                },
+                &svg_dir,
+            )?;
+            emit(&report, out)
         }
     }
 }

@@ -22,6 +22,6 @@ pub use diverse::{
 };
 
 pub use schedule_model::{
-    greedy_schedule, heads_and_tails, list_schedule, solve_makespan, MakespanOptions,
+    greedy_schedule, heads_and_tails, list_schedule, makespan, solve_makespan, MakespanOptions,
     MakespanOutcome, PlanError, ScheduleModel,
 };

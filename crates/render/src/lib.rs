@@ -360,9 +360,189 @@ pub fn svg_gantt(problem: &Problem, schedule: &Schedule, key: &ColorKey, title: 
     s
 }
 
+/// One series of a [`scatter_svg`]: a name for the legend and its points.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScatterSeries {
+    /// Legend name.
+    pub name: String,
+    /// The points (x, y).
+    pub points: Vec<(f64, f64)>,
+}
+
+impl ScatterSeries {
+    /// A named series.
+    pub fn new(name: &str, points: Vec<(f64, f64)>) -> ScatterSeries {
+        ScatterSeries {
+            name: name.to_string(),
+            points,
+        }
+    }
+}
+
+/// An SVG scatter plot of several series over shared axes (the first series is drawn as small
+/// grey dots — the background, e.g. every plan —, the others as larger coloured marks on top),
+/// with axis ticks, labels and a legend.
+pub fn scatter_svg(title: &str, x_label: &str, y_label: &str, series: &[ScatterSeries]) -> String {
+    let (left, top, w, h) = (70.0, 40.0, 520.0, 380.0);
+    let all = series.iter().flat_map(|s| s.points.iter());
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(x, y) in all {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    if x0 > x1 {
+        (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+    }
+    let pad = |lo: f64, hi: f64| {
+        let d = if hi > lo { (hi - lo) * 0.05 } else { 1.0 };
+        (lo - d, hi + d)
+    };
+    let ((x0, x1), (y0, y1)) = (pad(x0, x1), pad(y0, y1));
+    let px = |x: f64| left + (x - x0) / (x1 - x0) * w;
+    let py = |y: f64| top + h - (y - y0) / (y1 - y0) * h;
+    let width = left + w + 190.0;
+    let height = top + h + 50.0;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="sans-serif" font-size="11">"#
+    );
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<text x="{left}" y="20" font-size="14" font-weight="bold">{}</text>"#,
+        xml_escape(title)
+    );
+    let _ = writeln!(
+        s,
+        r##"<rect x="{left}" y="{top}" width="{w}" height="{h}" fill="none" stroke="#333"/>"##
+    );
+    for (lo, hi, vertical) in [(x0, x1, true), (y0, y1, false)] {
+        let step = nice_step(((hi - lo).ceil() as i64).max(1), 6) as f64;
+        let mut t = (lo / step).ceil() * step;
+        while t <= hi {
+            if vertical {
+                let x = px(t);
+                let _ = writeln!(
+                    s,
+                    r##"<line x1="{x:.1}" y1="{}" x2="{x:.1}" y2="{}" stroke="#333"/><text x="{x:.1}" y="{}" text-anchor="middle">{t}</text>"##,
+                    top + h,
+                    top + h + 4.0,
+                    top + h + 16.0
+                );
+            } else {
+                let y = py(t);
+                let _ = writeln!(
+                    s,
+                    r##"<line x1="{}" y1="{y:.1}" x2="{left}" y2="{y:.1}" stroke="#333"/><text x="{}" y="{:.1}" text-anchor="end">{t}</text>"##,
+                    left - 4.0,
+                    left - 6.0,
+                    y + 4.0
+                );
+            }
+            t += step;
+        }
+    }
+    let _ = writeln!(
+        s,
+        r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
+        left + w / 2.0,
+        top + h + 36.0,
+        xml_escape(x_label)
+    );
+    let _ = writeln!(
+        s,
+        r#"<text transform="translate(16 {}) rotate(-90)" text-anchor="middle">{}</text>"#,
+        top + h / 2.0,
+        xml_escape(y_label)
+    );
+    const MARKS: [&str; 5] = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e"];
+    for (k, series) in series.iter().enumerate() {
+        let (color, r) = if k == 0 {
+            ("#bbbbbb", 2.0)
+        } else {
+            (MARKS[(k - 1) % MARKS.len()], 4.5)
+        };
+        let _ = write!(
+            s,
+            r#"<g class="series" data-name="{}">"#,
+            xml_escape(&series.name)
+        );
+        for &(x, y) in &series.points {
+            if k == 0 {
+                let _ = write!(
+                    s,
+                    r#"<circle cx="{:.1}" cy="{:.1}" r="{r}" fill="{color}"/>"#,
+                    px(x),
+                    py(y)
+                );
+            } else {
+                // A different shape per series, so overlapping marks stay apart in print.
+                let (cx, cy) = (px(x), py(y));
+                let _ = match k % 3 {
+                    1 => write!(
+                        s,
+                        r#"<circle cx="{cx:.1}" cy="{cy:.1}" r="{r}" fill="none" stroke="{color}" stroke-width="1.8"><title>{x}, {y}</title></circle>"#
+                    ),
+                    2 => write!(
+                        s,
+                        r#"<rect x="{:.1}" y="{:.1}" width="{}" height="{}" fill="none" stroke="{color}" stroke-width="1.8"><title>{x}, {y}</title></rect>"#,
+                        cx - r,
+                        cy - r,
+                        2.0 * r,
+                        2.0 * r
+                    ),
+                    _ => write!(
+                        s,
+                        r#"<path d="M{cx:.1} {:.1} L{:.1} {:.1} L{:.1} {:.1} Z" fill="none" stroke="{color}" stroke-width="1.8"><title>{x}, {y}</title></path>"#,
+                        cy - r,
+                        cx + r,
+                        cy + r,
+                        cx - r,
+                        cy + r
+                    ),
+                };
+            }
+        }
+        s.push_str("</g>\n");
+        let ly = top + 10.0 + k as f64 * 18.0;
+        let lx = left + w + 16.0;
+        let _ = writeln!(
+            s,
+            r#"<circle cx="{lx}" cy="{ly}" r="{r}" fill="{}" stroke="{color}" stroke-width="1.8"/><text x="{}" y="{}">{} ({})</text>"#,
+            if k == 0 { color } else { "none" },
+            lx + 10.0,
+            ly + 4.0,
+            xml_escape(&series.name),
+            series.points.len()
+        );
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn scatter_has_every_point_and_a_legend() {
+        let svg = scatter_svg(
+            "t",
+            "x <cost>",
+            "y",
+            &[
+                ScatterSeries::new("all", vec![(0.0, 0.0), (10.0, 5.0), (3.0, 2.0)]),
+                ScatterSeries::new("shown", vec![(10.0, 5.0)]),
+            ],
+        );
+        assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+        assert_eq!(svg.matches("<circle").count(), 3 + 1 + 2);
+        assert!(svg.contains("all (3)") && svg.contains("shown (1)"));
+        assert!(svg.contains("x &lt;cost&gt;"));
+    }
 
     #[test]
     fn nice_steps_are_round() {

@@ -66,6 +66,14 @@ pub enum LoadError {
         /// All problems found, in document order.
         diagnostics: Vec<Diagnostic>,
     },
+    /// The JSON is not a valid set of plans of the problem.
+    #[error("{file}: invalid plans:{}", list_diagnostics(diagnostics))]
+    InvalidPlans {
+        /// The file label.
+        file: String,
+        /// The problems found (at most 20), in document order.
+        diagnostics: Vec<Diagnostic>,
+    },
 }
 
 fn list_diagnostics(diagnostics: &[Diagnostic]) -> String {
@@ -94,6 +102,85 @@ pub fn load_problem(path: &Path) -> Result<Problem, LoadError> {
         source,
     })?;
     parse_problem(&text, &path.display().to_string())
+}
+
+/// Parses a file of plans of `problem` and returns each plan's start times (problem task
+/// order). Accepted shapes: `{"all": [schedule…]}` (what `prefsched diverse` writes; `best`
+/// is used when there is no `all`), `{"schedules": [schedule…]}`, a bare array of schedules, or
+/// one schedule. Every schedule must pass the checker; each problem is reported with its path
+/// (`all[3]: …`).
+pub fn parse_plans(
+    problem: &Problem,
+    text: &str,
+    file_label: &str,
+) -> Result<Vec<Vec<i64>>, LoadError> {
+    let value: Value = serde_json::from_str(text).map_err(|e| json_error(&e, file_label))?;
+    let invalid = |diagnostics| LoadError::InvalidPlans {
+        file: file_label.to_string(),
+        diagnostics,
+    };
+    let (key, items): (&str, Vec<Value>) = match &value {
+        Value::Array(a) => ("", a.clone()),
+        Value::Object(o) => match ["all", "best", "schedules"]
+            .iter()
+            .find_map(|k| o.get(*k).map(|v| (*k, v)))
+        {
+            Some((k, Value::Array(a))) => (k, a.clone()),
+            Some((k, _)) => {
+                return Err(invalid(vec![Diagnostic {
+                    path: k.to_string(),
+                    message: "must be an array of schedules".into(),
+                }]))
+            }
+            None if o.contains_key("tasks") => ("", vec![value.clone()]),
+            None => {
+                return Err(invalid(vec![Diagnostic {
+                    path: String::new(),
+                    message: "no plans: expected \"all\", \"best\" or \"schedules\", or a schedule"
+                        .into(),
+                }]))
+            }
+        },
+        _ => {
+            return Err(invalid(vec![Diagnostic {
+                path: String::new(),
+                message: "expected an object or an array of schedules".into(),
+            }]))
+        }
+    };
+    let mut plans = Vec::with_capacity(items.len());
+    let mut diagnostics = Vec::new();
+    for (i, item) in items.into_iter().enumerate() {
+        let path = format!("{key}[{i}]");
+        match serde_json::from_value::<Schedule>(item) {
+            Err(e) => diagnostics.push(Diagnostic {
+                path,
+                message: format!("not a schedule: {e}"),
+            }),
+            Ok(s) => {
+                let violations = crate::check(problem, &s, None);
+                match (violations.first(), s.starts(problem)) {
+                    (None, Some(starts)) => plans.push(starts),
+                    (Some(v), _) => diagnostics.push(Diagnostic {
+                        path,
+                        message: format!("invalid schedule: {v}"),
+                    }),
+                    (None, None) => diagnostics.push(Diagnostic {
+                        path,
+                        message: "does not list every task once".into(),
+                    }),
+                }
+            }
+        }
+        if diagnostics.len() >= 20 {
+            break;
+        }
+    }
+    if diagnostics.is_empty() {
+        Ok(plans)
+    } else {
+        Err(invalid(diagnostics))
+    }
 }
 
 fn json_error(error: &serde_json::Error, file: &str) -> LoadError {

@@ -1,0 +1,96 @@
+//! One directed acyclic graph per schedule: tasks labelled by the features of interest, edges
+//! the task orderings of that schedule.
+//!
+//! **Edge set.** Task i → every task j that starts first at or after i ends (the earliest start
+//! time ≥ e_i over all tasks, on any agent; all tasks starting at that time), plus the
+//! problem's precedences (transitive reduction). Why this set: it says *what comes next* after
+//! each task on the whole team's timeline, so it captures order — swapping the order of two
+//! feature groups changes many labelled edges — while a small time shift that keeps the order
+//! keeps the edges; the precedences keep the HTN's structure in every graph, so the schedules
+//! differ only where the schedule decides. Durations and absolute times are left out on
+//! purpose: the person compares orders ("red first"), not minutes. Every edge goes from an
+//! earlier start to a strictly later start (durations are positive), so the graph is acyclic.
+
+use prefsched_model::Problem;
+
+use crate::SelectError;
+
+/// The pseudo-feature naming a task's agent (used when no task feature has this name).
+pub const AGENT_FEATURE: &str = "agent";
+
+/// A schedule as a labelled DAG.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ScheduleGraph {
+    /// Node label per task: the values of the features of interest joined by `/`.
+    pub labels: Vec<String>,
+    /// Successors per task, sorted and without duplicates.
+    pub succ: Vec<Vec<usize>>,
+}
+
+impl ScheduleGraph {
+    /// Number of edges.
+    pub fn edge_count(&self) -> usize {
+        self.succ.iter().map(Vec::len).sum()
+    }
+}
+
+/// The node labels of `problem`'s tasks for these features of interest; an unknown feature is
+/// an error naming the known ones.
+pub fn node_labels(problem: &Problem, features: &[String]) -> Result<Vec<String>, SelectError> {
+    let known = problem.feature_names();
+    for f in features {
+        if !known.contains(f) && f != AGENT_FEATURE {
+            let mut all = known.clone();
+            all.push(AGENT_FEATURE.to_string());
+            return Err(SelectError::UnknownFeature {
+                name: f.clone(),
+                known: all,
+            });
+        }
+    }
+    Ok(problem
+        .tasks
+        .iter()
+        .map(|t| {
+            features
+                .iter()
+                .map(|f| match t.features.get(f) {
+                    Some(v) => v.to_string(),
+                    None if f == AGENT_FEATURE && !known.contains(f) => {
+                        problem.agents[t.agent].id.clone()
+                    }
+                    None => "-".to_string(),
+                })
+                .collect::<Vec<_>>()
+                .join("/")
+        })
+        .collect())
+}
+
+/// The graph of one schedule given by its start times (one per task, problem order).
+pub fn schedule_graph(problem: &Problem, labels: &[String], starts: &[i64]) -> ScheduleGraph {
+    let n = problem.tasks.len();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by_key(|&i| (starts[i], i));
+    let sorted_starts: Vec<i64> = order.iter().map(|&i| starts[i]).collect();
+    let mut succ: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for i in 0..n {
+        let end = starts[i] + problem.tasks[i].duration;
+        let from = sorted_starts.partition_point(|&s| s < end);
+        if let Some(&first) = sorted_starts.get(from) {
+            let to = sorted_starts.partition_point(|&s| s <= first);
+            succ[i].extend(order[from..to].iter().copied());
+        }
+    }
+    for &(a, b) in &problem.precedences {
+        succ[a].push(b);
+    }
+    for s in &mut succ {
+        s.sort_unstable();
+        s.dedup();
+    }
+    ScheduleGraph {
+        labels: labels.to_vec(),
+        succ,
+    }
+}

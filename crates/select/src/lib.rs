@@ -1,0 +1,361 @@
+//! Selection: out of hundreds of plans, a few to show that span what matters to the person.
+//!
+//! Pipeline ([`select`]): each plan becomes a [`ScheduleGraph`] (tasks labelled by the features
+//! of interest, edges = task orderings), WL relabelling turns each graph into a document of
+//! tokens ([`wl_document`]), PV-DBOW embeds the documents ([`pv_dbow`]), agglomerative
+//! clustering groups the embeddings ([`clusters`], kodama), and one plan per cluster is shown.
+//! Baselines: [`Method::TopK`] and [`Method::Random`]. [`coverage`] measures how well a shown
+//! set spans preferences the system did not optimise. Everything is deterministic for a seed,
+//! with any number of threads.
+#![deny(missing_docs)]
+
+mod cluster;
+mod coverage;
+mod doc2vec;
+mod graph;
+mod wl;
+
+use std::collections::BTreeMap;
+use std::str::FromStr;
+use std::time::{Duration, Instant};
+
+pub use cluster::{clusters, distance, medoids, members, spread, Linkage};
+pub use coverage::{coverage, Coverage, PrefCoverage};
+pub use doc2vec::{pv_dbow, pv_dbow_ids, Doc2VecConfig};
+pub use graph::{node_labels, schedule_graph, ScheduleGraph, AGENT_FEATURE};
+pub use wl::{wl_document, WlTokens};
+
+use prefsched_model::Problem;
+
+/// Errors of selection.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum SelectError {
+    /// A feature of interest the tasks do not have.
+    #[error("unknown feature of interest {name:?}; the tasks have: {}", known.join(", "))]
+    UnknownFeature {
+        /// The name asked for.
+        name: String,
+        /// The features that can be used.
+        known: Vec<String>,
+    },
+    /// A plan that does not fit the problem.
+    #[error("plan {index}: {reason}")]
+    BadPlan {
+        /// Index of the plan.
+        index: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A setting out of range.
+    #[error("{0}")]
+    BadSetting(String),
+}
+
+/// How to pick the plans to show.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Clusters of the embeddings, one representative per cluster chosen for what it adds to
+    /// the set ([`spread`]); the default (see docs/selection.md for why).
+    Cluster,
+    /// The paper's recipe: Ward clusters, the medoid of each.
+    Paper,
+    /// The n lowest-cost plans.
+    TopK,
+    /// n plans drawn at random (seeded).
+    Random,
+}
+
+impl FromStr for Method {
+    type Err = SelectError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Ok(match s {
+            "cluster" => Method::Cluster,
+            "paper" => Method::Paper,
+            "topk" => Method::TopK,
+            "random" => Method::Random,
+            _ => {
+                return Err(SelectError::BadSetting(format!(
+                    "unknown selection method {s:?}; use cluster, paper, topk or random"
+                )))
+            }
+        })
+    }
+}
+
+/// Settings of the embedding.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EmbedConfig {
+    /// Features of interest: node labels (`agent` names the task's agent).
+    pub features: Vec<String>,
+    /// WL iterations.
+    pub wl_iterations: usize,
+    /// PV-DBOW settings (its seed is the selection's seed).
+    pub doc2vec: Doc2VecConfig,
+}
+
+impl EmbedConfig {
+    /// karateclub's defaults for these features of interest.
+    pub fn new(features: Vec<String>) -> EmbedConfig {
+        EmbedConfig {
+            features,
+            wl_iterations: 2,
+            doc2vec: Doc2VecConfig::default(),
+        }
+    }
+}
+
+/// Settings of [`select`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct SelectConfig {
+    /// Plans to show.
+    pub n: usize,
+    /// How to choose them.
+    pub method: Method,
+    /// Linkage of [`Method::Cluster`] ([`Method::Paper`] always uses Ward).
+    pub linkage: Linkage,
+    /// Seed of the embedding and of [`Method::Random`].
+    pub seed: u64,
+    /// The embedding.
+    pub embed: EmbedConfig,
+}
+
+impl SelectConfig {
+    /// The defaults: 20 plans, [`Method::Cluster`] with average linkage, seed 42.
+    pub fn new(features: Vec<String>) -> SelectConfig {
+        SelectConfig {
+            n: 20,
+            method: Method::Cluster,
+            linkage: Linkage::Average,
+            seed: 42,
+            embed: EmbedConfig::new(features),
+        }
+    }
+}
+
+/// The cost [`Method::TopK`] ranks by, lowest first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub struct Cost {
+    /// A·t + Σ w·λ of the preferences in force (no diversity term).
+    pub cost: i64,
+    /// Tie-break: the sum of end times.
+    pub tie: i64,
+}
+
+/// Seconds spent per stage.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StageTimes {
+    /// Building the schedule graphs.
+    pub graphs: Duration,
+    /// WL relabelling.
+    pub wl: Duration,
+    /// PV-DBOW training.
+    pub embedding: Duration,
+    /// Distances and linkage.
+    pub clustering: Duration,
+    /// Picking the representatives.
+    pub choice: Duration,
+}
+
+impl StageTimes {
+    /// All stages together.
+    pub fn total(&self) -> Duration {
+        self.graphs + self.wl + self.embedding + self.clustering + self.choice
+    }
+}
+
+/// One plan chosen to show.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Chosen {
+    /// Index into the plans.
+    pub plan: usize,
+    /// Its cluster (None for top-k and random).
+    pub cluster: Option<usize>,
+    /// Plans in its cluster (1 for top-k and random).
+    pub cluster_size: usize,
+}
+
+/// The result of [`select`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Selection {
+    /// The plans to show, in order of choice.
+    pub chosen: Vec<Chosen>,
+    /// Each plan's cluster, when the method clusters.
+    pub assignment: Option<Vec<usize>>,
+    /// Stage timings.
+    pub times: StageTimes,
+}
+
+/// The graph2vec embedding of each plan (start times per task, problem order).
+pub fn embed(
+    problem: &Problem,
+    plans: &[Vec<i64>],
+    cfg: &EmbedConfig,
+    seed: u64,
+    times: &mut StageTimes,
+) -> Result<Vec<Vec<f32>>, SelectError> {
+    for (index, p) in plans.iter().enumerate() {
+        if p.len() != problem.tasks.len() {
+            return Err(SelectError::BadPlan {
+                index,
+                reason: format!("{} start times for {} tasks", p.len(), problem.tasks.len()),
+            });
+        }
+    }
+    let t = Instant::now();
+    let labels = node_labels(problem, &cfg.features)?;
+    let graphs: Vec<ScheduleGraph> = plans
+        .iter()
+        .map(|s| schedule_graph(problem, &labels, s))
+        .collect();
+    times.graphs = t.elapsed();
+    let t = Instant::now();
+    let mut wl = WlTokens::default();
+    let docs: Vec<Vec<u32>> = graphs
+        .iter()
+        .map(|g| wl.document(g, cfg.wl_iterations))
+        .collect();
+    times.wl = t.elapsed();
+    let t = Instant::now();
+    let d2v = Doc2VecConfig {
+        seed,
+        ..cfg.doc2vec.clone()
+    };
+    let vectors = pv_dbow_ids(&docs, &d2v)?;
+    times.embedding = t.elapsed();
+    Ok(vectors)
+}
+
+/// Choose `cfg.n` of `plans` to show. `costs[i]` ranks plan i for [`Method::TopK`].
+pub fn select(
+    problem: &Problem,
+    plans: &[Vec<i64>],
+    costs: &[Cost],
+    cfg: &SelectConfig,
+) -> Result<Selection, SelectError> {
+    if cfg.n == 0 {
+        return Err(SelectError::BadSetting("n must be at least 1".into()));
+    }
+    if costs.len() != plans.len() {
+        return Err(SelectError::BadSetting(format!(
+            "{} costs for {} plans",
+            costs.len(),
+            plans.len()
+        )));
+    }
+    let mut times = StageTimes::default();
+    let single = |plan| Chosen {
+        plan,
+        cluster: None,
+        cluster_size: 1,
+    };
+    match cfg.method {
+        Method::TopK => {
+            let t = Instant::now();
+            let mut order: Vec<usize> = (0..plans.len()).collect();
+            order.sort_by_key(|&i| (costs[i], i));
+            times.choice = t.elapsed();
+            Ok(Selection {
+                chosen: order.into_iter().take(cfg.n).map(single).collect(),
+                assignment: None,
+                times,
+            })
+        }
+        Method::Random => {
+            let t = Instant::now();
+            let chosen = random_subset(plans.len(), cfg.n, cfg.seed);
+            times.choice = t.elapsed();
+            Ok(Selection {
+                chosen: chosen.into_iter().map(single).collect(),
+                assignment: None,
+                times,
+            })
+        }
+        Method::Cluster | Method::Paper => {
+            let points = embed(problem, plans, &cfg.embed, cfg.seed, &mut times)?;
+            let linkage = match cfg.method {
+                Method::Paper => Linkage::Ward,
+                _ => cfg.linkage,
+            };
+            let t = Instant::now();
+            let assignment = clusters(&points, cfg.n, linkage);
+            times.clustering = t.elapsed();
+            let t = Instant::now();
+            let groups = members(&assignment);
+            let picks: Vec<(usize, usize)> = match cfg.method {
+                Method::Paper => medoids(&points, &groups).into_iter().zip(0..).collect(),
+                _ => spread(&points, &groups),
+            };
+            times.choice = t.elapsed();
+            Ok(Selection {
+                chosen: picks
+                    .into_iter()
+                    .map(|(plan, c)| Chosen {
+                        plan,
+                        cluster: Some(c),
+                        cluster_size: groups[c].len(),
+                    })
+                    .collect(),
+                assignment: Some(assignment),
+                times,
+            })
+        }
+    }
+}
+
+/// `n` distinct indices of `0..len` drawn uniformly for `seed` (all of them when `len ≤ n`),
+/// in order of drawing.
+pub fn random_subset(len: usize, n: usize, seed: u64) -> Vec<usize> {
+    let mut rng = doc2vec::Rng::new(&[seed, 0x5e1ec7]);
+    let mut idx: Vec<usize> = (0..len).collect();
+    let take = n.min(len);
+    for i in 0..take {
+        let j = i + (rng.next_u64() % (len - i) as u64) as usize;
+        idx.swap(i, j);
+    }
+    idx.truncate(take);
+    idx
+}
+
+/// What sets a group of plans apart, in feature order: for each feature of interest, its
+/// values ordered by their mean start time over the group's plans, e.g.
+/// `assembly: red < green < blue < orange; low_stock: false < true`.
+pub fn feature_order(
+    problem: &Problem,
+    plans: &[Vec<i64>],
+    group: &[usize],
+    features: &[String],
+) -> String {
+    let mut parts = Vec::new();
+    for f in features {
+        let mut sums: BTreeMap<String, (i64, i64)> = BTreeMap::new();
+        for &p in group {
+            for (i, t) in problem.tasks.iter().enumerate() {
+                let v = match t.features.get(f) {
+                    Some(v) => v.to_string(),
+                    None if f == AGENT_FEATURE => problem.agents[t.agent].id.clone(),
+                    None => continue,
+                };
+                let e = sums.entry(v).or_default();
+                e.0 += plans[p][i];
+                e.1 += 1;
+            }
+        }
+        let mut vals: Vec<(f64, String)> = sums
+            .into_iter()
+            .map(|(v, (s, c))| (s as f64 / c as f64, v))
+            .collect();
+        vals.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
+        let names: Vec<String> = vals.into_iter().map(|(_, v)| v).collect();
+        parts.push(format!("{f}: {}", names.join(" < ")));
+    }
+    parts.join("; ")
+}
+
+/// Sum of end times of a plan: [`Cost::tie`].
+pub fn end_sum(problem: &Problem, starts: &[i64]) -> i64 {
+    starts
+        .iter()
+        .zip(&problem.tasks)
+        .map(|(s, t)| s + t.duration)
+        .sum()
+}
