@@ -1,13 +1,21 @@
-//! Preferences: penalty expressions, typed templates, and their weighted sum as extra
-//! objective terms of every solve.
+//! Preferences: penalty expressions, typed templates, sandboxed scripts, translators from
+//! sentences, and the weighted sum of penalties as extra objective terms of every solve.
 //!
-//! A preference compiles to one [`Expr`] (its penalty λ, lower is better). The same expression
-//! is lowered into the CP model and evaluated on schedules, so the solver's value and the
-//! directly computed one can be compared on every solve ([`Preferences::evaluate`]).
+//! A preference compiles to one [`Expr`] (its penalty λ, lower is better) and, for a script,
+//! hard constraints ([`HardConstraint`]). The same expressions are lowered into the CP model
+//! and evaluated on schedules, so the solver's value and the directly computed one can be
+//! compared on every solve ([`Preferences::evaluate`]).
 //!
-//! Sentences become preferences through a [`Translator`]; [`OfflineTranslator`] is a
-//! grammar/lexicon translator built from the problem's own feature names, values and agents
-//! (see [`nl`]). Not built yet: sandboxed scripts and the LLM translator.
+//! Preferences come from
+//! - typed [`Template`]s, written directly or read from the `meaning` JSON of
+//!   `shared/prefs/cases.json` ([`preference_from_meaning`]);
+//! - [`script`]s ([`Template::Script`]): rhai programs over the paper's primitives
+//!   (`initialize`, `get_task_variables`, `create_slack_variable`, `apply_constraint`) that
+//!   build penalty expressions in a sandbox, for what the templates cannot say;
+//! - sentences, through a [`Translator`]: [`OfflineTranslator`], a grammar/lexicon translator
+//!   built from the problem's own feature names, values and agents (see [`nl`]), or
+//!   [`LlmTranslator`], a language model behind an OpenAI-compatible chat-completions endpoint
+//!   (see [`nl::llm`]), whose answers are checked like any untrusted input.
 #![deny(missing_docs)]
 
 mod expr;
@@ -16,6 +24,7 @@ pub mod script;
 mod template;
 
 pub use expr::Expr;
+pub use nl::llm::{LlmConfig, LlmError, LlmTranslator};
 pub use nl::{
     canonical_selector, echo, preference_from_meaning, selector_from_json, OfflineTranslator,
     TranslateError, Translation, Translator,

@@ -763,7 +763,8 @@ fn engine(ctx: &Rc<Ctx>, limits: &ScriptLimits) -> Engine {
     let started = Instant::now();
     let max_time = limits.max_time;
     engine.on_progress(move |ops| {
-        (ops.is_multiple_of(1024) && started.elapsed() > max_time).then(|| Dynamic::from("time limit"))
+        (ops.is_multiple_of(1024) && started.elapsed() > max_time)
+            .then(|| Dynamic::from("time limit"))
     });
     let reads = std::cell::Cell::new(0u32);
     let max_value = limits.max_value_size;

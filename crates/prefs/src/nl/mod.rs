@@ -65,6 +65,7 @@
 
 mod grammar;
 mod lexicon;
+pub mod llm;
 mod token;
 
 use prefsched_model::{FeatureValue, Problem};
@@ -100,6 +101,10 @@ pub enum TranslateError {
     /// The preference does not fit the problem (a task set that is empty, say).
     #[error(transparent)]
     Invalid(#[from] PrefError),
+    /// The LLM translator failed: endpoint down, time-out, HTTP error, refusal, or an answer
+    /// that stayed invalid after one repair.
+    #[error(transparent)]
+    Llm(#[from] llm::LlmError),
 }
 
 fn list_or_nothing(items: &[String]) -> String {
