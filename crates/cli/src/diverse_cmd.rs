@@ -41,12 +41,9 @@ pub(crate) struct DiverseArgs {
     /// How each round's search starts: far-hint (default), hint-last, or paper (no hint).
     #[arg(long, default_value = "far-hint")]
     start: RoundStart,
-    /// A preference in plain words (repeatable); its weighted penalty joins every round.
-    #[arg(long, value_name = "TEXT")]
-    prefer: Vec<String>,
-    /// Preferences as typed templates (JSON list, the `meaning` format of cases.json).
-    #[arg(long, value_name = "FILE")]
-    prefs: Option<PathBuf>,
+    // Preferences: their weighted penalties join every round.
+    #[command(flatten)]
+    prefs: crate::prefs_cmd::PrefArgs,
     #[command(flatten)]
     solver: SolverArgs,
     /// Write the plans as JSON here.
@@ -65,7 +62,7 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
     if args.a < 0 || args.b < 0 {
         return Err(bad("--a and --b must not be negative"));
     }
-    let preferences = crate::prefs_cmd::gather(&p, &args.prefer, args.prefs.as_deref())?;
+    let preferences = crate::prefs_cmd::gather(&p, &args.prefs)?;
     for line in crate::prefs_cmd::echo_lines(&p, &preferences) {
         eprintln!("I understood: {line}");
     }

@@ -78,13 +78,8 @@ enum Command {
         /// Never use colours in the terminal chart.
         #[arg(long)]
         no_color: bool,
-        /// A preference in plain words (repeatable), e.g. "Finish assembly red as soon as possible".
-        #[arg(long, value_name = "TEXT")]
-        prefer: Vec<String>,
-        /// Preferences as typed templates: a JSON list in the `meaning` format of
-        /// shared/prefs/cases.json, e.g. [{"kind": "late", "tasks": {"low_stock": true}}].
-        #[arg(long, value_name = "FILE")]
-        prefs: Option<PathBuf>,
+        #[command(flatten)]
+        prefs: prefs_cmd::PrefArgs,
         /// With preferences: keep the makespan within ⌊α·t_opt⌋.
         #[arg(long, default_value_t = 1.2)]
         alpha: f64,
@@ -97,12 +92,8 @@ enum Command {
         instance: PathBuf,
         /// A schedule JSON file (as written by `solve --json`).
         schedule: PathBuf,
-        /// A preference in plain words (repeatable).
-        #[arg(long, value_name = "TEXT")]
-        prefer: Vec<String>,
-        /// Preferences as typed templates (JSON list).
-        #[arg(long, value_name = "FILE")]
-        prefs: Option<PathBuf>,
+        #[command(flatten)]
+        prefs: prefs_cmd::PrefArgs,
     },
     /// Only check an instance file; print every problem found.
     Validate {
@@ -153,7 +144,6 @@ fn run(cli: Cli) -> Result<ExitCode> {
             svg,
             color_by,
             no_color,
-            prefer,
             prefs,
             alpha,
         } => solve(
@@ -165,17 +155,15 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 color_by,
                 no_color,
             },
-            &prefer,
-            prefs.as_deref(),
+            &prefs,
             alpha,
         ),
         Command::Diverse(args) => diverse_cmd::run(&args),
         Command::Explain {
             instance,
             schedule,
-            prefer,
             prefs,
-        } => explain(&instance, &schedule, &prefer, prefs.as_deref()),
+        } => explain(&instance, &schedule, &prefs),
     }
 }
 
@@ -243,8 +231,7 @@ fn solve(
     instance: &std::path::Path,
     solver: &SolverArgs,
     outputs: Outputs,
-    prefer: &[String],
-    prefs_file: Option<&std::path::Path>,
+    prefs: &prefs_cmd::PrefArgs,
     alpha: f64,
 ) -> Result<ExitCode> {
     let Outputs {
@@ -258,7 +245,7 @@ fn solve(
     if !(alpha.is_finite() && alpha >= 1.0) {
         return Err(bad(format!("--alpha must be at least 1, got {alpha}")));
     }
-    let preferences = prefs_cmd::gather(&p, prefer, prefs_file)?;
+    let preferences = prefs_cmd::gather(&p, prefs)?;
     for line in prefs_cmd::echo_lines(&p, &preferences) {
         eprintln!("I understood: {line}");
     }
@@ -421,8 +408,7 @@ fn solve(
 fn explain(
     instance: &std::path::Path,
     schedule_path: &std::path::Path,
-    prefer: &[String],
-    prefs_file: Option<&std::path::Path>,
+    prefs: &prefs_cmd::PrefArgs,
 ) -> Result<ExitCode> {
     let p = load(instance)?;
     let doc = prefs_cmd::read_json(schedule_path)?;
@@ -444,7 +430,7 @@ fn explain(
             schedule_path.display()
         ))
     })?;
-    let preferences = prefs_cmd::gather(&p, prefer, prefs_file)?;
+    let preferences = prefs_cmd::gather(&p, prefs)?;
     let compiled = prefsched_prefs::Preferences::compile(&p, &preferences, schedule.makespan)
         .map_err(|e| bad(e.to_string()))?;
     println!(

@@ -1,23 +1,52 @@
-//! Preferences from the command line: `--prefer "TEXT"` sentences (offline translator) and
-//! `--prefs FILE.json` (a list of typed templates in the `meaning` format of
-//! shared/prefs/cases.json).
+//! Preferences from the command line: `--prefer "TEXT"` sentences (offline or LLM
+//! translator), `--prefs FILE.json` (typed templates and scripts in the `meaning` format of
+//! shared/prefs/cases.json) and `--script FILE.rhai` (sandboxed preference scripts).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::Result;
 use prefsched_model::Problem;
-use prefsched_prefs::{echo, preference_from_meaning, OfflineTranslator, Preference, Translator};
+use prefsched_prefs::{
+    echo, preference_from_meaning, LlmTranslator, OfflineTranslator, Preference, Template,
+    Translator,
+};
 
-use crate::bad;
+use crate::{bad, output};
 
-/// Every preference given, in order: the file's first, then the sentences.
-pub(crate) fn gather(
-    problem: &Problem,
-    sentences: &[String],
-    file: Option<&Path>,
-) -> Result<Vec<Preference>> {
+/// Which translator reads `--prefer` sentences.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) enum TranslatorChoice {
+    /// The grammar-and-lexicon translator: offline, deterministic.
+    #[default]
+    Offline,
+    /// A language model at an OpenAI-compatible endpoint (PREFSCHED_LLM_BASE_URL,
+    /// PREFSCHED_LLM_MODEL, PREFSCHED_LLM_API_KEY or OPENAI_API_KEY).
+    Llm,
+}
+
+/// The preference arguments shared by `solve`, `diverse` and `explain`.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub(crate) struct PrefArgs {
+    /// A preference in plain words (repeatable), e.g. "Finish assembly red as soon as possible".
+    #[arg(long, value_name = "TEXT")]
+    pub(crate) prefer: Vec<String>,
+    /// Preferences as typed templates or scripts: a JSON list in the `meaning` format of
+    /// shared/prefs/cases.json, e.g. [{"kind": "late", "tasks": {"low_stock": true}}] or
+    /// [{"script": "…", "description": "…"}].
+    #[arg(long, value_name = "FILE")]
+    pub(crate) prefs: Option<PathBuf>,
+    /// A preference script (rhai, sandboxed; repeatable): see `prefsched_prefs::script`.
+    #[arg(long, value_name = "FILE.rhai")]
+    pub(crate) script: Vec<PathBuf>,
+    /// Who reads --prefer sentences.
+    #[arg(long, value_enum, default_value_t = TranslatorChoice::Offline)]
+    pub(crate) translator: TranslatorChoice,
+}
+
+/// Every preference given, in order: the file's, the scripts', then the sentences'.
+pub(crate) fn gather(problem: &Problem, args: &PrefArgs) -> Result<Vec<Preference>> {
     let mut out = Vec::new();
-    if let Some(path) = file {
+    if let Some(path) = &args.prefs {
         let doc = read_json(path)?;
         let items = match &doc {
             serde_json::Value::Array(items) => items.clone(),
@@ -33,13 +62,50 @@ pub(crate) fn gather(
             out.push(p);
         }
     }
-    for s in sentences {
-        let t = OfflineTranslator
-            .translate(problem, s)
-            .map_err(|e| bad(format!("--prefer: {e}")))?;
+    for path in &args.script {
+        out.push(script_preference(problem, path)?);
+    }
+    if args.prefer.is_empty() {
+        return Ok(out);
+    }
+    let (translator, asking): (Box<dyn Translator>, Option<String>) = match args.translator {
+        TranslatorChoice::Offline => (Box::new(OfflineTranslator), None),
+        TranslatorChoice::Llm => {
+            let t = LlmTranslator::from_env().map_err(|e| bad(format!("--translator llm: {e}")))?;
+            let asking = format!("asking {} at {}", t.config().model, t.config().base_url);
+            (Box::new(t), Some(asking))
+        }
+    };
+    for s in &args.prefer {
+        let spinner = asking.as_deref().map(output::spinner);
+        let t = translator.translate(problem, s);
+        if let Some(spinner) = spinner {
+            spinner.finish_and_clear();
+        }
+        let t = t.map_err(|e| bad(format!("--prefer {s:?}: {e}")))?;
         out.extend(t.preferences);
     }
     Ok(out)
+}
+
+/// A `--script` file as a preference (its origin the path); a script that fails is bad input.
+fn script_preference(problem: &Problem, path: &Path) -> Result<Preference> {
+    let source = std::fs::read_to_string(path)
+        .map_err(|e| bad(format!("could not read {}: {e}", path.display())))?;
+    let p = Preference {
+        template: Template::Script {
+            source,
+            description: path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+        },
+        weight: 1,
+        hard: false,
+        origin: path.display().to_string(),
+    };
+    echo(problem, &p).map_err(|e| bad(format!("{}: {e}", path.display())))?;
+    Ok(p)
 }
 
 /// "I understood: …" lines for the terminal.

@@ -637,3 +637,220 @@ fn diverse_with_a_preference_keeps_it_in_every_round() {
     // The seed plan is the best possible for the preference within the bound (cases.json: 79).
     assert_eq!(best[0]["penalties"][sentence], 79);
 }
+
+/// A server on 127.0.0.1 that answers one connection per body, in order, with HTTP 200 (a
+/// chat-completions endpoint for `--translator llm`); its base URL.
+fn llm_server(bodies: Vec<String>) -> String {
+    use std::io::{BufRead, BufReader, Read, Write};
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let base = format!("http://{}/v1", listener.local_addr().unwrap());
+    std::thread::spawn(move || {
+        for body in bodies {
+            let Ok((stream, _)) = listener.accept() else {
+                return;
+            };
+            let mut reader = BufReader::new(stream.try_clone().unwrap());
+            let mut length = 0;
+            loop {
+                let mut line = String::new();
+                reader.read_line(&mut line).unwrap();
+                if line.trim().is_empty() {
+                    break;
+                }
+                if let Some(v) = line.to_ascii_lowercase().strip_prefix("content-length:") {
+                    length = v.trim().parse().unwrap();
+                }
+            }
+            let mut request = vec![0; length];
+            reader.read_exact(&mut request).unwrap();
+            let mut stream = stream;
+            let _ = write!(
+                stream,
+                "HTTP/1.1 200 OK\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{body}",
+                body.len()
+            );
+        }
+    });
+    base
+}
+
+fn llm_recording(name: &str) -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../prefs/tests/llm_recordings")
+        .join(name);
+    std::fs::read_to_string(path).unwrap()
+}
+
+/// Run with the LLM translator configured for `base` (and nothing from the caller's
+/// environment).
+fn run_llm(args: &[&str], base: Option<&str>) -> Output {
+    let mut cmd = bin();
+    cmd.args(args).args(["--translator", "llm"]);
+    for k in [
+        "PREFSCHED_LLM_BASE_URL",
+        "PREFSCHED_LLM_MODEL",
+        "PREFSCHED_LLM_API_KEY",
+        "OPENAI_API_KEY",
+        "PREFSCHED_LLM_TIMEOUT",
+    ] {
+        cmd.env_remove(k);
+    }
+    if let Some(base) = base {
+        cmd.env("PREFSCHED_LLM_BASE_URL", base)
+            .env("PREFSCHED_LLM_MODEL", "test-model")
+            .env("PREFSCHED_LLM_TIMEOUT", "5");
+    }
+    cmd.output().unwrap()
+}
+
+#[test]
+fn llm_translator_through_a_local_server() {
+    let dir = tempfile::tempdir().unwrap();
+    let schedule = dir.path().join("s.json");
+    let cs = case_study();
+    let cs = cs.to_str().unwrap();
+    let out = run(&["solve", cs, "--json", schedule.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let sentence = "Finish assembly red as soon as possible.";
+    // A good answer: explain reports the preference's penalty, as with the offline translator.
+    let base = llm_server(vec![llm_recording("template_early_red.json")]);
+    let explain = [
+        "explain",
+        cs,
+        schedule.to_str().unwrap(),
+        "--prefer",
+        sentence,
+    ];
+    let out = run_llm(&explain, Some(&base));
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let offline = run(&explain);
+    let line = |o: &Output| {
+        text(&o.stdout)
+            .lines()
+            .find(|l| l.contains("finish as early as possible"))
+            .map(str::to_string)
+    };
+    assert!(line(&out).is_some(), "{}", text(&out.stdout));
+    assert_eq!(line(&out), line(&offline));
+    // An answer that stays malformed: exit 2, nothing written.
+    let json = dir.path().join("out.json");
+    let base = llm_server(vec![llm_recording("malformed.json"); 2]);
+    let out = run_llm(
+        &[
+            "solve",
+            cs,
+            "--prefer",
+            sentence,
+            "--json",
+            json.to_str().unwrap(),
+        ],
+        Some(&base),
+    );
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("invalid twice"),
+        "{}",
+        text(&out.stderr)
+    );
+    assert!(!json.exists());
+    // The endpoint is down.
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let down = format!("http://127.0.0.1:{port}/v1");
+    let out = run_llm(
+        &[
+            "diverse",
+            cs,
+            "--k",
+            "1",
+            "--prefer",
+            sentence,
+            "--json",
+            json.to_str().unwrap(),
+        ],
+        Some(&down),
+    );
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("is down"),
+        "{}",
+        text(&out.stderr)
+    );
+    assert!(!json.exists());
+    // Not configured.
+    let out = run_llm(&["solve", cs, "--prefer", sentence], None);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("PREFSCHED_LLM_MODEL"),
+        "{}",
+        text(&out.stderr)
+    );
+}
+
+#[test]
+fn script_files_and_script_entries_cost_what_the_template_costs() {
+    let dir = tempfile::tempdir().unwrap();
+    let schedule = dir.path().join("s.json");
+    let cs = case_study();
+    let cs = cs.to_str().unwrap();
+    let out = run(&["solve", cs, "--json", schedule.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let script = dir.path().join("close.rhai");
+    let source = r#"let set = initialize("inspection", true);
+for i in set {
+    for j in set {
+        if i != j { apply_constraint(abs(j.start - i.end)); }
+    }
+}"#;
+    std::fs::write(&script, source).unwrap();
+    let prefs = dir.path().join("prefs.json");
+    std::fs::write(
+        &prefs,
+        serde_json::json!([
+            {"kind": "group", "tasks": {"inspection": true}},
+            {"script": source, "description": "inspection close"},
+        ])
+        .to_string(),
+    )
+    .unwrap();
+    let out = run(&[
+        "explain",
+        cs,
+        schedule.to_str().unwrap(),
+        "--prefs",
+        prefs.to_str().unwrap(),
+        "--script",
+        script.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    let penalties: Vec<&str> = stdout
+        .lines()
+        .filter_map(|l| l.rsplit_once("penalty ").map(|(_, v)| v))
+        .collect();
+    assert_eq!(penalties.len(), 3, "{stdout}");
+    assert!(penalties.iter().all(|v| *v == penalties[0]), "{stdout}");
+    assert!(
+        stdout.contains("script \"close\": 56 penalty terms, 0 hard constraints over 8 tasks"),
+        "{stdout}"
+    );
+    // A broken script is bad input that names the file, line and column.
+    std::fs::write(
+        &script,
+        "let set = initialize(\"inspection\", true);\nfor i in set { apply_constraint(i.finish); }",
+    )
+    .unwrap();
+    assert_bad_input(
+        &[
+            "explain",
+            cs,
+            schedule.to_str().unwrap(),
+            "--script",
+            script.to_str().unwrap(),
+        ],
+        &["close.rhai", "line 2, column"],
+    );
+}
