@@ -799,7 +799,8 @@ fn script_files_and_script_entries_cost_what_the_template_costs() {
     let out = run(&["solve", cs, "--json", schedule.to_str().unwrap()]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     let script = dir.path().join("close.rhai");
-    let source = r#"let set = initialize("inspection", true);
+    let source = r#"print("sandbox-leak"); debug("sandbox-leak");
+let set = initialize("inspection", true);
 for i in set {
     for j in set {
         if i != j { apply_constraint(abs(j.start - i.end)); }
@@ -837,6 +838,7 @@ for i in set {
         stdout.contains("script \"close\": 56 penalty terms, 0 hard constraints over 8 tasks"),
         "{stdout}"
     );
+    assert!(!(stdout + &text(&out.stderr)).contains("sandbox-leak"));
     // A broken script is bad input that names the file, line and column.
     std::fs::write(
         &script,

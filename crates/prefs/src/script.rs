@@ -27,7 +27,8 @@
 //! that get their value from what binds them (see below):
 //! - `add_equality(d, e)`: d = e; `add_abs_equality(d, e)`: d = |e|;
 //!   `add_max_equality(d, [e…])`, `add_min_equality(d, [e…])` (CP-SAT's names);
-//! - `apply_constraint(d >= e)` (or `e <= d`) on a slack without an equality: a lower bound.
+//! - `apply_constraint(d >= e)` (or `e <= d`) on a slack without an equality: a lower bound;
+//!   `apply_constraint(d == e)` on an unbound slack: `add_equality(d, e)`.
 //!
 //! Recording what the preference costs:
 //! - `apply_constraint(e)`, `apply_constraint(e, w)`: a soft penalty term w·e (w ≥ 1,

@@ -363,7 +363,7 @@ fn files_modules_clock_and_eval_are_refused() {
             "{source}: {text}"
         );
     }
-    // print and debug run, but write nothing (the test harness would show it).
+    // print and debug run, but write nothing (the CLI test checks the terminal).
     let out = run_script(
         &p,
         "print(\"hello\");\ndebug(1);\napply_constraint(end(\"red_s0_t0\"));",
