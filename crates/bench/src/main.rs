@@ -153,6 +153,12 @@ enum Command {
         /// Folder for the SVGs.
         #[arg(long, default_value = "docs/casestudy")]
         svg_dir: PathBuf,
+        /// Folder caching each round's plans (the runs are deterministic).
+        #[arg(long)]
+        cache: Option<PathBuf>,
+        /// Also measure the variants of `cluster`.
+        #[arg(long)]
+        variants: bool,
         /// Also write the report to this file.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -285,6 +291,8 @@ fn main() -> Result<()> {
             random_seeds,
             linkage,
             svg_dir,
+            cache,
+            variants,
             out,
         } => {
             let p = load_problem(&instance)?;
@@ -298,6 +306,8 @@ fn main() -> Result<()> {
                     n,
                     random_seeds,
                     linkage: linkage.parse().map_err(anyhow::Error::msg)?,
+                    cache,
+                    variants,
                 },
                 &svg_dir,
             )?;

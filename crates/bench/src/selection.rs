@@ -67,7 +67,7 @@ pub fn timing_table(
                 picks = s.chosen.iter().map(|c| c.plan).collect::<Vec<_>>();
                 runs.push(s.times);
             }
-            runs.sort_by(|a, b| a.total().cmp(&b.total()));
+            runs.sort_by_key(|a| a.total());
             let m = runs[runs.len() / 2];
             let same = match &first {
                 None => {
@@ -194,6 +194,139 @@ pub fn generated_latent(problem: &Problem) -> Vec<Preference> {
     out
 }
 
+/// Coverage of selection variants: linkage × clusters cut × representative, mean over three
+/// embedding seeds.
+#[allow(clippy::too_many_arguments)]
+fn variant_table(
+    md: &mut String,
+    problem: &Problem,
+    plans: &[Vec<i64>],
+    features: &[String],
+    n: usize,
+    lv: &[Vec<i64>],
+    uv: &[Vec<i64>],
+    best: Option<usize>,
+) -> Result<()> {
+    let cfg = prefsched_select::EmbedConfig::new(features.to_vec());
+    let seeds = [42u64, 1, 2];
+    let embeddings: Vec<Vec<Vec<f32>>> = seeds
+        .iter()
+        .map(|&s| {
+            let mut times = prefsched_select::StageTimes::default();
+            prefsched_select::embed(problem, plans, &cfg, s, &mut times)
+        })
+        .collect::<Result<_, _>>()?;
+    writeln!(md, "Variants (mean span P1–P3 | unseen, mean of embedding seeds 42, 1, 2; representatives: medoid / farthest-first from the best plan):\n\n| linkage | clusters | medoid | farthest from best |\n|---|---|---|---|")?;
+    let p = plans.len();
+    for (lname, l) in [
+        ("ward", Linkage::Ward),
+        ("average", Linkage::Average),
+        ("complete", Linkage::Complete),
+        ("single", Linkage::Single),
+    ] {
+        for m in [n, 2 * n, 4 * n, p] {
+            if m > p || (m == p && l != Linkage::Ward) {
+                continue;
+            }
+            let mut acc = [0.0f64; 4];
+            for pts in &embeddings {
+                let a = prefsched_select::clusters(pts, m, l);
+                let g = members(&a);
+                let med: Vec<usize> = prefsched_select::medoids(pts, &g);
+                // With more clusters than shown plans, the medoids of the largest clusters.
+                let mut by_size: Vec<usize> = (0..g.len()).collect();
+                by_size.sort_by_key(|&c| std::cmp::Reverse(g[c].len()));
+                let med: Vec<usize> = by_size.iter().take(n).map(|&c| med[c]).collect();
+                let far: Vec<usize> = prefsched_select::spread(pts, &g, best)
+                    .into_iter()
+                    .take(n)
+                    .map(|x| x.0)
+                    .collect();
+                acc[0] += coverage(lv, &med).mean_span;
+                acc[1] += coverage(uv, &med).mean_span;
+                acc[2] += coverage(lv, &far).mean_span;
+                acc[3] += coverage(uv, &far).mean_span;
+            }
+            let k = embeddings.len() as f64;
+            writeln!(
+                md,
+                "| {lname} | {} | {:.3} \\| {:.3} | {:.3} \\| {:.3} |",
+                if m == p {
+                    "every plan".to_string()
+                } else {
+                    m.to_string()
+                },
+                acc[0] / k,
+                acc[1] / k,
+                acc[2] / k,
+                acc[3] / k
+            )?;
+        }
+    }
+    writeln!(md)?;
+    Ok(())
+}
+
+/// Π_all of one elicitation round and its makespan bound: from `settings.cache` when it holds
+/// this round's plans for the same settings, else from a diverse run (then cached).
+fn round_plans(
+    problem: &Problem,
+    backend: &dyn Backend,
+    config: &DiverseConfig,
+    prefs: &[Preference],
+    settings: &CaseStudy,
+    round: usize,
+) -> Result<(Vec<Vec<i64>>, i64)> {
+    let key = format!(
+        "{}-k{}-d{}-r{round}.json",
+        problem.name, settings.k, settings.round_dtime
+    );
+    if let Some(dir) = &settings.cache {
+        if let Ok(text) = std::fs::read_to_string(dir.join(&key)) {
+            let v: serde_json::Value = serde_json::from_str(&text)?;
+            let plans = prefsched_model::parse_plans(problem, &text, &key)?;
+            return Ok((plans, v["bound"].as_i64().context("cached bound")?));
+        }
+    }
+    let out = if prefs.is_empty() {
+        diverse(problem, backend, config, None, &mut |_| {})?
+    } else {
+        // The horizon of `late` is the bound, which comes from the makespan without
+        // preferences: find it first (a seed solve only), then run with the preferences.
+        let probe = diverse(
+            problem,
+            backend,
+            &DiverseConfig {
+                k: 0,
+                ..config.clone()
+            },
+            None,
+            &mut |_| {},
+        )?;
+        let terms = Preferences::compile(problem, prefs, probe.bound)?;
+        diverse(
+            problem,
+            backend,
+            config,
+            Some(&terms as &dyn ObjectiveTerms),
+            &mut |_| {},
+        )?
+    };
+    let plans: Vec<Vec<i64>> = out.all.iter().map(|p| p.starts.clone()).collect();
+    if let Some(dir) = &settings.cache {
+        std::fs::create_dir_all(dir)?;
+        let all: Vec<Schedule> = plans
+            .iter()
+            .map(|s| Schedule::from_starts(problem, s))
+            .collect();
+        std::fs::write(
+            dir.join(&key),
+            serde_json::json!({"bound": out.bound, "all": all}).to_string(),
+        )?;
+    }
+    Ok((plans, out.bound))
+}
+
 /// Settings of the case study.
 pub struct CaseStudy {
     /// Rounds of Algorithm 1 per elicitation round.
@@ -206,6 +339,11 @@ pub struct CaseStudy {
     pub random_seeds: u64,
     /// Linkage of `cluster`.
     pub linkage: Linkage,
+    /// Also measure the variants of `cluster` (linkage × representative × scaling).
+    pub variants: bool,
+    /// Folder caching each round's plans (same settings → same plans, as the runs are
+    /// deterministic).
+    pub cache: Option<std::path::PathBuf>,
 }
 
 /// Run the case study: three elicitation rounds, each a diverse run and selections; returns the
@@ -245,33 +383,11 @@ pub fn case_study(
             seed_limit: Limit::Deterministic(settings.round_dtime * 5.0),
             ..DiverseConfig::default()
         };
-        let out = if prefs.is_empty() {
-            diverse(problem, backend, &config, None, &mut |_| {})?
-        } else {
-            // The horizon of `late` is the bound; the bound comes from the makespan without
-            // preferences, computed by the diverse run itself, so compile against an upper
-            // estimate first and recompile against the true bound.
-            let probe = diverse(
-                problem,
-                backend,
-                &DiverseConfig {
-                    k: 0,
-                    ..config.clone()
-                },
-                None,
-                &mut |_| {},
-            )?;
-            let terms = Preferences::compile(problem, prefs, probe.bound)?;
-            diverse(
-                problem,
-                backend,
-                &config,
-                Some(&terms as &dyn ObjectiveTerms),
-                &mut |_| {},
-            )?
-        };
-        let plans: Vec<Vec<i64>> = out.all.iter().map(|p| p.starts.clone()).collect();
-        let bound = out.bound;
+        let (plans, bound) = round_plans(problem, backend, &config, prefs, settings, round)?;
+        let makespans: Vec<i64> = plans
+            .iter()
+            .map(|s| prefsched_plan::makespan(problem, s))
+            .collect();
         let forced = Preferences::compile(problem, prefs, bound)?;
         let scale = penalty_scale(problem, bound);
         let costs: Vec<Cost> = plans
@@ -325,8 +441,8 @@ pub fn case_study(
                 prefs.iter().map(|p| p.origin.clone()).collect::<Vec<_>>().join(", ")
             },
             plans.len(),
-            out.all.iter().map(|p| p.makespan).min().unwrap_or(0),
-            out.all.iter().map(|p| p.makespan).max().unwrap_or(0),
+            makespans.iter().min().unwrap_or(&0),
+            makespans.iter().max().unwrap_or(&0),
             bound,
             started.elapsed().as_secs_f64()
         )?;
@@ -385,6 +501,18 @@ pub fn case_study(
             mean(&rnd_u),
             sd(&rnd_u)
         )?;
+        if settings.variants {
+            variant_table(
+                &mut md,
+                problem,
+                &plans,
+                &features,
+                settings.n,
+                &lv,
+                &uv,
+                prefsched_select::best_plan(&costs),
+            )?;
+        }
         // What sets the shown clusters apart.
         if let Some(a) = &cl.assignment {
             let groups = members(a);
@@ -393,12 +521,14 @@ pub fn case_study(
                 "Shown by `cluster` (first 5): plan, cluster size, feature order of the cluster:\n"
             )?;
             for c in cl.chosen.iter().take(5) {
-                let g = &groups[c.cluster.unwrap_or(0)];
+                let g = groups
+                    .get(c.cluster.unwrap_or(0))
+                    .map_or(&[][..], |g| &g[..]);
                 writeln!(
                     md,
                     "- plan {} (makespan {}), {} plans: {}",
                     c.plan,
-                    out.all[c.plan].makespan,
+                    makespans[c.plan],
                     c.cluster_size,
                     feature_order(problem, &plans, g, &features)
                 )?;

@@ -141,11 +141,16 @@ pub fn medoids(points: &[Vec<f32>], groups: &[Vec<usize>]) -> Vec<usize> {
         .collect()
 }
 
-/// One representative per cluster, each chosen for what it adds to the set: start from the
-/// plan farthest from the mean of all plans; then, repeatedly, among the clusters without a
-/// representative, take the member farthest from every representative chosen so far (max-min
-/// distance), until every cluster has one. Returned in order of choice, as (plan, cluster).
-pub fn spread(points: &[Vec<f32>], groups: &[Vec<usize>]) -> Vec<(usize, usize)> {
+/// One representative per cluster, each chosen for what it adds to the set: start from `first`
+/// (e.g. the best plan under the preferences in force) or, without one, from the plan farthest
+/// from the mean of all plans; then, repeatedly, among the clusters without a representative,
+/// take the member farthest from every representative chosen so far (max-min distance), until
+/// every cluster has one. Returned in order of choice, as (plan, cluster).
+pub fn spread(
+    points: &[Vec<f32>],
+    groups: &[Vec<usize>],
+    first: Option<usize>,
+) -> Vec<(usize, usize)> {
     let n = points.len();
     if n == 0 || groups.is_empty() {
         return Vec::new();
@@ -167,14 +172,20 @@ pub fn spread(points: &[Vec<f32>], groups: &[Vec<usize>]) -> Vec<(usize, usize)>
     let mut near: Vec<f64> = points.iter().map(|p| distance(p, &mean)).collect();
     let mut done = vec![false; groups.len()];
     let mut chosen = Vec::with_capacity(groups.len());
-    for _ in 0..groups.len() {
+    for step in 0..groups.len() {
         let mut best: Option<(f64, usize)> = None;
         for i in 0..n {
             if !done[cluster_of[i]] && best.is_none_or(|(d, _)| near[i] > d) {
                 best = Some((near[i], i));
             }
         }
-        let Some((_, pick)) = best else { break };
+        let pick = match (step, first) {
+            (0, Some(f)) if f < n => f,
+            _ => match best {
+                Some((_, p)) => p,
+                None => break,
+            },
+        };
         done[cluster_of[pick]] = true;
         chosen.push((pick, cluster_of[pick]));
         for i in 0..n {
@@ -223,7 +234,7 @@ mod tests {
         ]);
         let g = vec![vec![0, 1, 2], vec![3, 4, 5]];
         assert_eq!(medoids(&p, &g), vec![1, 4]);
-        let s = spread(&p, &g);
+        let s = spread(&p, &g, None);
         assert_eq!(s.len(), 2);
         // The two picks are the two ends of the line.
         let mut picks: Vec<usize> = s.iter().map(|x| x.0).collect();

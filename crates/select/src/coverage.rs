@@ -75,10 +75,11 @@ mod tests {
     fn span_and_best_tenth() {
         // 20 plans, values 0..20; best 10% = values 0 and 1.
         let v: Vec<i64> = (0..20).collect();
-        let c = coverage(&[v.clone()], &[5, 15]);
+        let c = coverage(std::slice::from_ref(&v), &[5, 15]);
         assert!((c.per_pref[0].span - 10.0 / 19.0).abs() < 1e-12);
         assert!(!c.per_pref[0].best10);
-        let c = coverage(&[v.clone(), vec![7; 20]], &[1, 19]);
+        assert!(coverage(std::slice::from_ref(&v), &[1, 9]).per_pref[0].best10);
+        let c = coverage(&[v.clone(), vec![7; 20]], &[0, 19]);
         assert_eq!(c.per_pref[0].span, 1.0);
         assert!(c.per_pref[0].best10);
         assert_eq!(c.per_pref[1].span, 1.0);

@@ -113,6 +113,9 @@ pub struct SelectConfig {
     pub method: Method,
     /// Linkage of [`Method::Cluster`] ([`Method::Paper`] always uses Ward).
     pub linkage: Linkage,
+    /// [`Method::Cluster`] cuts the tree at `clusters_per_shown × n` clusters and shows the
+    /// first n representatives chosen ([`spread`]); [`Method::Paper`] cuts at n.
+    pub clusters_per_shown: usize,
     /// Seed of the embedding and of [`Method::Random`].
     pub seed: u64,
     /// The embedding.
@@ -120,12 +123,14 @@ pub struct SelectConfig {
 }
 
 impl SelectConfig {
-    /// The defaults: 20 plans, [`Method::Cluster`] with average linkage, seed 42.
+    /// The defaults: 20 plans, [`Method::Cluster`] with average linkage cut at 40 clusters,
+    /// seed 42 (docs/selection.md says why).
     pub fn new(features: Vec<String>) -> SelectConfig {
         SelectConfig {
             n: 20,
             method: Method::Cluster,
             linkage: Linkage::Average,
+            clusters_per_shown: 2,
             seed: 42,
             embed: EmbedConfig::new(features),
         }
@@ -168,9 +173,10 @@ impl StageTimes {
 pub struct Chosen {
     /// Index into the plans.
     pub plan: usize,
-    /// Its cluster (None for top-k and random).
+    /// Its group: the index of this plan in [`Selection::chosen`] (None for top-k and random).
     pub cluster: Option<usize>,
-    /// Plans in its cluster (1 for top-k and random).
+    /// Plans it stands for: its cluster, plus the clusters without a shown plan nearest to it
+    /// (1 for top-k and random).
     pub cluster_size: usize,
 }
 
@@ -179,7 +185,8 @@ pub struct Chosen {
 pub struct Selection {
     /// The plans to show, in order of choice.
     pub chosen: Vec<Chosen>,
-    /// Each plan's cluster, when the method clusters.
+    /// For each plan, the index in `chosen` of the shown plan that stands for it, when the
+    /// method clusters.
     pub assignment: Option<Vec<usize>>,
     /// Stage timings.
     pub times: StageTimes,
@@ -272,27 +279,37 @@ pub fn select(
         }
         Method::Cluster | Method::Paper => {
             let points = embed(problem, plans, &cfg.embed, cfg.seed, &mut times)?;
-            let linkage = match cfg.method {
-                Method::Paper => Linkage::Ward,
-                _ => cfg.linkage,
-            };
             let t = Instant::now();
-            let assignment = clusters(&points, cfg.n, linkage);
+            let (linkage, cut) = match cfg.method {
+                Method::Paper => (Linkage::Ward, cfg.n),
+                _ => (
+                    cfg.linkage,
+                    cfg.n.saturating_mul(cfg.clusters_per_shown.max(1)),
+                ),
+            };
+            let fine = clusters(&points, cut, linkage);
             times.clustering = t.elapsed();
             let t = Instant::now();
-            let groups = members(&assignment);
-            let picks: Vec<(usize, usize)> = match cfg.method {
-                Method::Paper => medoids(&points, &groups).into_iter().zip(0..).collect(),
-                _ => spread(&points, &groups),
+            let groups = members(&fine);
+            let picks: Vec<usize> = match cfg.method {
+                Method::Paper => medoids(&points, &groups),
+                _ => spread(&points, &groups, best_plan(costs))
+                    .into_iter()
+                    .take(cfg.n)
+                    .map(|(plan, _)| plan)
+                    .collect(),
             };
+            let assignment = attach(&points, &groups, &fine, &picks);
             times.choice = t.elapsed();
+            let sizes = members(&assignment);
             Ok(Selection {
                 chosen: picks
-                    .into_iter()
-                    .map(|(plan, c)| Chosen {
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &plan)| Chosen {
                         plan,
-                        cluster: Some(c),
-                        cluster_size: groups[c].len(),
+                        cluster: Some(k),
+                        cluster_size: sizes.get(k).map_or(0, Vec::len),
                     })
                     .collect(),
                 assignment: Some(assignment),
@@ -300,6 +317,35 @@ pub fn select(
             })
         }
     }
+}
+
+/// Which shown plan stands for each plan: a cluster holding a shown plan goes to it; a cluster
+/// without one goes, whole, to the shown plan nearest to its medoid.
+fn attach(
+    points: &[Vec<f32>],
+    groups: &[Vec<usize>],
+    fine: &[usize],
+    picks: &[usize],
+) -> Vec<usize> {
+    let mut owner: Vec<Option<usize>> = vec![None; groups.len()];
+    for (k, &p) in picks.iter().enumerate() {
+        owner[fine[p]].get_or_insert(k);
+    }
+    let med = medoids(points, groups);
+    for (c, o) in owner.iter_mut().enumerate() {
+        if o.is_none() {
+            *o = (0..picks.len()).min_by(|&a, &b| {
+                distance(&points[med[c]], &points[picks[a]])
+                    .total_cmp(&distance(&points[med[c]], &points[picks[b]]))
+            });
+        }
+    }
+    fine.iter().map(|&c| owner[c].unwrap_or(0)).collect()
+}
+
+/// The lowest-cost plan (ties: lower [`Cost::tie`], then the earlier plan).
+pub fn best_plan(costs: &[Cost]) -> Option<usize> {
+    (0..costs.len()).min_by_key(|&i| (costs[i], i))
 }
 
 /// `n` distinct indices of `0..len` drawn uniformly for `seed` (all of them when `len ≤ n`),
