@@ -17,20 +17,7 @@ use prefsched_select::{
 
 /// Read plans from a JSON file, gzip-compressed if its name ends in `.gz`.
 pub fn read_plans(problem: &Problem, path: &Path) -> Result<Vec<Vec<i64>>> {
-    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-    let text = if path.extension().is_some_and(|e| e == "gz") {
-        let mut s = String::new();
-        std::io::Read::read_to_string(&mut flate2::read::GzDecoder::new(&bytes[..]), &mut s)
-            .with_context(|| format!("decompressing {}", path.display()))?;
-        s
-    } else {
-        String::from_utf8(bytes).context("plans file is not UTF-8")?
-    };
-    Ok(prefsched_model::parse_plans(
-        problem,
-        &text,
-        &path.display().to_string(),
-    )?)
+    Ok(prefsched_model::load_plans(problem, path)?.plans)
 }
 
 /// Stage timings of selecting `n` of `plans`, per method and thread count, with a check that
@@ -283,9 +270,8 @@ fn round_plans(
     );
     if let Some(dir) = &settings.cache {
         if let Ok(text) = std::fs::read_to_string(dir.join(&key)) {
-            let v: serde_json::Value = serde_json::from_str(&text)?;
-            let plans = prefsched_model::parse_plans(problem, &text, &key)?;
-            return Ok((plans, v["bound"].as_i64().context("cached bound")?));
+            let set = prefsched_model::parse_plans(problem, &text, &key)?;
+            return Ok((set.plans, set.bound.context("cached bound")?));
         }
     }
     let out = if prefs.is_empty() {

@@ -6,6 +6,7 @@
 mod diverse_cmd;
 mod output;
 mod prefs_cmd;
+mod select_cmd;
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -86,6 +87,8 @@ enum Command {
     },
     /// Algorithm 1: the optimal makespan, then k rounds of diverse plans within ⌊α·t_opt⌋.
     Diverse(diverse_cmd::DiverseArgs),
+    /// Choose a few plans to show out of many: graph2vec + clustering, or a baseline.
+    Select(select_cmd::SelectArgs),
     /// What each preference costs in a given schedule (and whether the schedule is valid).
     Explain {
         /// Instance JSON file.
@@ -159,6 +162,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             alpha,
         ),
         Command::Diverse(args) => diverse_cmd::run(&args),
+        Command::Select(args) => select_cmd::run(&args),
         Command::Explain {
             instance,
             schedule,

@@ -45,24 +45,24 @@ impl FromStr for Linkage {
     }
 }
 
-/// Euclidean distance (summed in 16 lanes of f64 in a fixed order, so that it vectorises and
-/// gives the same bits everywhere).
+/// Euclidean distance (squares summed in 16 f32 lanes in a fixed order, so that it vectorises
+/// and gives the same bits everywhere; the lanes are added in f64).
 pub fn distance(a: &[f32], b: &[f32]) -> f64 {
     const L: usize = 16;
-    let mut lanes = [0f64; L];
+    let mut lanes = [0f32; L];
     let (ca, cb) = (a.chunks_exact(L), b.chunks_exact(L));
-    let mut tail = 0.0;
+    let mut tail = 0.0f64;
     for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
         let d = f64::from(*x) - f64::from(*y);
         tail += d * d;
     }
     for (x, y) in ca.zip(cb) {
         for k in 0..L {
-            let d = f64::from(x[k]) - f64::from(y[k]);
+            let d = x[k] - y[k];
             lanes[k] += d * d;
         }
     }
-    (lanes.iter().sum::<f64>() + tail).sqrt()
+    (lanes.iter().map(|&l| f64::from(l)).sum::<f64>() + tail).sqrt()
 }
 
 /// Cluster `points` into at most `k` clusters; returns each point's cluster, clusters numbered

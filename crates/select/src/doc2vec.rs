@@ -101,8 +101,9 @@ struct Vocab {
     docs: Vec<Vec<u32>>,
     /// Keep probability × 2³² per token (down-sampling).
     keep: Vec<u64>,
-    /// Walker alias table over count^0.75, for negative sampling in O(1).
-    alias: Vec<(f64, u32)>,
+    /// Walker alias table over count^0.75 (keep threshold × 2³², alias), for negative
+    /// sampling in O(1).
+    alias: Vec<(u32, u32)>,
     /// σ(x) for x in (−MAX_EXP, MAX_EXP), [`SIGMOID_TABLE`] steps (gensim's EXP_TABLE).
     sigmoid: Vec<f32>,
 }
@@ -117,16 +118,21 @@ impl Vocab {
             }
             counts[t] += 1;
         }
-        // Renumber the kept tokens in order of first appearance.
-        let mut new_id = vec![u32::MAX; counts.len()];
-        let mut kept_counts = Vec::new();
-        for doc in raw {
-            for &t in doc {
-                if counts[t as usize] >= cfg.min_count as u64 && new_id[t as usize] == u32::MAX {
-                    new_id[t as usize] = kept_counts.len() as u32;
-                    kept_counts.push(counts[t as usize]);
-                }
+        // Renumber the kept tokens by falling count, ties in order of first appearance (as
+        // gensim's sorted vocabulary; it also keeps the busiest output rows together in memory).
+        let mut first: Vec<u32> = Vec::new();
+        let mut seen = vec![false; counts.len()];
+        for &t in raw.iter().flatten() {
+            if counts[t as usize] >= cfg.min_count as u64 && !seen[t as usize] {
+                seen[t as usize] = true;
+                first.push(t);
             }
+        }
+        first.sort_by_key(|&t| std::cmp::Reverse(counts[t as usize]));
+        let mut new_id = vec![u32::MAX; counts.len()];
+        let kept_counts: Vec<u64> = first.iter().map(|&t| counts[t as usize]).collect();
+        for (i, &t) in first.iter().enumerate() {
+            new_id[t as usize] = i as u32;
         }
         let docs = raw
             .iter()
@@ -180,7 +186,7 @@ impl Vocab {
         let r = rng.next_u64();
         let i = ((r >> 32) * self.alias.len() as u64) >> 32;
         let (p, other) = self.alias[i as usize];
-        if ((r & 0xffff_ffff) as f64) < p * 4_294_967_296.0 {
+        if (r as u32) < p {
             i as u32
         } else {
             other
@@ -189,11 +195,11 @@ impl Vocab {
 }
 
 /// Walker's alias table: entry i keeps i with probability p_i, else gives its alias.
-fn alias_table(weights: &[f64]) -> Vec<(f64, u32)> {
+fn alias_table(weights: &[f64]) -> Vec<(u32, u32)> {
     let n = weights.len();
     let total: f64 = weights.iter().sum();
     let mut scaled: Vec<f64> = weights.iter().map(|w| w * n as f64 / total).collect();
-    let mut table = vec![(1.0, 0u32); n];
+    let mut table = vec![(1.0f64, 0u32); n];
     let (mut small, mut large): (Vec<usize>, Vec<usize>) = (0..n).partition(|&i| scaled[i] < 1.0);
     while let (Some(s), Some(&l)) = (small.pop(), large.last()) {
         table[s] = (scaled[s], l as u32);
@@ -206,7 +212,11 @@ fn alias_table(weights: &[f64]) -> Vec<(f64, u32)> {
     for i in large.into_iter().chain(small) {
         table[i] = (1.0, i as u32);
     }
+    // A full entry has itself as alias, so the threshold's last 1/2³² does not matter.
     table
+        .into_iter()
+        .map(|(p, a)| ((p.clamp(0.0, 1.0) * 4_294_967_295.0) as u32, a))
+        .collect()
 }
 
 /// Where training reads and writes the output weights.
@@ -557,8 +567,10 @@ fn train_doc_impl(
     let rows = ov.data();
     let mut from = 0;
     for &to in &ends {
+        // Fetch the rows of the token after next while this one trains.
+        let ahead = (negative + 1) * 2;
         for &(slot, _) in plan
-            .get(to..(to + negative + 1).min(plan.len()))
+            .get((to + ahead / 2).min(plan.len())..(to + ahead).min(plan.len()))
             .unwrap_or(&[])
         {
             prefetch(&rows[slot * dim..(slot + 1) * dim]);

@@ -5,9 +5,8 @@
 //! then the label of every iteration. (karateclub's `neighbors` of a `DiGraph` are the
 //! successors; we keep the direction because order is what a schedule graph says.)
 
-use std::collections::HashMap;
-
 use md5::{Digest, Md5};
+use rustc_hash::FxHashMap as HashMap;
 
 use crate::graph::ScheduleGraph;
 

@@ -25,7 +25,7 @@ fn setup(limit: usize) -> (Problem, Vec<Vec<i64>>, Value) {
     flate2::read::GzDecoder::new(&bytes[..])
         .read_to_string(&mut text)
         .unwrap();
-    let mut plans = parse_plans(&p, &text, "plans").unwrap();
+    let mut plans = parse_plans(&p, &text, "plans").unwrap().plans;
     plans.truncate(limit);
     let oracle: Value = serde_json::from_str(
         &std::fs::read_to_string(

@@ -109,11 +109,7 @@ pub fn load_problem(path: &Path) -> Result<Problem, LoadError> {
 /// is used when there is no `all`), `{"schedules": [schedule…]}`, a bare array of schedules, or
 /// one schedule. Every schedule must pass the checker; each problem is reported with its path
 /// (`all[3]: …`).
-pub fn parse_plans(
-    problem: &Problem,
-    text: &str,
-    file_label: &str,
-) -> Result<Vec<Vec<i64>>, LoadError> {
+pub fn parse_plans(problem: &Problem, text: &str, file_label: &str) -> Result<PlanSet, LoadError> {
     let value: Value = serde_json::from_str(text).map_err(|e| json_error(&e, file_label))?;
     let invalid = |diagnostics| LoadError::InvalidPlans {
         file: file_label.to_string(),
@@ -177,10 +173,41 @@ pub fn parse_plans(
         }
     }
     if diagnostics.is_empty() {
-        Ok(plans)
+        Ok(PlanSet {
+            plans,
+            bound: value.get("bound").and_then(Value::as_i64),
+        })
     } else {
         Err(invalid(diagnostics))
     }
+}
+
+/// Plans read from a file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct PlanSet {
+    /// Each plan's start times, in problem task order.
+    pub plans: Vec<Vec<i64>>,
+    /// The makespan bound of the run, when the file states it (`"bound"`).
+    pub bound: Option<i64>,
+}
+
+/// Reads a plans file (see [`parse_plans`]); a name ending in `.gz` is gunzipped first.
+pub fn load_plans(problem: &Problem, path: &Path) -> Result<PlanSet, LoadError> {
+    let io = |source| LoadError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let bytes = std::fs::read(path).map_err(io)?;
+    let text = if path.extension().is_some_and(|e| e == "gz") {
+        let mut s = String::new();
+        std::io::Read::read_to_string(&mut flate2::read::GzDecoder::new(&bytes[..]), &mut s)
+            .map_err(io)?;
+        s
+    } else {
+        String::from_utf8(bytes)
+            .map_err(|e| io(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))?
+    };
+    parse_plans(problem, &text, &path.display().to_string())
 }
 
 fn json_error(error: &serde_json::Error, file: &str) -> LoadError {

@@ -1,0 +1,168 @@
+//! `prefsched select`: choose a few plans to show out of many (graph2vec + clustering, or a
+//! baseline), with what sets each chosen plan's group apart.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Result;
+use prefsched_model::{load_plans, Schedule};
+use prefsched_plan::{makespan, penalty_scale, ObjectiveTerms};
+use prefsched_prefs::Preferences;
+use prefsched_select::{
+    end_sum, feature_order, members, select, Cost, Linkage, Method, SelectConfig,
+};
+use serde_json::{json, Value};
+
+use crate::{bad, load, output, prefs_cmd};
+
+/// Arguments of `prefsched select`.
+#[derive(clap::Args)]
+pub(crate) struct SelectArgs {
+    /// Plans JSON (`prefsched diverse --json` output, or {"all": [...]}, or an array of
+    /// schedules; `.gz` is read compressed).
+    plans: PathBuf,
+    /// The instance the plans belong to.
+    #[arg(long)]
+    instance: PathBuf,
+    /// Features of interest, comma-separated (`agent` names the task's agent).
+    #[arg(long, value_delimiter = ',', required = true)]
+    features: Vec<String>,
+    /// Plans to show.
+    #[arg(long, default_value_t = 20)]
+    n: usize,
+    /// cluster (default), paper (Ward + medoids), topk (lowest cost) or random.
+    #[arg(long, default_value = "cluster", value_parser = parse_method)]
+    method: Method,
+    /// Linkage of `cluster`: average (default), ward, complete or single.
+    #[arg(long, default_value = "average", value_parser = parse_linkage)]
+    linkage: Linkage,
+    /// Seed of the embedding and of `random`.
+    #[arg(long, default_value_t = 42)]
+    seed: u64,
+    /// Weight A of the makespan in the cost (top-k, and the best plan `cluster` starts from).
+    #[arg(long, default_value_t = 1)]
+    a: i64,
+    // Preferences in force: their weighted penalties join the cost.
+    #[command(flatten)]
+    prefs: prefs_cmd::PrefArgs,
+    /// Write the chosen plans as JSON here.
+    #[arg(long, value_name = "OUT")]
+    json: Option<PathBuf>,
+}
+
+fn parse_method(s: &str) -> Result<Method, String> {
+    s.parse()
+        .map_err(|e: prefsched_select::SelectError| e.to_string())
+}
+
+fn parse_linkage(s: &str) -> Result<Linkage, String> {
+    s.parse()
+        .map_err(|e: prefsched_select::SelectError| e.to_string())
+}
+
+pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
+    let p = load(&args.instance)?;
+    let set = load_plans(&p, &args.plans).map_err(|e| bad(e.to_string()))?;
+    let plans = set.plans;
+    if plans.is_empty() {
+        return Err(bad(format!("{}: no plans", args.plans.display())));
+    }
+    if args.n == 0 {
+        return Err(bad("--n must be at least 1".to_string()));
+    }
+    // The bound of the run the plans came from, when the file says it; else their largest
+    // makespan. It is the horizon of `late` preferences and sets the penalty scale.
+    let bound = set
+        .bound
+        .unwrap_or_else(|| plans.iter().map(|s| makespan(&p, s)).max().unwrap_or(0));
+    let prefs = prefs_cmd::gather(&p, &args.prefs)?;
+    for line in prefs_cmd::echo_lines(&p, &prefs) {
+        eprintln!("I understood: {line}");
+    }
+    let terms = Preferences::compile(&p, &prefs, bound).map_err(|e| bad(e.to_string()))?;
+    let scale = penalty_scale(&p, bound);
+    let costs: Vec<Cost> = plans
+        .iter()
+        .map(|s| Cost {
+            cost: args.a * makespan(&p, s) + scale * terms.evaluate(&p, s),
+            tie: end_sum(&p, s),
+        })
+        .collect();
+    let mut cfg = SelectConfig::new(args.features.clone());
+    cfg.n = args.n;
+    cfg.method = args.method;
+    cfg.linkage = args.linkage;
+    cfg.seed = args.seed;
+    let sel = select(&p, &plans, &costs, &cfg).map_err(|e| bad(e.to_string()))?;
+    let groups = sel.assignment.as_ref().map(|a| members(a));
+    let mut chosen = Vec::new();
+    println!(
+        "{} of {} plans by {}:",
+        sel.chosen.len(),
+        plans.len(),
+        args.method_name()
+    );
+    for (k, c) in sel.chosen.iter().enumerate() {
+        let group: Vec<usize> = match &groups {
+            Some(g) => g.get(k).cloned().unwrap_or_default(),
+            None => vec![c.plan],
+        };
+        let apart = feature_order(&p, &plans, &group, &args.features);
+        let schedule = Schedule::from_starts(&p, &plans[c.plan]);
+        let penalties: serde_json::Map<String, Value> = terms
+            .items
+            .iter()
+            .zip(terms.values(&plans[c.plan]))
+            .map(|(t, v)| (t.preference.origin.clone(), json!(v)))
+            .collect();
+        println!(
+            "{:>3}. plan {:>4}  makespan {:>5}  stands for {:>4} plans  {}",
+            k + 1,
+            c.plan,
+            schedule.makespan,
+            c.cluster_size,
+            apart
+        );
+        let mut v = serde_json::to_value(&schedule)?;
+        v["index"] = json!(c.plan);
+        v["cluster_size"] = json!(c.cluster_size);
+        v["sets_apart"] = json!(apart);
+        v["cost"] = json!(costs[c.plan].cost);
+        v["penalties"] = Value::Object(penalties);
+        chosen.push(v);
+    }
+    let t = sel.times;
+    eprintln!(
+        "stages: graphs {:.3} s, WL {:.3} s, embedding {:.3} s, clustering {:.3} s, choice {:.3} s",
+        t.graphs.as_secs_f64(),
+        t.wl.as_secs_f64(),
+        t.embedding.as_secs_f64(),
+        t.clustering.as_secs_f64(),
+        t.choice.as_secs_f64()
+    );
+    if let Some(out) = &args.json {
+        let doc = json!({
+            "instance": p.name,
+            "method": args.method_name(),
+            "seed": args.seed,
+            "features": args.features,
+            "plans_in": plans.len(),
+            "bound": bound,
+            "chosen": chosen,
+            "seconds": t.total().as_secs_f64(),
+        });
+        output::write_atomic(out, serde_json::to_string_pretty(&doc)?.as_bytes())?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+impl SelectArgs {
+    fn method_name(&self) -> &'static str {
+        match self.method {
+            Method::Cluster => "cluster",
+            Method::Paper => "paper",
+            Method::TopK => "topk",
+            Method::Random => "random",
+        }
+    }
+}
