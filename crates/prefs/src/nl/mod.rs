@@ -316,6 +316,94 @@ pub fn selector_from_json(problem: &Problem, value: &Value) -> Result<Selector, 
     Ok(canonical(Selector::All(parts)))
 }
 
+/// The JSON object of a selector, the inverse of [`selector_from_json`]: a feature or an agent
+/// is one key, [`Selector::All`] the union of its parts' keys. `None` when two parts name the
+/// same key with different values (such a selector matches no task and has no object form).
+pub fn selector_to_json(selector: &Selector) -> Option<Value> {
+    fn add(s: &Selector, out: &mut serde_json::Map<String, Value>) -> bool {
+        let (key, value) = match s {
+            Selector::All(parts) => return parts.iter().all(|p| add(p, out)),
+            Selector::Agent(id) => ("agent".to_string(), Value::from(id.as_str())),
+            Selector::Feature { name, value } => (
+                name.clone(),
+                match value {
+                    FeatureValue::Str(s) => Value::from(s.as_str()),
+                    FeatureValue::Bool(b) => Value::from(*b),
+                    FeatureValue::Int(i) => Value::from(*i),
+                },
+            ),
+        };
+        match out.get(&key) {
+            Some(old) => *old == value,
+            None => {
+                out.insert(key, value);
+                true
+            }
+        }
+    }
+    let mut out = serde_json::Map::new();
+    add(selector, &mut out).then_some(Value::Object(out))
+}
+
+/// The `meaning` object of a preference, the inverse of [`preference_from_meaning`] (weight
+/// and hard included, the origin left out): `preference_from_meaning(problem, &m, origin)`
+/// gives the preference back. `None` for a selector without an object form
+/// ([`selector_to_json`]).
+pub fn meaning_of(preference: &Preference) -> Option<Value> {
+    let sel = selector_to_json;
+    let mut m = serde_json::Map::new();
+    let mut put = |k: &str, v: Value| {
+        m.insert(k.to_string(), v);
+    };
+    match &preference.template {
+        Template::Early(s) => {
+            put("kind", "early".into());
+            put("tasks", sel(s)?);
+        }
+        Template::Late(s) => {
+            put("kind", "late".into());
+            put("tasks", sel(s)?);
+        }
+        Template::Group(s) => {
+            put("kind", "group".into());
+            put("tasks", sel(s)?);
+        }
+        Template::Precede { before, after } => {
+            put("kind", "precede".into());
+            put("before", sel(before)?);
+            put("after", sel(after)?);
+        }
+        Template::Avoid { tasks, from, to } => {
+            put("kind", "avoid".into());
+            put("tasks", sel(tasks)?);
+            put("start", (*from).into());
+            put("end", (*to).into());
+        }
+        Template::Deadline { tasks, time } => {
+            put("kind", "deadline".into());
+            put("tasks", sel(tasks)?);
+            put("time", (*time).into());
+        }
+        Template::Release { tasks, time } => {
+            put("kind", "release".into());
+            put("tasks", sel(tasks)?);
+            put("time", (*time).into());
+        }
+        Template::Script {
+            source,
+            description,
+        } => {
+            put("script", source.as_str().into());
+            put("description", description.as_str().into());
+        }
+    }
+    put("weight", preference.weight.into());
+    if !matches!(preference.template, Template::Script { .. }) {
+        put("hard", preference.hard.into());
+    }
+    Some(Value::Object(m))
+}
+
 /// A preference from a `meaning` object of cases.json: `{"kind": "early"|"late"|"group",
 /// "tasks": {…}}`, `{"kind": "precede", "before": {…}, "after": {…}}`, `{"kind": "avoid",
 /// "tasks": {…}, "start": a, "end": b}`, `{"kind": "deadline"|"release", "tasks": {…},

@@ -1,0 +1,581 @@
+//! One elicitation round: Algorithm 1 with the preferences in force, then the selection of the
+//! plans to show. No storage here: [`compute_round`] is what a round *is*.
+
+use std::collections::HashMap;
+use std::time::Instant;
+
+use prefsched_cp::{Backend, SolveParams, StopToken};
+use prefsched_model::{Problem, Schedule};
+use prefsched_plan::{
+    diverse, makespan, makespan_bound, penalty_scale, solve_makespan, DiverseConfig,
+    DiverseOutcome, Limit, MakespanOptions, ObjectiveTerms, PlanError, Progress,
+};
+use prefsched_prefs::{meaning_of, preference_from_meaning, Preference, Preferences};
+use prefsched_select::{coverage, end_sum, feature_order, members, select, Cost};
+use serde_json::{json, Value};
+
+use crate::{SessionError, Settings};
+
+/// What a round reports while it runs (for a progress bar or server-sent events).
+#[derive(Clone, Debug, PartialEq)]
+pub enum RoundEvent {
+    /// The round starts: `steps` = the seed solve, the k diverse rounds and the selection.
+    Started {
+        /// Steps in all.
+        steps: usize,
+    },
+    /// A solve starts (0: the seed solve; then 1..=of).
+    SolveStarted {
+        /// Solve number.
+        solve: usize,
+        /// Diverse rounds in all.
+        of: usize,
+    },
+    /// A solve finished.
+    SolveDone {
+        /// Solve number.
+        solve: usize,
+        /// Diverse rounds in all.
+        of: usize,
+        /// Solver status.
+        status: &'static str,
+        /// Plans found so far (|Π_all|).
+        plans: usize,
+        /// Seconds of the solve.
+        seconds: f64,
+    },
+    /// The plans to show are being chosen among `plans`.
+    Selecting {
+        /// |Π_all|.
+        plans: usize,
+    },
+    /// The round is complete.
+    Finished {
+        /// Seconds of the whole round.
+        seconds: f64,
+    },
+}
+
+/// A preference in force in a round.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct InForce {
+    /// Index of its [`crate::PreferenceEntry`] in the session (`usize::MAX` when it came from
+    /// elsewhere, e.g. the bench).
+    pub entry: usize,
+    /// The preference, with the weight and hardness it had in this round.
+    pub preference: Preference,
+    /// Its echo.
+    pub echo: String,
+}
+
+/// A plan shown to the person.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Shown {
+    /// Index into [`Round::plans`].
+    pub plan: usize,
+    /// Plans it stands for (its cluster; 1 for top-k and random).
+    pub cluster_size: usize,
+    /// What sets its cluster apart ([`prefsched_select::feature_order`]).
+    pub description: String,
+    /// Its makespan.
+    pub makespan: i64,
+    /// Its cost: makespan + W·Σ w·λ of the preferences in force.
+    pub cost: i64,
+    /// Each preference in force's penalty λ on it, in order.
+    pub penalties: Vec<i64>,
+}
+
+/// One solve of Algorithm 1 (0: the seed solve).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolveSummary {
+    /// Solve number.
+    pub solve: usize,
+    /// Solver status.
+    pub status: String,
+    /// The objective of its best plan.
+    pub objective: Option<i64>,
+    /// Plans it added to Π_all.
+    pub plans_new: usize,
+    /// Wall seconds.
+    pub seconds: f64,
+    /// Whether a stop request cut it short.
+    pub stopped: bool,
+}
+
+/// A completed round: what was solved, found and shown.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Round {
+    /// 0 for the first round.
+    pub index: usize,
+    /// The settings it ran with.
+    pub settings: Settings,
+    /// The preferences in force.
+    pub preferences: Vec<InForce>,
+    /// The backend that ran it.
+    pub backend: String,
+    /// Makespan of the seed plan (the optimum when the seed solve proved it).
+    pub t_opt: i64,
+    /// Status of the seed solve.
+    pub t_opt_status: String,
+    /// ⌊α·t_opt⌋: every plan's makespan is at most this; H of `late`.
+    pub bound: i64,
+    /// W: the penalty scale ([`prefsched_plan::penalty_scale`]).
+    pub scale: i64,
+    /// Π_all: start times of every distinct plan found, in the order found.
+    pub plans: Vec<Vec<i64>>,
+    /// For each plan, the solve that found it.
+    pub found_in: Vec<usize>,
+    /// Π_b: indices into `plans`.
+    pub best: Vec<usize>,
+    /// The plans shown, in order of choice.
+    pub shown: Vec<Shown>,
+    /// Coverage of each preference in force by the shown plans: the share of Π_all's range
+    /// of its penalty that they span.
+    pub coverage: Vec<f64>,
+    /// One entry per solve.
+    pub solves: Vec<SolveSummary>,
+    /// Whether a stop request ended it early (it keeps what it found).
+    pub stopped: bool,
+    /// Seconds of the solves.
+    pub solve_seconds: f64,
+    /// Seconds of the selection.
+    pub select_seconds: f64,
+    /// When it ran (Unix seconds).
+    pub started_at: i64,
+}
+
+impl Round {
+    /// A plan as a schedule (DESIGN.md §4), or `None` for an index out of range.
+    pub fn schedule(&self, problem: &Problem, plan: usize) -> Option<Schedule> {
+        let s = self.plans.get(plan)?;
+        (s.len() == problem.tasks.len()).then(|| Schedule::from_starts(problem, s))
+    }
+
+    /// Index into [`Round::shown`] of the representative: the shown plan of lowest cost
+    /// (ties: the earlier shown).
+    pub fn representative(&self) -> Option<usize> {
+        (0..self.shown.len()).min_by_key(|&i| (self.shown[i].cost, i))
+    }
+
+    /// Makespans of every plan.
+    pub fn makespans(&self, problem: &Problem) -> Vec<i64> {
+        self.plans.iter().map(|s| makespan(problem, s)).collect()
+    }
+
+    /// The preferences in force, compiled with this round's bound.
+    pub fn compiled(&self, problem: &Problem) -> Result<Preferences, SessionError> {
+        let prefs: Vec<Preference> = self
+            .preferences
+            .iter()
+            .map(|p| p.preference.clone())
+            .collect();
+        Ok(Preferences::compile(problem, &prefs, self.bound)?)
+    }
+
+    /// `values[k][plan]`: preference k of `prefs` (compiled with this round's bound) on every
+    /// plan, e.g. for latent preferences the system never saw.
+    pub fn values(
+        &self,
+        problem: &Problem,
+        prefs: &[Preference],
+    ) -> Result<Vec<Vec<i64>>, SessionError> {
+        let c = Preferences::compile(problem, prefs, self.bound)?;
+        let per_plan: Vec<Vec<i64>> = self.plans.iter().map(|s| c.values(s)).collect();
+        Ok((0..prefs.len())
+            .map(|k| per_plan.iter().map(|v| v[k]).collect())
+            .collect())
+    }
+
+    /// Each in-force preference's penalty on a plan (`None`: no such plan).
+    pub fn penalties(
+        &self,
+        problem: &Problem,
+        plan: usize,
+    ) -> Result<Option<Vec<i64>>, SessionError> {
+        let Some(s) = self.plans.get(plan) else {
+            return Ok(None);
+        };
+        Ok(Some(self.compiled(problem)?.values(s)))
+    }
+
+    /// The stored form (plans apart: see [`Round::plans_json`]).
+    pub(crate) fn meta_json(&self) -> Value {
+        json!({
+            "index": self.index,
+            "settings": self.settings.to_json(),
+            "preferences": self.preferences.iter().map(|p| json!({
+                "entry": p.entry,
+                "meaning": meaning_of(&p.preference),
+                "origin": p.preference.origin,
+                "echo": p.echo,
+            })).collect::<Vec<_>>(),
+            "backend": self.backend,
+            "t_opt": self.t_opt,
+            "t_opt_status": self.t_opt_status,
+            "bound": self.bound,
+            "scale": self.scale,
+            "found_in": self.found_in,
+            "best": self.best,
+            "shown": self.shown.iter().map(|s| json!({
+                "plan": s.plan, "cluster_size": s.cluster_size, "description": s.description,
+                "makespan": s.makespan, "cost": s.cost, "penalties": s.penalties,
+            })).collect::<Vec<_>>(),
+            "coverage": self.coverage,
+            "solves": self.solves.iter().map(|s| json!({
+                "solve": s.solve, "status": s.status, "objective": s.objective,
+                "plans_new": s.plans_new, "seconds": s.seconds, "stopped": s.stopped,
+            })).collect::<Vec<_>>(),
+            "stopped": self.stopped,
+            "solve_seconds": self.solve_seconds,
+            "select_seconds": self.select_seconds,
+            "started_at": self.started_at,
+        })
+    }
+
+    /// Π_all as JSON: an array of start-time arrays (problem task order).
+    pub(crate) fn plans_json(&self) -> Value {
+        json!(self.plans)
+    }
+
+    /// A round from its stored form; every plan must fit the problem.
+    pub(crate) fn from_stored(
+        problem: &Problem,
+        meta: &Value,
+        plans: &Value,
+    ) -> Result<Round, String> {
+        let get = |k: &str| meta.get(k).ok_or_else(|| format!("missing {k:?}"));
+        let int = |k: &str| get(k)?.as_i64().ok_or_else(|| format!("bad {k:?}"));
+        let float = |v: &Value, k: &str| v.get(k).and_then(Value::as_f64).unwrap_or(0.0);
+        let text = |v: &Value, k: &str| -> Result<String, String> {
+            v.get(k)
+                .and_then(Value::as_str)
+                .map(str::to_string)
+                .ok_or_else(|| format!("bad {k:?}"))
+        };
+        let ints = |v: &Value| -> Result<Vec<i64>, String> {
+            v.as_array()
+                .ok_or("not an array")?
+                .iter()
+                .map(|x| x.as_i64().ok_or_else(|| "not an integer".to_string()))
+                .collect()
+        };
+        let indices = |v: &Value| -> Result<Vec<usize>, String> {
+            ints(v)?
+                .into_iter()
+                .map(|x| usize::try_from(x).map_err(|_| "negative index".to_string()))
+                .collect()
+        };
+        let plans: Vec<Vec<i64>> = plans
+            .as_array()
+            .ok_or("plans: not an array")?
+            .iter()
+            .map(ints)
+            .collect::<Result<_, _>>()?;
+        let n = problem.tasks.len();
+        if plans.iter().any(|p| p.len() != n) {
+            return Err(format!("a plan does not have {n} start times"));
+        }
+        let settings = Settings::from_json(get("settings")?).map_err(|e| e.to_string())?;
+        let preferences = get("preferences")?
+            .as_array()
+            .ok_or("bad \"preferences\"")?
+            .iter()
+            .map(|p| -> Result<InForce, String> {
+                let origin = text(p, "origin")?;
+                let meaning = p.get("meaning").ok_or("missing meaning")?;
+                let preference = preference_from_meaning(problem, meaning, &origin)
+                    .map_err(|e| e.to_string())?;
+                Ok(InForce {
+                    entry: p
+                        .get("entry")
+                        .and_then(Value::as_u64)
+                        .map_or(usize::MAX, |e| e as usize),
+                    preference,
+                    echo: text(p, "echo")?,
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        let shown = get("shown")?
+            .as_array()
+            .ok_or("bad \"shown\"")?
+            .iter()
+            .map(|s| -> Result<Shown, String> {
+                let u = |k: &str| {
+                    s.get(k)
+                        .and_then(Value::as_u64)
+                        .map(|x| x as usize)
+                        .ok_or_else(|| format!("shown: bad {k:?}"))
+                };
+                let i = |k: &str| {
+                    s.get(k)
+                        .and_then(Value::as_i64)
+                        .ok_or_else(|| format!("shown: bad {k:?}"))
+                };
+                Ok(Shown {
+                    plan: u("plan")?,
+                    cluster_size: u("cluster_size")?,
+                    description: text(s, "description")?,
+                    makespan: i("makespan")?,
+                    cost: i("cost")?,
+                    penalties: ints(s.get("penalties").ok_or("shown: missing penalties")?)?,
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let best = indices(get("best")?)?;
+        let found_in = indices(get("found_in")?)?;
+        if shown.iter().any(|s| s.plan >= plans.len()) || best.iter().any(|&b| b >= plans.len()) {
+            return Err("a plan index out of range".into());
+        }
+        let solves = get("solves")?
+            .as_array()
+            .ok_or("bad \"solves\"")?
+            .iter()
+            .map(|s| SolveSummary {
+                solve: s.get("solve").and_then(Value::as_u64).unwrap_or(0) as usize,
+                status: s
+                    .get("status")
+                    .and_then(Value::as_str)
+                    .unwrap_or("")
+                    .to_string(),
+                objective: s.get("objective").and_then(Value::as_i64),
+                plans_new: s.get("plans_new").and_then(Value::as_u64).unwrap_or(0) as usize,
+                seconds: float(s, "seconds"),
+                stopped: s.get("stopped").and_then(Value::as_bool).unwrap_or(false),
+            })
+            .collect();
+        Ok(Round {
+            index: int("index")? as usize,
+            settings,
+            preferences,
+            backend: text(meta, "backend")?,
+            t_opt: int("t_opt")?,
+            t_opt_status: text(meta, "t_opt_status")?,
+            bound: int("bound")?,
+            scale: int("scale")?,
+            plans,
+            found_in,
+            best,
+            shown,
+            coverage: get("coverage")?
+                .as_array()
+                .ok_or("bad \"coverage\"")?
+                .iter()
+                .map(|x| x.as_f64().unwrap_or(0.0))
+                .collect(),
+            solves,
+            stopped: get("stopped")?.as_bool().unwrap_or(false),
+            solve_seconds: float(meta, "solve_seconds"),
+            select_seconds: float(meta, "select_seconds"),
+            started_at: int("started_at")?,
+        })
+    }
+}
+
+/// Algorithm 1 with preferences, as sessions and the bench run it. Without preferences, the
+/// paper's run. With preferences, the makespan bound comes from the optimal makespan without
+/// them, and `late` needs that bound as its horizon H before the preferences can be compiled:
+/// the makespan is solved first (the same solve, with the same parameters, as the seed solve
+/// inside [`diverse`], so both agree), then the run with the compiled preferences. Returns the
+/// outcome and the preferences compiled with its bound.
+pub fn diverse_with_preferences(
+    problem: &Problem,
+    backend: &dyn Backend,
+    config: &DiverseConfig,
+    prefs: &[Preference],
+    progress: &mut dyn FnMut(Progress),
+) -> Result<(DiverseOutcome, Preferences), SessionError> {
+    if prefs.is_empty() {
+        let out = diverse(problem, backend, config, None, progress)?;
+        let compiled = Preferences::compile(problem, &[], out.bound)?;
+        return Ok((out, compiled));
+    }
+    let mut params = SolveParams {
+        workers: config.workers,
+        seed: config.seed,
+        pool_size: config.pool_size,
+        stop: config.stop.clone(),
+        ..SolveParams::default()
+    };
+    match config.seed_limit {
+        Limit::Wall(d) => params.time_limit = Some(d),
+        Limit::Deterministic(d) => params.deterministic_limit = Some(d),
+    }
+    let mk = solve_makespan(
+        problem,
+        backend,
+        &MakespanOptions {
+            params,
+            makespan_bound: None,
+        },
+    )?;
+    let t = mk
+        .schedule
+        .map(|s| s.makespan)
+        .ok_or(PlanError::NoPlan { status: mk.status })?;
+    let compiled = Preferences::compile(problem, prefs, makespan_bound(config.alpha, t))?;
+    let out = diverse(
+        problem,
+        backend,
+        config,
+        Some(&compiled as &dyn ObjectiveTerms),
+        progress,
+    )?;
+    // The run's own seed solve should agree; if a wall-clock limit made it differ, compile
+    // again with the run's bound so that H is the bound every plan keeps.
+    let compiled = if out.bound == makespan_bound(config.alpha, t) {
+        compiled
+    } else {
+        Preferences::compile(problem, prefs, out.bound)?
+    };
+    Ok((out, compiled))
+}
+
+/// The cost of each plan, for ranking (top-k, the representative): makespan + W·Σ w·λ of
+/// `compiled`, W = [`penalty_scale`] for `bound`; ties broken by the sum of end times.
+pub fn plan_costs(
+    problem: &Problem,
+    plans: &[Vec<i64>],
+    compiled: &Preferences,
+    bound: i64,
+) -> Vec<Cost> {
+    let scale = penalty_scale(problem, bound);
+    plans
+        .iter()
+        .map(|s| Cost {
+            cost: makespan(problem, s) + scale * compiled.evaluate(problem, s),
+            tie: end_sum(problem, s),
+        })
+        .collect()
+}
+
+/// Run round `index`: Algorithm 1 under `settings` with the preferences `in_force`, then the
+/// selection of `settings.shown` plans. A stop request ends the current solve and the run,
+/// and the round keeps every plan found (`stopped`); stopped before the first plan, it is
+/// [`SessionError::StoppedBeforeAnyPlan`].
+pub fn compute_round(
+    problem: &Problem,
+    settings: &Settings,
+    in_force: &[InForce],
+    index: usize,
+    backend: &dyn Backend,
+    stop: Option<&StopToken>,
+    progress: &mut dyn FnMut(RoundEvent),
+) -> Result<Round, SessionError> {
+    let started = Instant::now();
+    let started_at = crate::now();
+    let settings = settings.clone().validate(problem)?;
+    let mut config = settings.diverse_config();
+    config.stop = stop.cloned();
+    let prefs: Vec<Preference> = in_force.iter().map(|p| p.preference.clone()).collect();
+    progress(RoundEvent::Started {
+        steps: settings.k + 2,
+    });
+    let mut on_progress = |ev: Progress| match ev {
+        Progress::RoundStarted { round, of } => {
+            progress(RoundEvent::SolveStarted { solve: round, of })
+        }
+        Progress::RoundDone(r) => progress(RoundEvent::SolveDone {
+            solve: r.round,
+            of: settings.k,
+            status: r.status.as_str(),
+            plans: r.plans_total,
+            seconds: r.seconds,
+        }),
+    };
+    let run = diverse_with_preferences(problem, backend, &config, &prefs, &mut on_progress);
+    let (out, compiled) = match run {
+        Err(SessionError::Plan(PlanError::NoPlan { .. }))
+            if stop.is_some_and(StopToken::is_stopped) =>
+        {
+            return Err(SessionError::StoppedBeforeAnyPlan)
+        }
+        other => other?,
+    };
+    let solve_seconds = started.elapsed().as_secs_f64();
+    let mut plans: Vec<Vec<i64>> = Vec::with_capacity(out.all.len());
+    let mut found_in = Vec::with_capacity(out.all.len());
+    let mut at: HashMap<Vec<i64>, usize> = HashMap::new();
+    for p in &out.all {
+        at.entry(p.starts.clone()).or_insert_with(|| {
+            plans.push(p.starts.clone());
+            found_in.push(p.round);
+            plans.len() - 1
+        });
+    }
+    let mut best = Vec::with_capacity(out.best.len());
+    for p in &out.best {
+        let i = *at.entry(p.starts.clone()).or_insert_with(|| {
+            plans.push(p.starts.clone());
+            found_in.push(p.round);
+            plans.len() - 1
+        });
+        best.push(i);
+    }
+    progress(RoundEvent::Selecting { plans: plans.len() });
+    let t = Instant::now();
+    let costs = plan_costs(problem, &plans, &compiled, out.bound);
+    let selection = select(problem, &plans, &costs, &settings.select_config())?;
+    let groups = selection.assignment.as_deref().map(members);
+    let values: Vec<Vec<i64>> = plans.iter().map(|s| compiled.values(s)).collect();
+    let shown: Vec<Shown> = selection
+        .chosen
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            let single = [c.plan];
+            let group = groups
+                .as_ref()
+                .and_then(|g| g.get(k))
+                .map_or(&single[..], |g| &g[..]);
+            Shown {
+                plan: c.plan,
+                cluster_size: c.cluster_size,
+                description: feature_order(problem, &plans, group, &settings.features),
+                makespan: makespan(problem, &plans[c.plan]),
+                cost: costs[c.plan].cost,
+                penalties: values[c.plan].clone(),
+            }
+        })
+        .collect();
+    let per_pref: Vec<Vec<i64>> = (0..prefs.len())
+        .map(|k| values.iter().map(|v| v[k]).collect())
+        .collect();
+    let shown_idx: Vec<usize> = shown.iter().map(|s| s.plan).collect();
+    let cov = coverage(&per_pref, &shown_idx);
+    let select_seconds = t.elapsed().as_secs_f64();
+    let round = Round {
+        index,
+        preferences: in_force.to_vec(),
+        backend: backend.name().to_string(),
+        t_opt: out.t_opt,
+        t_opt_status: out.t_opt_status.as_str().to_string(),
+        bound: out.bound,
+        scale: penalty_scale(problem, out.bound),
+        plans,
+        found_in,
+        best,
+        shown,
+        coverage: cov.per_pref.iter().map(|c| c.span).collect(),
+        solves: out
+            .rounds
+            .iter()
+            .map(|r| SolveSummary {
+                solve: r.round,
+                status: r.status.as_str().to_string(),
+                objective: r.objective,
+                plans_new: r.plans_new,
+                seconds: r.seconds,
+                stopped: r.stopped,
+            })
+            .collect(),
+        stopped: out.stopped,
+        solve_seconds,
+        select_seconds,
+        started_at,
+        settings,
+    };
+    progress(RoundEvent::Finished {
+        seconds: started.elapsed().as_secs_f64(),
+    });
+    Ok(round)
+}

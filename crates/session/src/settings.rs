@@ -1,0 +1,257 @@
+//! A session's settings: Algorithm 1's parameters, the solver, and how plans are shown.
+
+use std::time::Duration;
+
+use prefsched_cp::BackendChoice;
+use prefsched_model::Problem;
+use prefsched_plan::{DiverseConfig, Limit};
+use prefsched_select::{Method, SelectConfig, AGENT_FEATURE};
+use serde_json::{json, Value};
+
+use crate::SessionError;
+
+/// How a session's rounds run. The defaults are the paper's (k = 10, α = 1.2, A = B = 1, 20
+/// plans shown) with deterministic limits, so that a replay gives the same plans.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    /// Rounds of Algorithm 1 per elicitation round.
+    pub k: usize,
+    /// Makespan bound factor α: plans keep t ≤ ⌊α·t_opt⌋.
+    pub alpha: f64,
+    /// Weight A of the makespan.
+    pub a: i64,
+    /// Weight B of the diversity term.
+    pub b: i64,
+    /// Limit of each diverse round (deterministic by default: reproducible).
+    pub round_limit: Limit,
+    /// Limit of the seed (makespan) solve.
+    pub seed_limit: Limit,
+    /// Solver workers (1: reproducible).
+    pub workers: usize,
+    /// Solver seed.
+    pub seed: u64,
+    /// Which backend the front ends should use ([`prefsched_cp::backend_for`]); each round
+    /// records the backend that actually ran it.
+    pub backend: BackendChoice,
+    /// Plans shown per round.
+    pub shown: usize,
+    /// How the shown plans are chosen.
+    pub method: Method,
+    /// Seed of the embedding (and of the random baseline).
+    pub select_seed: u64,
+    /// Features of interest (node labels of the schedule graphs; `agent` is the task's
+    /// agent). Empty: every feature of the problem, filled in by [`Settings::validate`].
+    pub features: Vec<String>,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            k: 10,
+            alpha: 1.2,
+            a: 1,
+            b: 1,
+            round_limit: Limit::Deterministic(1.0),
+            seed_limit: Limit::Deterministic(5.0),
+            workers: 1,
+            seed: 0,
+            backend: BackendChoice::Auto,
+            shown: 20,
+            method: Method::Cluster,
+            select_seed: 42,
+            features: Vec::new(),
+        }
+    }
+}
+
+/// Name of a backend choice, as [`BackendChoice::from_str`] reads it.
+pub(crate) fn backend_name(b: BackendChoice) -> &'static str {
+    match b {
+        BackendChoice::Auto => "auto",
+        BackendChoice::CpSat => "cpsat",
+        BackendChoice::Pumpkin => "pumpkin",
+    }
+}
+
+/// Name of a selection method, as [`Method::from_str`] reads it.
+pub(crate) fn method_name(m: Method) -> &'static str {
+    match m {
+        Method::Cluster => "cluster",
+        Method::Paper => "paper",
+        Method::TopK => "topk",
+        Method::Random => "random",
+    }
+}
+
+fn limit_json(l: Limit) -> Value {
+    match l {
+        Limit::Deterministic(d) => json!({ "deterministic": d }),
+        Limit::Wall(d) => json!({ "wall_seconds": d.as_secs_f64() }),
+    }
+}
+
+fn limit_from(v: &Value) -> Option<Limit> {
+    if let Some(d) = v.get("deterministic").and_then(Value::as_f64) {
+        return Some(Limit::Deterministic(d));
+    }
+    let s = v.get("wall_seconds").and_then(Value::as_f64)?;
+    (s.is_finite() && s > 0.0).then(|| Limit::Wall(Duration::from_secs_f64(s)))
+}
+
+fn limit_ok(l: Limit) -> bool {
+    match l {
+        Limit::Deterministic(d) => d.is_finite() && d > 0.0 && d <= 1e6,
+        Limit::Wall(d) => d > Duration::ZERO && d <= Duration::from_secs(86_400),
+    }
+}
+
+impl Settings {
+    /// Whether every limit is deterministic (then a replay must give the same plans).
+    pub fn is_deterministic(&self) -> bool {
+        matches!(self.round_limit, Limit::Deterministic(_))
+            && matches!(self.seed_limit, Limit::Deterministic(_))
+            && self.workers == 1
+    }
+
+    /// Check the ranges and the features of interest against `problem`; an empty feature
+    /// list becomes every feature of the problem.
+    pub fn validate(mut self, problem: &Problem) -> Result<Settings, SessionError> {
+        let bad = |m: String| Err(SessionError::BadSettings(m));
+        if self.k > 1000 {
+            return bad(format!("k must be at most 1000, got {}", self.k));
+        }
+        if !(self.alpha.is_finite() && (1.0..=100.0).contains(&self.alpha)) {
+            return bad(format!("alpha must be in [1, 100], got {}", self.alpha));
+        }
+        if !(0..=1_000_000).contains(&self.a) || !(0..=1_000_000).contains(&self.b) {
+            return bad(format!(
+                "A and B must be in [0, 1000000], got {} and {}",
+                self.a, self.b
+            ));
+        }
+        if !limit_ok(self.round_limit) || !limit_ok(self.seed_limit) {
+            return bad("limits must be positive (and at most a day)".into());
+        }
+        if !(1..=256).contains(&self.workers) {
+            return bad(format!("workers must be in [1, 256], got {}", self.workers));
+        }
+        if !(1..=1000).contains(&self.shown) {
+            return bad(format!(
+                "plans shown must be in [1, 1000], got {}",
+                self.shown
+            ));
+        }
+        let known = problem.feature_names();
+        if self.features.is_empty() {
+            self.features = known.clone();
+        }
+        for f in &self.features {
+            if f != AGENT_FEATURE && !known.contains(f) {
+                return bad(format!(
+                    "unknown feature of interest {f:?}; the tasks have: {}",
+                    known.join(", ")
+                ));
+            }
+        }
+        Ok(self)
+    }
+
+    /// Algorithm 1's configuration for these settings.
+    pub fn diverse_config(&self) -> DiverseConfig {
+        DiverseConfig {
+            k: self.k,
+            alpha: self.alpha,
+            a: self.a,
+            b: self.b,
+            round_limit: self.round_limit,
+            seed_limit: self.seed_limit,
+            workers: self.workers,
+            seed: self.seed,
+            ..DiverseConfig::default()
+        }
+    }
+
+    /// The selection's configuration for these settings.
+    pub fn select_config(&self) -> SelectConfig {
+        let mut c = SelectConfig::new(self.features.clone());
+        c.n = self.shown;
+        c.method = self.method;
+        c.seed = self.select_seed;
+        c
+    }
+
+    /// The settings as JSON (how they are stored and exported).
+    pub fn to_json(&self) -> Value {
+        json!({
+            "k": self.k,
+            "alpha": self.alpha,
+            "a": self.a,
+            "b": self.b,
+            "round_limit": limit_json(self.round_limit),
+            "seed_limit": limit_json(self.seed_limit),
+            "workers": self.workers,
+            "seed": self.seed,
+            "backend": backend_name(self.backend),
+            "shown": self.shown,
+            "method": method_name(self.method),
+            "select_seed": self.select_seed,
+            "features": self.features,
+        })
+    }
+
+    /// Settings from [`Settings::to_json`]'s form; missing fields take their defaults.
+    pub fn from_json(v: &Value) -> Result<Settings, SessionError> {
+        let bad = |f: &str| SessionError::BadSettings(format!("settings: bad or missing {f:?}"));
+        let d = Settings::default();
+        let obj = v.as_object().ok_or_else(|| bad("settings"))?;
+        let uint = |k: &str, def: u64| -> Result<u64, SessionError> {
+            obj.get(k)
+                .map_or(Ok(def), |x| x.as_u64().ok_or_else(|| bad(k)))
+        };
+        let int = |k: &str, def: i64| -> Result<i64, SessionError> {
+            obj.get(k)
+                .map_or(Ok(def), |x| x.as_i64().ok_or_else(|| bad(k)))
+        };
+        let limit = |k: &str, def: Limit| -> Result<Limit, SessionError> {
+            obj.get(k)
+                .map_or(Ok(def), |x| limit_from(x).ok_or_else(|| bad(k)))
+        };
+        let text = |k: &str, def: &str| -> Result<String, SessionError> {
+            obj.get(k).map_or(Ok(def.to_string()), |x| {
+                x.as_str().map(str::to_string).ok_or_else(|| bad(k))
+            })
+        };
+        Ok(Settings {
+            k: uint("k", d.k as u64)? as usize,
+            alpha: obj
+                .get("alpha")
+                .map_or(Ok(d.alpha), |x| x.as_f64().ok_or_else(|| bad("alpha")))?,
+            a: int("a", d.a)?,
+            b: int("b", d.b)?,
+            round_limit: limit("round_limit", d.round_limit)?,
+            seed_limit: limit("seed_limit", d.seed_limit)?,
+            workers: uint("workers", 1)? as usize,
+            seed: uint("seed", d.seed)?,
+            backend: text("backend", "auto")?
+                .parse()
+                .map_err(SessionError::BadSettings)?,
+            shown: uint("shown", d.shown as u64)? as usize,
+            method: text("method", "cluster")?.parse().map_err(
+                |e: prefsched_select::SelectError| SessionError::BadSettings(e.to_string()),
+            )?,
+            select_seed: uint("select_seed", d.select_seed)?,
+            features: match obj.get("features") {
+                None => Vec::new(),
+                Some(Value::Array(a)) => a
+                    .iter()
+                    .map(|x| {
+                        x.as_str()
+                            .map(str::to_string)
+                            .ok_or_else(|| bad("features"))
+                    })
+                    .collect::<Result<_, _>>()?,
+                Some(_) => return Err(bad("features")),
+            },
+        })
+    }
+}
