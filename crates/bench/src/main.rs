@@ -148,7 +148,7 @@ enum Command {
         #[arg(long, default_value_t = 20)]
         random_seeds: u64,
         /// Linkage of `cluster`: ward, average, complete or single.
-        #[arg(long, default_value = "average")]
+        #[arg(long, default_value = "ward")]
         linkage: String,
         /// Folder for the SVGs.
         #[arg(long, default_value = "docs/casestudy")]

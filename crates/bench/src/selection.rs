@@ -203,7 +203,8 @@ fn variant_table(
             prefsched_select::embed(problem, plans, &cfg, s, &mut times)
         })
         .collect::<Result<_, _>>()?;
-    writeln!(md, "Variants (mean span P1–P3 | unseen, mean of embedding seeds 42, 1, 2; representatives: medoid / farthest-first from the best plan):\n\n| linkage | clusters | medoid | farthest from best |\n|---|---|---|---|")?;
+    let profile = prefsched_select::timing_profile(problem, plans, features);
+    writeln!(md, "Variants (mean span P1–P3 | unseen, mean of embedding seeds 42, 1, 2; clusters from the embedding; representatives: medoid, or farthest-first from the best plan by distance in the embedding, in the timing profile, or in both):\n\n| linkage | clusters | medoid | far: embedding | far: profile | far: both |\n|---|---|---|---|---|---|")?;
     let p = plans.len();
     for (lname, l) in [
         ("ward", Linkage::Ward),
@@ -215,7 +216,7 @@ fn variant_table(
             if m > p || (m == p && l != Linkage::Ward) {
                 continue;
             }
-            let mut acc = [0.0f64; 4];
+            let mut acc = [0.0f64; 8];
             for pts in &embeddings {
                 let a = prefsched_select::clusters(pts, m, l);
                 let g = members(&a);
@@ -224,20 +225,26 @@ fn variant_table(
                 let mut by_size: Vec<usize> = (0..g.len()).collect();
                 by_size.sort_by_key(|&c| std::cmp::Reverse(g[c].len()));
                 let med: Vec<usize> = by_size.iter().take(n).map(|&c| med[c]).collect();
-                let far: Vec<usize> = prefsched_select::spread(pts, &g, best)
-                    .into_iter()
-                    .take(n)
-                    .map(|x| x.0)
-                    .collect();
-                acc[0] += coverage(lv, &med).mean_span;
-                acc[1] += coverage(uv, &med).mean_span;
-                acc[2] += coverage(lv, &far).mean_span;
-                acc[3] += coverage(uv, &far).mean_span;
+                let pick = |space: &[Vec<f32>]| -> Vec<usize> {
+                    prefsched_select::spread(space, &g, best)
+                        .into_iter()
+                        .take(n)
+                        .map(|x| x.0)
+                        .collect()
+                };
+                let far = pick(pts);
+                let prof = pick(&profile);
+                let both = prefsched_select::side_by_side(pts, &profile);
+                let mix = pick(&both);
+                for (k, sel) in [&med, &far, &prof, &mix].into_iter().enumerate() {
+                    acc[2 * k] += coverage(lv, sel).mean_span;
+                    acc[2 * k + 1] += coverage(uv, sel).mean_span;
+                }
             }
             let k = embeddings.len() as f64;
             writeln!(
                 md,
-                "| {lname} | {} | {:.3} \\| {:.3} | {:.3} \\| {:.3} |",
+                "| {lname} | {} | {:.3} \\| {:.3} | {:.3} \\| {:.3} | {:.3} \\| {:.3} | {:.3} \\| {:.3} |",
                 if m == p {
                     "every plan".to_string()
                 } else {
@@ -246,7 +253,11 @@ fn variant_table(
                 acc[0] / k,
                 acc[1] / k,
                 acc[2] / k,
-                acc[3] / k
+                acc[3] / k,
+                acc[4] / k,
+                acc[5] / k,
+                acc[6] / k,
+                acc[7] / k
             )?;
         }
     }

@@ -33,8 +33,8 @@ pub(crate) struct SelectArgs {
     /// cluster (default), paper (Ward + medoids), topk (lowest cost) or random.
     #[arg(long, default_value = "cluster", value_parser = parse_method)]
     method: Method,
-    /// Linkage of `cluster`: average (default), ward, complete or single.
-    #[arg(long, default_value = "average", value_parser = parse_linkage)]
+    /// Linkage of `cluster`: ward (default), average, complete or single.
+    #[arg(long, default_value = "ward", value_parser = parse_linkage)]
     linkage: Linkage,
     /// Seed of the embedding and of `random`.
     #[arg(long, default_value_t = 42)]

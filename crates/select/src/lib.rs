@@ -54,8 +54,9 @@ pub enum SelectError {
 /// How to pick the plans to show.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Method {
-    /// Clusters of the embeddings, one representative per cluster chosen for what it adds to
-    /// the set ([`spread`]); the default (see docs/selection.md for why).
+    /// Clusters of the embeddings; representatives chosen farthest-first ([`spread`]) from the
+    /// best plan, by distance in the embedding and the [`timing_profile`] side by side; the
+    /// default (docs/selection.md says why).
     Cluster,
     /// The paper's recipe: Ward clusters, the medoid of each.
     Paper,
@@ -123,13 +124,13 @@ pub struct SelectConfig {
 }
 
 impl SelectConfig {
-    /// The defaults: 20 plans, [`Method::Cluster`] with average linkage cut at 40 clusters,
+    /// The defaults: 20 plans, [`Method::Cluster`] with Ward linkage cut at 40 clusters,
     /// seed 42 (docs/selection.md says why).
     pub fn new(features: Vec<String>) -> SelectConfig {
         SelectConfig {
             n: 20,
             method: Method::Cluster,
-            linkage: Linkage::Average,
+            linkage: Linkage::Ward,
             clusters_per_shown: 2,
             seed: 42,
             embed: EmbedConfig::new(features),
@@ -293,11 +294,14 @@ pub fn select(
             let groups = members(&fine);
             let picks: Vec<usize> = match cfg.method {
                 Method::Paper => medoids(&points, &groups),
-                _ => spread(&points, &groups, best_plan(costs))
-                    .into_iter()
-                    .take(cfg.n)
-                    .map(|(plan, _)| plan)
-                    .collect(),
+                _ => {
+                    let profile = timing_profile(problem, plans, &cfg.embed.features);
+                    spread(&side_by_side(&points, &profile), &groups, best_plan(costs))
+                        .into_iter()
+                        .take(cfg.n)
+                        .map(|(plan, _)| plan)
+                        .collect()
+                }
             };
             let assignment = attach(&points, &groups, &fine, &picks);
             times.choice = t.elapsed();
@@ -395,6 +399,76 @@ pub fn feature_order(
         parts.push(format!("{f}: {}", names.join(" < ")));
     }
     parts.join("; ")
+}
+
+/// Two descriptions of the same plans side by side, each scaled to a root-mean-square norm of
+/// 1 so that neither dominates the distances.
+pub fn side_by_side(a: &[Vec<f32>], b: &[Vec<f32>]) -> Vec<Vec<f32>> {
+    let rms = |v: &[Vec<f32>]| -> f32 {
+        let total: f32 = v.iter().map(|x| x.iter().map(|y| y * y).sum::<f32>()).sum();
+        (total / v.len().max(1) as f32).sqrt().max(1e-12)
+    };
+    let (ra, rb) = (rms(a), rms(b));
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| {
+            x.iter()
+                .map(|v| v / ra)
+                .chain(y.iter().map(|v| v / rb))
+                .collect()
+        })
+        .collect()
+}
+
+/// When each feature group happens in each plan: for every value of every feature of interest,
+/// the group's first start, mean start and last end; each dimension standardised over the plans
+/// (mean 0, standard deviation 1; constant dimensions become 0). Distances in this space say
+/// how differently two plans place the groups the person cares about.
+pub fn timing_profile(problem: &Problem, plans: &[Vec<i64>], features: &[String]) -> Vec<Vec<f32>> {
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for f in features {
+        let mut by_value: BTreeMap<String, Vec<usize>> = BTreeMap::new();
+        for (i, t) in problem.tasks.iter().enumerate() {
+            let v = match t.features.get(f) {
+                Some(v) => v.to_string(),
+                None if f == AGENT_FEATURE => problem.agents[t.agent].id.clone(),
+                None => continue,
+            };
+            by_value.entry(v).or_default().push(i);
+        }
+        groups.extend(by_value.into_values());
+    }
+    let raw: Vec<Vec<f64>> = plans
+        .iter()
+        .map(|s| {
+            groups
+                .iter()
+                .flat_map(|g| {
+                    let first = g.iter().map(|&i| s[i]).min().unwrap_or(0) as f64;
+                    let mean = g.iter().map(|&i| s[i]).sum::<i64>() as f64 / g.len().max(1) as f64;
+                    let last = g
+                        .iter()
+                        .map(|&i| s[i] + problem.tasks[i].duration)
+                        .max()
+                        .unwrap_or(0) as f64;
+                    [first, mean, last]
+                })
+                .collect()
+        })
+        .collect();
+    let dims = groups.len() * 3;
+    let n = raw.len().max(1) as f64;
+    let mut out = vec![vec![0f32; dims]; raw.len()];
+    for d in 0..dims {
+        let mean = raw.iter().map(|r| r[d]).sum::<f64>() / n;
+        let sd = (raw.iter().map(|r| (r[d] - mean).powi(2)).sum::<f64>() / n).sqrt();
+        if sd > 0.0 {
+            for (o, r) in out.iter_mut().zip(&raw) {
+                o[d] = ((r[d] - mean) / sd) as f32;
+            }
+        }
+    }
+    out
 }
 
 /// Sum of end times of a plan: [`Cost::tie`].
