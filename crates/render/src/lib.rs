@@ -242,16 +242,8 @@ fn xml_escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// An SVG Gantt chart: one lane per agent, a rectangle per task coloured by the key (a
-/// `<title>` on each shows id, agent, times and features on hover), a time axis and a legend.
-pub fn svg_gantt(problem: &Problem, schedule: &Schedule, key: &ColorKey, title: &str) -> String {
-    let (left, top, lane_h, plot_w) = (90.0, 40.0, 34.0, 900.0);
-    let lanes = problem.agents.len().max(1) as f64;
-    let span = schedule.makespan.max(1) as f64;
-    let x = |t: i64| left + t as f64 / span * plot_w;
-    let legend_y = top + lanes * lane_h + 40.0;
-    let height = legend_y + 30.0;
-    let width = left + plot_w + 30.0;
+/// The opening of an SVG document: size, white background, a bold title at (`left`, 20).
+fn svg_start(width: f64, height: f64, left: f64, title: &str) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -263,6 +255,20 @@ pub fn svg_gantt(problem: &Problem, schedule: &Schedule, key: &ColorKey, title: 
         r#"<text x="{left}" y="20" font-size="14" font-weight="bold">{}</text>"#,
         xml_escape(title)
     );
+    s
+}
+
+/// An SVG Gantt chart: one lane per agent, a rectangle per task coloured by the key (a
+/// `<title>` on each shows id, agent, times and features on hover), a time axis and a legend.
+pub fn svg_gantt(problem: &Problem, schedule: &Schedule, key: &ColorKey, title: &str) -> String {
+    let (left, top, lane_h, plot_w) = (90.0, 40.0, 34.0, 900.0);
+    let lanes = problem.agents.len().max(1) as f64;
+    let span = schedule.makespan.max(1) as f64;
+    let x = |t: i64| left + t as f64 / span * plot_w;
+    let legend_y = top + lanes * lane_h + 40.0;
+    let height = legend_y + 30.0;
+    let width = left + plot_w + 30.0;
+    let mut s = svg_start(width, height, left, title);
     for (ai, agent) in problem.agents.iter().enumerate() {
         let y = top + ai as f64 * lane_h;
         let _ = writeln!(
@@ -404,17 +410,7 @@ pub fn scatter_svg(title: &str, x_label: &str, y_label: &str, series: &[ScatterS
     let py = |y: f64| top + h - (y - y0) / (y1 - y0) * h;
     let width = left + w + 190.0;
     let height = top + h + 50.0;
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="sans-serif" font-size="11">"#
-    );
-    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let _ = writeln!(
-        s,
-        r#"<text x="{left}" y="20" font-size="14" font-weight="bold">{}</text>"#,
-        xml_escape(title)
-    );
+    let mut s = svg_start(width, height, left, title);
     let _ = writeln!(
         s,
         r##"<rect x="{left}" y="{top}" width="{w}" height="{h}" fill="none" stroke="#333"/>"##
