@@ -7,6 +7,7 @@ mod diverse_cmd;
 mod output;
 mod prefs_cmd;
 mod select_cmd;
+mod serve_cmd;
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -89,6 +90,8 @@ enum Command {
     Diverse(diverse_cmd::DiverseArgs),
     /// Choose a few plans to show out of many: graph2vec + clustering, or a baseline.
     Select(select_cmd::SelectArgs),
+    /// The web UI on 127.0.0.1: sessions in the browser, kept in a SQLite file.
+    Serve(serve_cmd::ServeArgs),
     /// What each preference costs in a given schedule (and whether the schedule is valid).
     Explain {
         /// Instance JSON file.
@@ -163,6 +166,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         ),
         Command::Diverse(args) => diverse_cmd::run(&args),
         Command::Select(args) => select_cmd::run(&args),
+        Command::Serve(args) => serve_cmd::run(&args),
         Command::Explain {
             instance,
             schedule,

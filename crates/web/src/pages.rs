@@ -1,0 +1,640 @@
+//! The pages: the start page, a session's round view, the side-by-side comparison, and the
+//! downloads of the picked schedule. Everything here is a pure function of stored data (and
+//! the running round's progress), so each page is testable without a server.
+
+use std::fmt::Write as _;
+
+use prefsched_model::Problem;
+use prefsched_prefs::Template;
+use prefsched_render::ColorKey;
+use prefsched_session::{Round, Session, SessionInfo, Verdict};
+
+use crate::charts::{self, Axis, Point};
+use crate::html::{esc, options, page, Notice};
+use crate::jobs::RoundProgress;
+
+/// What the round view shows: the round, the colour feature, the scatter's axes.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub(crate) struct ViewQuery {
+    /// Round index (default: the latest).
+    pub(crate) round: Option<usize>,
+    /// Colour feature (`none`: one colour; default: the first feature).
+    pub(crate) color: Option<String>,
+    /// Scatter x axis ([`Axis::key`]).
+    pub(crate) x: Option<String>,
+    /// Scatter y axis.
+    pub(crate) y: Option<String>,
+}
+
+/// The start page: start from the case study or an uploaded file; the sessions so far.
+pub(crate) fn index(sessions: &[SessionInfo], notice: Option<&Notice>) -> String {
+    let mut body = String::from(
+        r#"<h1>Shape a team schedule with your preferences</h1>
+<p class="muted">Each round shows a few diverse schedules of the same tasks. Say in plain words what you would like; the next round takes it into account. Pick the schedule you want when you are happy.</p>
+<div class="row">
+<div class="panel"><h2>The paper's case study</h2>
+<p>4 robots and 1 person build four assemblies (red, green, orange, blue): 44 tasks.</p>
+<form method="post" action="/sessions/case-study"><button type="submit" id="start-case-study">Start with the case study</button></form></div>
+<div class="panel"><h2>Your own instance</h2>
+<p>An instance JSON file (agents, tasks with features, precedences or an HTN).</p>
+<form method="post" action="/sessions/upload" enctype="multipart/form-data" id="upload">
+<input type="file" name="instance" accept=".json,application/json" required>
+<button type="submit">Upload and start</button></form></div>
+</div>"#,
+    );
+    if !sessions.is_empty() {
+        body.push_str(
+            r#"<h2>Sessions</h2><table id="sessions"><tr><th>session</th><th>name</th><th class="num">rounds</th><th class="num">preferences</th><th>picked</th></tr>"#,
+        );
+        for s in sessions {
+            let _ = write!(
+                body,
+                r#"<tr><td><a href="/sessions/{id}">#{id}</a></td><td>{}</td><td class="num">{}</td><td class="num">{}</td><td>{}</td></tr>"#,
+                esc(&s.name),
+                s.rounds,
+                s.active_preferences,
+                s.chosen.map_or_else(String::new, |c| format!(
+                    "round {}, plan {}",
+                    c.round, c.plan
+                )),
+                id = s.id
+            );
+        }
+        body.push_str("</table>");
+    }
+    page("Start", notice, &body)
+}
+
+/// The colour key for a query (an unknown feature falls back to the first one).
+fn color_key(problem: &Problem, asked: Option<&str>) -> ColorKey {
+    let names = problem.feature_names();
+    match asked {
+        Some("none") => ColorKey::new(problem, None),
+        Some(f) if names.iter().any(|n| n == f) => ColorKey::new(problem, Some(f)),
+        _ => ColorKey::new(problem, names.first().map(String::as_str)),
+    }
+}
+
+/// Label of preference `k` in force in a round: "P1 · echo".
+fn pref_label(k: usize, echo: &str) -> String {
+    format!("P{} · {echo}", k + 1)
+}
+
+/// Every plan's penalties under the round's preferences (empty vectors when it had none or
+/// they no longer compile).
+fn all_penalties(problem: &Problem, round: &Round) -> Vec<Vec<i64>> {
+    match round.compiled(problem) {
+        Ok(c) if !round.preferences.is_empty() => round.plans.iter().map(|s| c.values(s)).collect(),
+        _ => vec![Vec::new(); round.plans.len()],
+    }
+}
+
+/// How a plan's card is labelled.
+struct CardLabel<'a> {
+    /// Its heading ("#3", "A", "Picked").
+    heading: &'a str,
+    /// Whether it is the picked plan.
+    chosen: bool,
+    /// Whether it has a "pick" button.
+    with_pick: bool,
+}
+
+/// A plan's card: title, makespan, the Gantt chart and its cost breakdown.
+fn plan_card(
+    session: &Session,
+    round: &Round,
+    plan: usize,
+    penalties: &[i64],
+    key: &ColorKey,
+    label: CardLabel<'_>,
+) -> String {
+    let CardLabel {
+        heading,
+        chosen,
+        with_pick,
+    } = label;
+    let problem = session.problem();
+    let Some(starts) = round.plans.get(plan) else {
+        return String::new();
+    };
+    let makespan = prefsched_plan::makespan(problem, starts);
+    let shown = round.shown.iter().find(|s| s.plan == plan);
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        r#"<div class="plan{}" data-plan="{plan}"><div class="head"><h3>{} <span class="muted">(plan {plan})</span></h3><span>makespan <b>{makespan}</b>{}</span></div>"#,
+        if chosen { " chosen" } else { "" },
+        esc(heading),
+        shown.map_or_else(String::new, |sh| format!(
+            " · stands for {} plan{}",
+            sh.cluster_size,
+            if sh.cluster_size == 1 { "" } else { "s" }
+        )),
+    );
+    if let Some(sh) = shown.filter(|sh| !sh.description.is_empty()) {
+        let _ = write!(s, r#"<div class="muted">{}</div>"#, esc(&sh.description));
+    }
+    let _ = write!(
+        s,
+        r#"<div class="body"><div class="chart">{}</div><div class="side">"#,
+        charts::gantt(
+            problem,
+            starts,
+            key,
+            &format!("{heading} · makespan {makespan}")
+        )
+    );
+    // The breakdown: makespan, then each preference's λ and weighted cost.
+    s.push_str(r#"<table class="breakdown"><tr><th>cost of</th><th class="num">weight</th><th class="num">λ</th><th class="num">w·λ</th></tr>"#);
+    let _ = write!(
+        s,
+        r#"<tr><td>makespan</td><td></td><td class="num">{makespan}</td><td></td></tr>"#
+    );
+    let mut weighted = 0i64;
+    for (k, p) in round.preferences.iter().enumerate() {
+        let lambda = penalties.get(k).copied().unwrap_or(0);
+        let hard = p.preference.hard;
+        let w = p.preference.weight;
+        if !hard {
+            weighted = weighted.saturating_add(w.saturating_mul(lambda));
+        }
+        let _ = write!(
+            s,
+            r#"<tr><td>{}</td><td class="num">{}</td><td class="num">{lambda}</td><td class="num">{}</td></tr>"#,
+            esc(&pref_label(k, &p.echo)),
+            if hard {
+                "hard".to_string()
+            } else {
+                w.to_string()
+            },
+            if hard {
+                "–".to_string()
+            } else {
+                (w * lambda).to_string()
+            },
+        );
+    }
+    if !round.preferences.is_empty() {
+        let _ = write!(
+            s,
+            r#"<tr><td>cost = makespan + W·Σ w·λ (W = {})</td><td></td><td></td><td class="num">{}</td></tr>"#,
+            round.scale,
+            makespan.saturating_add(round.scale.saturating_mul(weighted))
+        );
+    }
+    s.push_str("</table>");
+    if with_pick {
+        let _ = write!(
+            s,
+            r#"<form method="post" action="/sessions/{id}/pick" class="pick"><input type="hidden" name="round" value="{r}"><input type="hidden" name="plan" value="{plan}"><button type="submit" class="secondary">{}</button></form>"#,
+            if chosen {
+                "Picked ✓"
+            } else {
+                "Pick this schedule"
+            },
+            id = session.id(),
+            r = round.index,
+        );
+    }
+    s.push_str("</div></div></div>");
+    s
+}
+
+/// The progress box of a running round (polled by the script; refreshed without it).
+fn progress_box(session: &Session, p: &RoundProgress) -> String {
+    let id = session.id();
+    format!(
+        r#"<noscript><meta http-equiv="refresh" content="2"></noscript>
+<div class="panel" id="progress" data-status="/sessions/{id}/status"><h2>Round {n} is running</h2>
+<progress max="{max}" value="{done}"></progress> <span class="progress-text">{msg}</span>
+<form method="post" action="/sessions/{id}/cancel" class="inline"><button type="submit" class="danger" id="cancel"{dis}>Cancel round</button></form>
+<p class="muted">Cancelling keeps the plans found so far.</p></div>"#,
+        n = session.rounds().len(),
+        max = p.steps,
+        done = p.done,
+        msg = esc(&p.message),
+        dis = if p.cancelled { " disabled" } else { "" },
+    )
+}
+
+/// The preference box: say a sentence, answer what is pending, edit what is in force.
+fn preference_box(session: &Session, sentence: &str, running: bool, llm: bool) -> String {
+    let id = session.id();
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        r#"<div class="panel" id="preferences"><h2>Your preferences</h2>
+<form method="post" action="/sessions/{id}/say" id="say">
+<input type="text" name="sentence" id="sentence" class="sentence" maxlength="2000" placeholder="e.g. Finish the red assembly as early as possible" value="{}" required>
+<select name="translator" aria-label="translator">{}</select>
+<button type="submit">Check</button></form>"#,
+        esc(sentence),
+        options(
+            [("offline", "offline grammar"), ("llm", "language model"),],
+            if llm { "llm" } else { "offline" }
+        ),
+    );
+    for u in session
+        .utterances()
+        .iter()
+        .filter(|u| u.verdict == Verdict::Pending)
+    {
+        let weight = u.items.first().map_or(1, |i| i.preference.weight);
+        let hard = u.items.iter().any(|i| i.preference.hard);
+        let _ = write!(
+            s,
+            r#"<div class="pending" data-utterance="{n}"><div class="muted">You said: “{}”</div>"#,
+            esc(&u.text),
+            n = u.index
+        );
+        for it in &u.items {
+            let _ = write!(s, r#"<div class="echo">{}</div>"#, esc(&it.summary()));
+        }
+        let _ = write!(
+            s,
+            r#"<form method="post" action="/sessions/{id}/answer" class="inline">
+<input type="hidden" name="utterance" value="{n}">
+<label>weight <input type="number" name="weight" min="1" max="1000" value="{weight}"></label>
+<label><input type="checkbox" name="hard" value="on"{}> hard (must hold)</label>
+<button type="submit" name="action" value="confirm" class="confirm">Confirm</button>
+<button type="submit" name="action" value="reject" class="secondary reject">Not what I meant</button></form></div>"#,
+            if hard { " checked" } else { "" },
+            n = u.index,
+        );
+    }
+    let active: Vec<_> = session.active().collect();
+    if active.is_empty() {
+        s.push_str(r#"<p class="muted" id="no-prefs">No preferences in force yet.</p>"#);
+    } else {
+        s.push_str(r#"<h3>In force for the next round</h3><ul id="prefs">"#);
+        for e in active {
+            let can_be_hard = matches!(
+                e.preference.template,
+                Template::Precede { .. }
+                    | Template::Avoid { .. }
+                    | Template::Deadline { .. }
+                    | Template::Release { .. }
+            );
+            let _ = write!(
+                s,
+                r#"<li data-pref="{n}"><span class="tag{}">{}</span> {} <span class="muted">— “{}”</span>
+<form method="post" action="/sessions/{id}/prefs/{n}" class="inline">
+<label>weight <input type="number" name="weight" min="1" max="1000" value="{}"></label>{}
+<button type="submit" name="action" value="save" class="secondary">Save</button>
+<button type="submit" name="action" value="remove" class="danger">Remove</button></form></li>"#,
+                if e.preference.hard { " hard" } else { "" },
+                if e.preference.hard {
+                    "hard".to_string()
+                } else {
+                    format!("weight {}", e.preference.weight)
+                },
+                esc(&e.echo),
+                esc(&e.preference.origin),
+                e.preference.weight,
+                if can_be_hard {
+                    format!(
+                        r#"<label><input type="checkbox" name="hard" value="on"{}> hard</label>"#,
+                        if e.preference.hard { " checked" } else { "" }
+                    )
+                } else {
+                    String::new()
+                },
+                n = e.index,
+            );
+        }
+        s.push_str("</ul>");
+    }
+    let _ = write!(
+        s,
+        r#"<form method="post" action="/sessions/{id}/rounds"><button type="submit" id="next-round"{}>Start round {}</button></form></div>"#,
+        if running { " disabled" } else { "" },
+        session.rounds().len(),
+    );
+    s
+}
+
+/// The round view of a session.
+pub(crate) fn session_page(
+    session: &Session,
+    q: &ViewQuery,
+    progress: &RoundProgress,
+    notice: Option<&Notice>,
+    sentence: &str,
+    llm: bool,
+) -> String {
+    let problem = session.problem();
+    let id = session.id();
+    let mut body = String::new();
+    let _ = write!(
+        body,
+        r#"<h1>{} <span class="muted">· session #{id}</span></h1>
+<p class="muted">{} tasks, {} agents · <a href="/sessions/{id}/export.json" download>export the session (JSON)</a></p>"#,
+        esc(session.name()),
+        problem.tasks.len(),
+        problem.agents.len(),
+    );
+    if progress.running {
+        body.push_str(&progress_box(session, progress));
+    }
+    if let Some(c) = session.chosen() {
+        if let Some(r) = session.rounds().get(c.round) {
+            let key = color_key(problem, q.color.as_deref());
+            let pen = r
+                .penalties(problem, c.plan)
+                .ok()
+                .flatten()
+                .unwrap_or_default();
+            let _ = write!(
+                body,
+                r#"<div class="panel" id="chosen"><h2>Your pick: plan {} of round {}</h2>
+<p><a href="/sessions/{id}/chosen.json" id="download-json" download>Download JSON</a> · <a href="/sessions/{id}/chosen.svg" id="download-svg" download>Download SVG</a></p>{}</div>"#,
+                c.plan,
+                c.round,
+                plan_card(
+                    session,
+                    r,
+                    c.plan,
+                    &pen,
+                    &key,
+                    CardLabel {
+                        heading: "Picked",
+                        chosen: true,
+                        with_pick: false
+                    }
+                ),
+            );
+        }
+    }
+    body.push_str(&preference_box(session, sentence, progress.running, llm));
+    let rounds = session.rounds();
+    let Some(current) = q
+        .round
+        .and_then(|r| rounds.get(r))
+        .or_else(|| rounds.last())
+    else {
+        if !progress.running {
+            body.push_str(r#"<p class="muted">No round has run yet: start one above.</p>"#);
+        }
+        return page(session.name(), notice, &body);
+    };
+    // Round navigation and view controls.
+    let _ = write!(
+        body,
+        r#"<h2><span class="round-number" data-round="{}">Round {}</span> <span class="muted">· {} plans found, {} shown · t_opt {} ({}), bound {}{}</span></h2><p>"#,
+        current.index,
+        current.index,
+        current.plans.len(),
+        current.shown.len(),
+        current.t_opt,
+        esc(&current.t_opt_status),
+        current.bound,
+        if current.stopped {
+            " · cancelled early"
+        } else {
+            ""
+        },
+    );
+    for r in rounds {
+        if r.index == current.index {
+            let _ = write!(body, "<b>round {}</b> ", r.index);
+        } else {
+            let _ = write!(
+                body,
+                r#"<a href="/sessions/{id}?round={0}">round {0}</a> "#,
+                r.index
+            );
+        }
+    }
+    body.push_str("</p>");
+    let prefs: Vec<String> = current.preferences.iter().map(|p| p.echo.clone()).collect();
+    let axes = Axis::all(problem, prefs.len());
+    let (dx, dy) = charts::default_axes(problem, prefs.len());
+    let pick_axis = |asked: &Option<String>, default: Axis| {
+        asked
+            .as_deref()
+            .and_then(Axis::parse)
+            .filter(|a| axes.contains(a))
+            .unwrap_or(default)
+    };
+    let (x, y) = (pick_axis(&q.x, dx), pick_axis(&q.y, dy));
+    let key = color_key(problem, q.color.as_deref());
+    let color_value = key.feature.clone().unwrap_or_else(|| "none".into());
+    let mut color_opts: Vec<(String, String)> = problem
+        .feature_names()
+        .into_iter()
+        .map(|f| (f.clone(), f))
+        .collect();
+    color_opts.push(("none".into(), "(one colour)".into()));
+    let axis_opts: Vec<(String, String)> =
+        axes.iter().map(|a| (a.key(), a.label(&prefs))).collect();
+    let opt = |v: &[(String, String)], sel: &str| {
+        options(v.iter().map(|(a, b)| (a.as_str(), b.as_str())), sel)
+    };
+    let _ = write!(
+        body,
+        r#"<form method="get" action="/sessions/{id}" class="panel" id="view"><input type="hidden" name="round" value="{}">
+<label>colour by <select name="color">{}</select></label>
+<label>scatter x <select name="x">{}</select></label>
+<label>y <select name="y">{}</select></label>
+<button type="submit" class="secondary">Show</button></form>"#,
+        current.index,
+        opt(&color_opts, &color_value),
+        opt(&axis_opts, &x.key()),
+        opt(&axis_opts, &y.key()),
+    );
+    // The scatter of every plan against the shown ones.
+    let penalties = all_penalties(problem, current);
+    let points: Vec<Point<'_>> = current
+        .plans
+        .iter()
+        .zip(&penalties)
+        .map(|(s, p)| Point {
+            starts: s,
+            penalties: p,
+        })
+        .collect();
+    let shown_points: Vec<Point<'_>> = current
+        .shown
+        .iter()
+        .filter_map(|s| {
+            Some(Point {
+                starts: current.plans.get(s.plan)?,
+                penalties: penalties.get(s.plan)?,
+            })
+        })
+        .collect();
+    let chosen = session.chosen().filter(|c| c.round == current.index);
+    let chosen_point = chosen.and_then(|c| {
+        Some(Point {
+            starts: current.plans.get(c.plan)?,
+            penalties: penalties.get(c.plan)?,
+        })
+    });
+    let shown_options: Vec<(String, String)> = current
+        .shown
+        .iter()
+        .enumerate()
+        .map(|(k, s)| {
+            (
+                s.plan.to_string(),
+                format!("#{} (plan {}, makespan {})", k + 1, s.plan, s.makespan),
+            )
+        })
+        .collect();
+    let second = shown_options
+        .get(1)
+        .map_or("", |o| o.0.as_str())
+        .to_string();
+    let _ = write!(
+        body,
+        r#"<div class="row"><div class="panel wide" id="scatter"><h2>All plans and the shown ones</h2><div class="chart">{}</div></div>
+<div class="panel"><h2>Compare two plans</h2><form method="get" action="/sessions/{id}/compare" id="compare">
+<input type="hidden" name="round" value="{}"><input type="hidden" name="color" value="{}">
+<label>A <select name="a">{}</select></label> <label>B <select name="b">{}</select></label>
+<button type="submit" class="secondary">Side by side</button></form>
+<p class="muted">Coverage of the shown plans (share of each penalty's range over all plans): {}</p></div></div>"#,
+        charts::scatter(
+            problem,
+            &prefs,
+            &points,
+            &shown_points,
+            chosen_point.as_ref(),
+            &x,
+            &y
+        ),
+        current.index,
+        esc(&color_value),
+        opt(
+            &shown_options,
+            shown_options.first().map_or("", |o| o.0.as_str())
+        ),
+        opt(&shown_options, &second),
+        if current.coverage.is_empty() {
+            "no preferences in this round".to_string()
+        } else {
+            current
+                .coverage
+                .iter()
+                .enumerate()
+                .map(|(k, c)| format!("P{} {:.0}%", k + 1, 100.0 * c))
+                .collect::<Vec<_>>()
+                .join(", ")
+        },
+    );
+    body.push_str(r#"<h2>Shown plans</h2><div class="plans">"#);
+    for (k, sh) in current.shown.iter().enumerate() {
+        let pen = penalties.get(sh.plan).map_or(&[][..], Vec::as_slice);
+        body.push_str(&plan_card(
+            session,
+            current,
+            sh.plan,
+            pen,
+            &key,
+            CardLabel {
+                heading: &format!("#{}", k + 1),
+                chosen: chosen.is_some_and(|c| c.plan == sh.plan),
+                with_pick: true,
+            },
+        ));
+    }
+    body.push_str("</div>");
+    page(session.name(), notice, &body)
+}
+
+/// Two plans of a round side by side, with what differs between them.
+pub(crate) fn compare_page(
+    session: &Session,
+    round: &Round,
+    a: usize,
+    b: usize,
+    color: Option<&str>,
+) -> String {
+    let problem = session.problem();
+    let key = color_key(problem, color);
+    let penalties = all_penalties(problem, round);
+    let none: Vec<i64> = Vec::new();
+    let pen = |p: usize| penalties.get(p).unwrap_or(&none);
+    let (sa, sb) = (&round.plans[a], &round.plans[b]);
+    let moved: Vec<usize> = (0..problem.tasks.len())
+        .filter(|&i| sa[i] != sb[i])
+        .collect();
+    let l1: i64 = sa.iter().zip(sb).map(|(x, y)| (x - y).abs()).sum();
+    let mut body = format!(
+        r#"<h1>Round {r}: plan {a} and plan {b} <span class="muted">· session #{id}</span></h1>
+<p><a href="/sessions/{id}?round={r}">back to the round</a> · {} of {} tasks start at different times; L1 distance {l1}</p>
+<div class="compare">{}{}</div>"#,
+        moved.len(),
+        problem.tasks.len(),
+        plan_card(
+            session,
+            round,
+            a,
+            pen(a),
+            &key,
+            CardLabel {
+                heading: "A",
+                chosen: false,
+                with_pick: true
+            }
+        ),
+        plan_card(
+            session,
+            round,
+            b,
+            pen(b),
+            &key,
+            CardLabel {
+                heading: "B",
+                chosen: false,
+                with_pick: true
+            }
+        ),
+        r = round.index,
+        id = session.id(),
+    );
+    if !moved.is_empty() {
+        body.push_str(r#"<h2>Tasks that move</h2><table><tr><th>task</th><th>agent</th><th class="num">start in A</th><th class="num">start in B</th><th class="num">B − A</th></tr>"#);
+        for i in moved {
+            let _ = write!(
+                body,
+                r#"<tr><td>{}</td><td>{}</td><td class="num">{}</td><td class="num">{}</td><td class="num">{:+}</td></tr>"#,
+                esc(&problem.tasks[i].id),
+                esc(&problem.agents[problem.tasks[i].agent].id),
+                sa[i],
+                sb[i],
+                sb[i] - sa[i]
+            );
+        }
+        body.push_str("</table>");
+    }
+    page("Compare", None, &body)
+}
+
+/// The picked schedule as an SVG Gantt chart.
+pub(crate) fn chosen_svg(session: &Session, color: Option<&str>) -> Option<String> {
+    let c = session.chosen()?;
+    let round = session.rounds().get(c.round)?;
+    let starts = round.plans.get(c.plan)?;
+    let problem = session.problem();
+    Some(charts::gantt(
+        problem,
+        starts,
+        &color_key(problem, color),
+        &format!(
+            "{}: round {}, plan {}, makespan {}",
+            session.name(),
+            c.round,
+            c.plan,
+            prefsched_plan::makespan(problem, starts)
+        ),
+    ))
+}
+
+/// A page for an error that has no page of its own (an unknown session, a broken request).
+pub(crate) fn error_page(title: &str, message: &str) -> String {
+    page(
+        title,
+        Some(&Notice::error(message)),
+        r#"<p><a href="/">Back to the start page</a></p>"#,
+    )
+}

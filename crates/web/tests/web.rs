@@ -1,0 +1,492 @@
+//! The web UI over HTTP, as a browser without JavaScript uses it: every form, every page, every
+//! kind of bad input (a clear message on the page, never a 500, never a lost session), cancel,
+//! and solves that do not block other sessions.
+
+mod support;
+
+use std::time::{Duration, Instant};
+
+use prefsched_plan::Limit;
+use prefsched_prefs::LlmConfig;
+use support::{count, quick_settings, session_of, start, start_with};
+
+const RED: &str = "Finish assembly red as soon as possible.";
+
+#[test]
+fn a_session_runs_rounds_with_a_confirmed_preference_and_ends_with_a_pick() {
+    let srv = start();
+    let index = srv.get("/");
+    assert_eq!(index.status, 200);
+    assert!(index.body.contains("id=\"start-case-study\""));
+    assert!(index.body.contains("enctype=\"multipart/form-data\""));
+    let js = srv.get("/app.js");
+    assert!(js.content_type.starts_with("text/javascript") && js.body.contains("fetch("));
+
+    let id = srv.create_case_study();
+    srv.wait_rounds(id, 1);
+    let page = srv.get(&format!("/sessions/{id}"));
+    assert_eq!(page.status, 200);
+    assert!(page.body.contains(r#"data-round="0""#));
+    // Five shown plans, each a Gantt chart with one lane per agent and hover titles.
+    assert_eq!(count(&page.body, r#"<div class="plan" data-plan="#), 5);
+    assert!(
+        count(&page.body, "<title>") >= 5 * 44,
+        "hover titles on every task"
+    );
+    assert!(page.body.contains("red_s0_t0 (robot1): "));
+    assert!(page.body.contains("assembly=red"));
+    assert!(page.body.contains(r#"id="scatter""#) && page.body.contains("all plans ("));
+    for external in [r#"src="http"#, r#"href="http"#, "url(http", "@import"] {
+        assert!(
+            !page.body.contains(external),
+            "no external resources: {external}"
+        );
+    }
+
+    // Say, see the echo, confirm with weight 3.
+    let r = srv.post(
+        &format!("/sessions/{id}/say"),
+        &[("sentence", RED), ("translator", "offline")],
+    );
+    assert_eq!(r.status, 303, "{}", r.body);
+    let page = srv.get(&format!("/sessions/{id}"));
+    assert!(
+        page.body.contains("I understood: tasks with assembly = red (11 tasks): finish as early as possible, weight 1, affects 11 tasks"),
+        "{}",
+        page.body
+    );
+    let r = srv.post(
+        &format!("/sessions/{id}/answer"),
+        &[("utterance", "0"), ("action", "confirm"), ("weight", "3")],
+    );
+    assert_eq!(r.status, 303, "{}", r.body);
+    let page = srv.get(&format!("/sessions/{id}"));
+    assert!(page.body.contains(r#"<ul id="prefs">"#));
+    assert!(page.body.contains(">weight 3</span>"));
+    assert!(!page.body.contains(r#"class="pending""#), "answered");
+
+    // Edit the weight, then say and remove a second preference.
+    let r = srv.post(
+        &format!("/sessions/{id}/prefs/0"),
+        &[("action", "save"), ("weight", "2")],
+    );
+    assert_eq!(r.status, 303, "{}", r.body);
+    srv.post(
+        &format!("/sessions/{id}/say"),
+        &[("sentence", "Let me do all my inspections in one go")],
+    );
+    srv.post(
+        &format!("/sessions/{id}/answer"),
+        &[("utterance", "1"), ("action", "confirm")],
+    );
+    assert_eq!(srv.status(id)["preferences"], 2);
+    let r = srv.post(&format!("/sessions/{id}/prefs/1"), &[("action", "remove")]);
+    assert_eq!(r.status, 303, "{}", r.body);
+    let page = srv.get(&format!("/sessions/{id}"));
+    assert!(page.body.contains(">weight 2</span>"));
+    assert_eq!(srv.status(id)["preferences"], 1);
+
+    // The next round: the preference is in every breakdown, the plans moved.
+    let r = srv.post(&format!("/sessions/{id}/rounds"), &[]);
+    assert_eq!(r.status, 303);
+    srv.wait_rounds(id, 2);
+    let round1 = srv.get(&format!("/sessions/{id}"));
+    assert!(round1.body.contains(r#"data-round="1""#));
+    let breakdowns = count(&round1.body, r#"<table class="breakdown">"#);
+    assert_eq!(breakdowns, 5);
+    assert_eq!(
+        count(&round1.body, "<td>P1 · tasks with assembly = red (11 tasks): finish as early as possible, weight 2</td>"),
+        breakdowns
+    );
+    let round0 = srv.get(&format!("/sessions/{id}?round=0"));
+    assert!(round0.body.contains(r#"data-round="0""#));
+    assert_ne!(
+        charts(&round0.body),
+        charts(&round1.body),
+        "the Gantt charts changed"
+    );
+
+    // Views: colour by another feature, scatter over the preference and a feature.
+    let v = srv.get(&format!(
+        "/sessions/{id}?round=1&color=inspection&x=pref:0&y=end:assembly%3Dred"
+    ));
+    assert_eq!(v.status, 200);
+    assert!(
+        v.body.contains("inspection:</text>"),
+        "legend of the colour feature"
+    );
+    assert!(v.body.contains("penalty of P1: tasks with assembly = red"));
+    assert!(v.body.contains("last end of assembly = red"));
+    // Unknown view values fall back to the defaults.
+    let v = srv.get(&format!("/sessions/{id}?round=9&color=nope&x=pref:7&y=%3C"));
+    assert_eq!(v.status, 200);
+
+    // Compare two shown plans.
+    let plans = shown_plans(&round1.body);
+    let c = srv.get(&format!(
+        "/sessions/{id}/compare?round=1&a={}&b={}",
+        plans[0], plans[1]
+    ));
+    assert_eq!(c.status, 200, "{}", c.body);
+    assert_eq!(count(&c.body, r#"<div class="plan" data-plan="#), 2);
+    assert!(c.body.contains("start at different times"));
+
+    // Nothing picked yet: the download says so.
+    let d = srv.get(&format!("/sessions/{id}/chosen.json"));
+    assert_eq!(d.status, 404);
+    assert!(d.body.contains("no schedule has been picked"));
+
+    // Pick, then download JSON and SVG.
+    let plan = plans[1].to_string();
+    let r = srv.post(
+        &format!("/sessions/{id}/pick"),
+        &[("round", "1"), ("plan", &plan)],
+    );
+    assert_eq!(r.status, 303, "{}", r.body);
+    let page = srv.get(&format!("/sessions/{id}?round=1"));
+    assert!(page.body.contains(r#"id="chosen""#) && page.body.contains("Picked ✓"));
+    let json = srv.get(&format!("/sessions/{id}/chosen.json"));
+    assert_eq!(json.status, 200);
+    assert!(json.disposition.as_deref().unwrap().contains("attachment"));
+    let doc = json.json();
+    assert_eq!(doc["tasks"].as_array().unwrap().len(), 44);
+    assert_eq!(doc["round"], 1);
+    assert_eq!(doc["plan"].to_string(), plan);
+    assert!(doc["makespan"].as_i64().unwrap() <= doc["bound"].as_i64().unwrap());
+    assert_eq!(doc["penalties"].as_object().unwrap().len(), 1);
+    let svg = srv.get(&format!("/sessions/{id}/chosen.svg"));
+    assert_eq!(svg.content_type, "image/svg+xml");
+    assert!(svg.body.starts_with("<svg") && svg.body.contains("round 1, plan"));
+
+    // The export has everything.
+    let export = srv.get(&format!("/sessions/{id}/export.json")).json();
+    assert_eq!(export["rounds"].as_array().unwrap().len(), 2);
+    assert_eq!(export["utterances"].as_array().unwrap().len(), 2);
+    // The start page lists the session with its pick.
+    let index = srv.get("/");
+    assert!(index.body.contains(&format!("/sessions/{id}\"")));
+    assert!(index.body.contains(&format!("round 1, plan {plan}")));
+}
+
+/// The Gantt charts of a page, in order.
+fn charts(page: &str) -> Vec<&str> {
+    page.split(r#"<div class="chart"><svg"#)
+        .skip(1)
+        .map(|c| c.split("</svg>").next().unwrap())
+        .collect()
+}
+
+/// The plan indices of the shown plans of a page.
+fn shown_plans(page: &str) -> Vec<usize> {
+    page.split(r#"<div class="plan" data-plan=""#)
+        .skip(1)
+        .map(|s| s.split('"').next().unwrap().parse().unwrap())
+        .collect()
+}
+
+#[test]
+fn bad_input_gives_a_clear_message_and_never_costs_the_session() {
+    // A language model endpoint that is down: a port nobody listens on.
+    let closed = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = closed.local_addr().unwrap().port();
+    drop(closed);
+    let srv = start_with(quick_settings(), 2, |c| {
+        let mut llm = LlmConfig::new(&format!("http://127.0.0.1:{port}/v1"), "test-model", None);
+        llm.timeout = Duration::from_secs(5);
+        c.llm = Ok(llm);
+    });
+
+    // Broken instance files.
+    let r = srv.upload(
+        "broken.json",
+        r#"{"agents": [{"id": "h", "kind": "human"}], "tasks": ["#,
+    );
+    assert_eq!(r.status, 422);
+    assert!(
+        r.body.contains("broken.json:1:") && r.body.contains("malformed JSON"),
+        "{}",
+        r.body
+    );
+    assert!(
+        r.body.contains(r#"id="start-case-study""#),
+        "the start page again"
+    );
+    let r = srv.upload(
+        "bad.json",
+        r#"{"agents": [{"id": "h", "kind": "human"}], "tasks": [{"id": "a", "agent": "nobody", "duration": 0}]}"#,
+    );
+    assert_eq!(r.status, 422);
+    assert!(
+        r.body.contains("tasks[0].agent") && r.body.contains("tasks[0].duration"),
+        "{}",
+        r.body
+    );
+    let r = srv.upload("empty.json", "");
+    assert_eq!(r.status, 422);
+    assert!(r.body.contains("choose an instance file"));
+    let r = srv.post_raw(
+        "/sessions/upload",
+        "multipart/form-data; boundary=x",
+        b"garbage".to_vec(),
+    );
+    assert_eq!(r.status, 422);
+    assert!(r.body.contains("could not be read"), "{}", r.body);
+    let r = srv.post_raw("/sessions/upload", "text/plain", b"hello".to_vec());
+    assert_eq!(r.status, 422, "{}", r.body);
+    let r = srv.upload("binary.json", "\u{0}\u{1}");
+    assert_eq!(r.status, 422);
+
+    // A good upload starts a session named after the instance.
+    let r = srv.upload("tiny.json", TINY);
+    assert_eq!(r.status, 303, "{}", r.body);
+    let tiny = session_of(r.location.as_deref().unwrap());
+    srv.wait_rounds(tiny, 1);
+    assert!(srv
+        .get(&format!("/sessions/{tiny}"))
+        .body
+        .contains("<h1>tiny "));
+
+    let id = srv.create_case_study();
+    srv.wait_rounds(id, 1);
+    let say = |sentence: &str, translator: &str| {
+        srv.post(
+            &format!("/sessions/{id}/say"),
+            &[("sentence", sentence), ("translator", translator)],
+        )
+    };
+    let r = say("make it nicer please", "offline");
+    assert_eq!(r.status, 422);
+    assert!(
+        r.body
+            .contains("could not understand &quot;make it nicer please&quot;"),
+        "{}",
+        r.body
+    );
+    assert!(
+        r.body.contains(r#"value="make it nicer please""#),
+        "the sentence stays in the box"
+    );
+    assert!(
+        r.body.contains(r#"data-round="0""#),
+        "the round is still shown"
+    );
+    let r = say("Finish the purple assembly first", "offline");
+    assert_eq!(r.status, 422);
+    assert!(
+        r.body.contains("purple") && r.body.contains("red"),
+        "{}",
+        r.body
+    );
+    let r = say("   ", "offline");
+    assert_eq!(r.status, 422);
+    assert!(r.body.contains("empty"));
+    let t = Instant::now();
+    let r = say(RED, "llm");
+    assert_eq!(r.status, 422);
+    assert!(r.body.contains(&format!("127.0.0.1:{port}")), "{}", r.body);
+    assert!(t.elapsed() < Duration::from_secs(30));
+
+    // Bad numbers and references.
+    say(RED, "offline");
+    let pending = srv.get(&format!("/sessions/{id}"));
+    let u = pending
+        .body
+        .split(r#"class="pending" data-utterance=""#)
+        .nth(1)
+        .unwrap();
+    let u = u.split('"').next().unwrap().to_string();
+    for (weight, needle) in [
+        ("abc", "whole number"),
+        ("0", "from 1 to"),
+        ("-4", "from 1 to"),
+        ("99999999999", "from 1 to"),
+    ] {
+        let r = srv.post(
+            &format!("/sessions/{id}/answer"),
+            &[("utterance", &u), ("action", "confirm"), ("weight", weight)],
+        );
+        assert_eq!(r.status, 422, "weight {weight}");
+        assert!(r.body.contains(needle), "weight {weight}: {}", r.body);
+    }
+    let r = srv.post(
+        &format!("/sessions/{id}/answer"),
+        &[("utterance", "77"), ("action", "confirm")],
+    );
+    assert_eq!(r.status, 422);
+    let r = srv.post(&format!("/sessions/{id}/answer"), &[("action", "confirm")]);
+    assert_eq!(r.status, 422);
+    let r = srv.post(&format!("/sessions/{id}/prefs/5"), &[("action", "remove")]);
+    assert_eq!(r.status, 422);
+    assert!(r.body.contains("no preference 5"));
+    let r = srv.post(&format!("/sessions/{id}/prefs/x"), &[("action", "remove")]);
+    assert_eq!(r.status, 422);
+    let r = srv.post(
+        &format!("/sessions/{id}/pick"),
+        &[("round", "0"), ("plan", "100000")],
+    );
+    assert_eq!(r.status, 422);
+    assert!(r.body.contains("has no plan 100000"));
+    let r = srv.post(
+        &format!("/sessions/{id}/pick"),
+        &[("round", "4"), ("plan", "0")],
+    );
+    assert_eq!(r.status, 422);
+    let r = srv.get(&format!("/sessions/{id}/compare?round=0&a=0&b=100000"));
+    assert_eq!(r.status, 422);
+    assert!(r.body.contains("has no plan 100000"));
+    let r = srv.get(&format!("/sessions/{id}/compare?round=0&a=zero&b=1"));
+    assert_eq!(r.status, 422);
+    let r = srv.post_raw(
+        &format!("/sessions/{id}/say"),
+        "application/json",
+        b"{}".to_vec(),
+    );
+    assert_eq!(r.status, 422);
+    assert!(r.body.contains("form could not be read"));
+
+    // Unknown sessions and pages: a page that says so.
+    for path in [
+        "/sessions/999",
+        "/sessions/abc",
+        "/sessions/-1/status",
+        "/nothing-here",
+        "/sessions/999/chosen.json",
+    ] {
+        let r = srv.get(path);
+        assert_eq!(r.status, 404, "{path}");
+        if !path.ends_with("/status") {
+            assert!(r.content_type.starts_with("text/html"), "{path}");
+            assert!(r.body.contains("role=\"alert\""), "{path}: {}", r.body);
+        }
+    }
+    let r = srv.post("/sessions/999/rounds", &[]);
+    assert_eq!(r.status, 404);
+
+    // After all that, the session is intact and continues.
+    let s = srv.status(id);
+    assert_eq!(s["rounds"], 1);
+    assert_eq!(s["preferences"], 0);
+    let r = srv.post(
+        &format!("/sessions/{id}/answer"),
+        &[("utterance", &u), ("action", "confirm"), ("weight", "2")],
+    );
+    assert_eq!(r.status, 303, "{}", r.body);
+    srv.post(&format!("/sessions/{id}/rounds"), &[]);
+    // A second start while one runs is refused politely.
+    let r = srv.post(&format!("/sessions/{id}/rounds"), &[]);
+    assert!(r.status == 422 || r.status == 303, "{}", r.status);
+    if r.status == 422 {
+        assert!(r.body.contains("already running"));
+    }
+    srv.wait_rounds(id, 2);
+    assert_eq!(srv.status(id)["preferences"], 1);
+}
+
+const TINY: &str = r#"{"name": "tiny",
+ "agents": [{"id": "human", "kind": "human"}, {"id": "robot1", "kind": "robot"}],
+ "tasks": [
+  {"id": "a", "agent": "human", "duration": 5, "features": {"colour": "red"}},
+  {"id": "b", "agent": "robot1", "duration": 7, "features": {"colour": "blue"}},
+  {"id": "c", "agent": "human", "duration": 3, "features": {"colour": "blue"}},
+  {"id": "d", "agent": "robot1", "duration": 4, "features": {"colour": "red"}}],
+ "precedences": [["a", "b"]]}"#;
+
+#[test]
+fn cancel_ends_the_round_and_keeps_the_plans_found_so_far() {
+    let mut long = quick_settings();
+    long.k = 200;
+    long.round_limit = Limit::Deterministic(0.5);
+    let srv = start_with(long, 1, |_| {});
+    let id = srv.create_case_study();
+    let t = Instant::now();
+    loop {
+        let s = srv.status(id);
+        assert!(
+            s["running"].as_bool().unwrap(),
+            "the long round ended by itself: {s}"
+        );
+        if s["done"].as_u64().unwrap() >= 2 {
+            break;
+        }
+        assert!(t.elapsed() < Duration::from_secs(120));
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let page = srv.get(&format!("/sessions/{id}"));
+    assert!(page.body.contains(r#"id="progress""#) && page.body.contains(r#"id="cancel""#));
+    assert!(page.body.contains(r#"id="next-round" disabled"#));
+    assert!(
+        page.body.contains("http-equiv=\"refresh\""),
+        "works without the script"
+    );
+    let r = srv.post(&format!("/sessions/{id}/cancel"), &[]);
+    assert_eq!(r.status, 303);
+    let s = srv.wait_rounds(id, 1);
+    assert!(
+        t.elapsed() < Duration::from_secs(100),
+        "cancel took effect: {s}"
+    );
+    let page = srv.get(&format!("/sessions/{id}"));
+    assert!(page.body.contains("cancelled early"));
+    assert!(count(&page.body, r#"<div class="plan" data-plan="#) >= 1);
+    let export = srv.get(&format!("/sessions/{id}/export.json")).json();
+    assert_eq!(
+        export["rounds"][0]["stopped"], true,
+        "{}",
+        export["rounds"][0]
+    );
+}
+
+#[test]
+fn a_long_solve_does_not_block_other_sessions() {
+    let mut long = quick_settings();
+    long.k = 200;
+    long.round_limit = Limit::Deterministic(0.5);
+    // One worker: the second session's round has to wait, its pages do not.
+    let srv = start_with(long, 1, |_| {});
+    let busy = srv.create_case_study();
+    let other = srv.create_case_study();
+    let s = srv.status(other);
+    assert!(
+        s["running"].as_bool().unwrap() && s["queued"].as_bool().unwrap(),
+        "{s}"
+    );
+    assert_eq!(s["message"], "waiting for a free solver");
+    assert!(srv.status(busy)["running"].as_bool().unwrap());
+    for _ in 0..5 {
+        let t = Instant::now();
+        let page = srv.get(&format!("/sessions/{other}"));
+        assert_eq!(page.status, 200);
+        let r = srv.post(&format!("/sessions/{other}/say"), &[("sentence", RED)]);
+        assert_eq!(r.status, 303);
+        assert!(
+            t.elapsed() < Duration::from_secs(2),
+            "a page took {:?}",
+            t.elapsed()
+        );
+    }
+    assert!(
+        srv.status(busy)["running"].as_bool().unwrap(),
+        "still solving"
+    );
+    srv.post(&format!("/sessions/{other}/cancel"), &[]);
+    srv.post(&format!("/sessions/{busy}/cancel"), &[]);
+    srv.wait_rounds(busy, 1);
+    // Cancelled while queued: nothing found, nothing stored, and the page says so once.
+    let t = Instant::now();
+    while srv.status(other)["running"].as_bool().unwrap() {
+        assert!(t.elapsed() < Duration::from_secs(60));
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let s = srv.status(other);
+    assert_eq!(s["rounds"], 0);
+    assert!(
+        s["failure"]
+            .as_str()
+            .unwrap()
+            .contains("cancelled before it started"),
+        "{s}"
+    );
+    let page = srv.get(&format!("/sessions/{other}"));
+    assert!(page.body.contains("cancelled before it started"));
+    assert!(srv.status(other)["failure"].is_null(), "shown once");
+}
