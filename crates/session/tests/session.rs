@@ -1,0 +1,592 @@
+//! Sessions: persistence across a reopen, replay determinism on both backends, concurrent
+//! sessions and concurrent changes of one session, migrations, and bad input.
+
+use std::path::Path;
+
+use prefsched_cp::{backend_for, Backend, BackendChoice, StopToken};
+use prefsched_model::Problem;
+use prefsched_plan::Limit;
+use prefsched_prefs::{OfflineTranslator, Preference, Selector, Template};
+use prefsched_session::{
+    case_study, replay, RoundEvent, SessionError, SessionId, Settings, Store, Verdict,
+    CASE_STUDY_JSON, SCHEMA_VERSION,
+};
+use serde_json::{json, Value};
+
+/// A small instance: a human and two robots, colours a/b, a `check` flag on the human's tasks;
+/// two chains in parallel.
+const TINY: &str = r#"{
+  "name": "tiny",
+  "agents": [{"id": "human", "kind": "human"}, {"id": "r1", "kind": "robot"},
+             {"id": "r2", "kind": "robot"}],
+  "tasks": [
+    {"id": "a1", "agent": "r1", "duration": 3, "features": {"colour": "a", "check": false}},
+    {"id": "a2", "agent": "r2", "duration": 2, "features": {"colour": "a", "check": false}},
+    {"id": "a3", "agent": "human", "duration": 2, "features": {"colour": "a", "check": true}},
+    {"id": "b1", "agent": "r1", "duration": 2, "features": {"colour": "b", "check": false}},
+    {"id": "b2", "agent": "r2", "duration": 3, "features": {"colour": "b", "check": false}},
+    {"id": "b3", "agent": "human", "duration": 2, "features": {"colour": "b", "check": true}},
+    {"id": "c1", "agent": "human", "duration": 1, "features": {"colour": "b", "check": false}}
+  ],
+  "htn": {"type": "parallel", "name": "all", "children": [
+    {"type": "sequential", "name": "a", "children": ["a1", "a2", "a3"]},
+    {"type": "sequential", "name": "b", "children": ["b1", "b2", "b3"]},
+    "c1"
+  ]}
+}"#;
+
+fn tiny() -> Problem {
+    prefsched_model::parse_problem(TINY, "tiny.json").unwrap()
+}
+
+fn settings() -> Settings {
+    Settings {
+        k: 3,
+        alpha: 1.5,
+        round_limit: Limit::Deterministic(0.05),
+        seed_limit: Limit::Deterministic(0.5),
+        shown: 4,
+        ..Settings::default()
+    }
+}
+
+fn backend(choice: BackendChoice) -> Box<dyn Backend> {
+    backend_for(choice).unwrap().0
+}
+
+fn pumpkin() -> Box<dyn Backend> {
+    backend(BackendChoice::Pumpkin)
+}
+
+fn quiet() -> impl FnMut(RoundEvent) {
+    |_| {}
+}
+
+#[test]
+fn a_session_survives_a_reopen_and_continues() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s.db");
+    let b = pumpkin();
+    let (id, first) = {
+        let store = Store::open(&path).unwrap();
+        let mut s = store.create(&tiny(), settings(), "mine").unwrap();
+        let mut events = Vec::new();
+        let r = s
+            .run_round(b.as_ref(), None, &mut |e| events.push(e))
+            .unwrap();
+        assert_eq!(r.index, 0);
+        assert!(!r.plans.is_empty() && !r.shown.is_empty());
+        assert!(r.preferences.is_empty());
+        assert!(matches!(events[0], RoundEvent::Started { steps: 5 }));
+        assert!(matches!(events.last(), Some(RoundEvent::Finished { .. })));
+        let p = s
+            .say(
+                "Finish colour a as early as possible",
+                &OfflineTranslator,
+                "offline",
+            )
+            .unwrap();
+        assert_eq!(
+            p.summary(),
+            "I understood: tasks with colour = a (3 tasks): finish as early as possible, \
+             weight 1, affects 3 tasks"
+        );
+        assert_eq!(s.pending().unwrap(), p);
+        // nothing applied before the answer
+        assert_eq!(s.active().count(), 0);
+        s.confirm(p.utterance, Some(3), None).unwrap();
+        assert_eq!(s.active().count(), 1);
+        assert!(s.pending().is_none());
+        (s.id(), s.clone())
+    }; // the store and its connections are dropped here
+    let store = Store::open(&path).unwrap();
+    let mut s = store.load(id).unwrap();
+    assert_eq!(s.name(), "mine");
+    assert_eq!(s.rounds(), first.rounds());
+    assert_eq!(s.utterances(), first.utterances());
+    assert_eq!(s.preferences(), first.preferences());
+    assert_eq!(s.settings(), first.settings());
+    assert_eq!(s.preferences()[0].preference.weight, 3);
+    assert_eq!(s.utterances()[0].verdict, Verdict::Accepted);
+    let r = s.run_round(b.as_ref(), None, &mut quiet()).unwrap().clone();
+    assert_eq!(r.index, 1);
+    assert_eq!(r.preferences.len(), 1);
+    assert_eq!(r.preferences[0].preference.weight, 3);
+    // the shown plans carry the preference's penalty: λ of "a early" is the end of a3
+    let end_a3 = |plan: usize| r.plans[plan][2] + 2;
+    for sh in &r.shown {
+        assert_eq!(sh.penalties, vec![end_a3(sh.plan)]);
+        assert_eq!(sh.cost, sh.makespan + r.scale * 3 * end_a3(sh.plan));
+    }
+    let rep = r.representative().unwrap();
+    let plan = r.shown[rep].plan;
+    s.pick(1, plan).unwrap();
+    drop(s);
+    let s = Store::open(&path).unwrap().load(id).unwrap();
+    assert_eq!(s.rounds().len(), 2);
+    assert_eq!(s.chosen().map(|c| (c.round, c.plan)), Some((1, plan)));
+    let kinds: Vec<&str> = s.history().iter().map(|e| e.kind.as_str()).collect();
+    assert_eq!(
+        kinds,
+        [
+            "created",
+            "round",
+            "said",
+            "added",
+            "confirmed",
+            "round",
+            "picked"
+        ]
+    );
+    // the export: the chosen schedule in DESIGN.md §4's format, every round and utterance
+    let doc = s.export_json();
+    assert_eq!(doc["format"], "prefsched-session");
+    assert_eq!(doc["rounds"].as_array().unwrap().len(), 2);
+    assert_eq!(doc["utterances"][0]["verdict"], "accepted");
+    assert_eq!(
+        doc["utterances"][0]["translation"][0]["meaning"],
+        json!({"kind": "early", "tasks": {"colour": "a"}, "weight": 1, "hard": false})
+    );
+    assert_eq!(doc["preferences"][0]["meaning"]["weight"], 3);
+    let chosen = &doc["chosen"]["schedule"];
+    let schedule: prefsched_model::Schedule = serde_json::from_value(chosen.clone()).unwrap();
+    assert!(prefsched_model::check(s.problem(), &schedule, None).is_empty());
+    assert_eq!(chosen["makespan"], json!(schedule.makespan));
+    assert_eq!(
+        chosen["penalties"]["Finish colour a as early as possible"],
+        json!(end_a3(plan))
+    );
+    assert_eq!(s.chosen_json().unwrap(), {
+        let mut c = chosen.clone();
+        c["session"] = json!(id.0);
+        c
+    });
+}
+
+/// Two rounds on `backend` with a preference, then a replay on the same backend.
+fn replay_is_identical_on(choice: BackendChoice, problem: &Problem, settings: Settings) {
+    let b = backend(choice);
+    let store = Store::in_memory().unwrap();
+    let mut s = store.create(problem, settings, "replay").unwrap();
+    s.run_round(b.as_ref(), None, &mut quiet()).unwrap();
+    let sentence = if problem.name == "tiny" {
+        "Do the check tasks together"
+    } else {
+        "Leave the low-stock parts for as late as possible"
+    };
+    let p = s.say(sentence, &OfflineTranslator, "offline").unwrap();
+    s.confirm(p.utterance, None, None).unwrap();
+    s.run_round(b.as_ref(), None, &mut quiet()).unwrap();
+    let report = replay(&store, s.id(), b.as_ref(), &mut |_, _| {}).unwrap();
+    assert_eq!(report.rounds.len(), 2);
+    assert!(report.identical(), "{report:?}");
+    for (r, stored) in report.rounds.iter().zip(s.rounds()) {
+        assert_eq!(r.plans, (stored.plans.len(), stored.plans.len()));
+    }
+    // A round that ran on another backend is not compared.
+    let other = if choice == BackendChoice::Pumpkin {
+        BackendChoice::CpSat
+    } else {
+        BackendChoice::Pumpkin
+    };
+    let report = replay(&store, s.id(), backend(other).as_ref(), &mut |_, _| {}).unwrap();
+    assert!(!report.identical());
+    assert!(report.rounds.iter().all(|r| r.skipped.is_some()));
+}
+
+#[test]
+fn replay_gives_the_same_plans_on_pumpkin() {
+    replay_is_identical_on(BackendChoice::Pumpkin, &tiny(), settings());
+}
+
+#[test]
+fn replay_gives_the_same_plans_on_cpsat_on_the_case_study() {
+    let s = Settings {
+        k: 2,
+        round_limit: Limit::Deterministic(0.1),
+        seed_limit: Limit::Deterministic(1.0),
+        shown: 5,
+        ..Settings::default()
+    };
+    replay_is_identical_on(BackendChoice::CpSat, &case_study(), s);
+}
+
+#[test]
+fn a_stopped_round_keeps_what_it_found() {
+    let b = pumpkin();
+    let store = Store::in_memory().unwrap();
+    let mut s = store.create(&tiny(), settings(), "").unwrap();
+    assert_eq!(s.name(), "tiny");
+    // stopped before anything: an error, nothing stored
+    let stop = StopToken::new();
+    stop.stop();
+    let e = s.run_round(b.as_ref(), Some(&stop), &mut quiet());
+    assert!(
+        matches!(e, Err(SessionError::StoppedBeforeAnyPlan)),
+        "{e:?}"
+    );
+    assert!(s.rounds().is_empty());
+    // stopped after the seed solve: the round has the seed plan and says it stopped
+    let stop = StopToken::new();
+    let token = stop.clone();
+    let r = s
+        .run_round(b.as_ref(), Some(&stop), &mut |e| {
+            if let RoundEvent::SolveDone { solve: 0, .. } = e {
+                token.stop();
+            }
+        })
+        .unwrap();
+    assert!(r.stopped);
+    assert!(!r.plans.is_empty());
+    assert_eq!(r.solves.len(), 1);
+    let id = s.id();
+    assert!(store.load(id).unwrap().rounds()[0].stopped);
+    let report = replay(&store, id, b.as_ref(), &mut |_, _| {}).unwrap();
+    assert!(report.rounds[0].skipped.is_some());
+}
+
+#[test]
+fn utterances_are_recorded_whatever_becomes_of_them() {
+    let store = Store::in_memory().unwrap();
+    let mut s = store.create(&tiny(), settings(), "u").unwrap();
+    let e = s
+        .say("Make it nicer please", &OfflineTranslator, "offline")
+        .unwrap_err();
+    assert!(matches!(e, SessionError::NotUnderstood(_)), "{e}");
+    let e = s
+        .say(
+            "Finish the purple ones first",
+            &OfflineTranslator,
+            "offline",
+        )
+        .unwrap_err();
+    assert!(e.to_string().contains("purple"), "{e}");
+    let p = s
+        .say("Do the check tasks together", &OfflineTranslator, "offline")
+        .unwrap();
+    s.reject(p.utterance).unwrap();
+    let p2 = s
+        .say(
+            "Leave colour b for as late as possible",
+            &OfflineTranslator,
+            "offline",
+        )
+        .unwrap();
+    let entries = s.confirm(p2.utterance, None, Some(false)).unwrap();
+    assert_eq!(entries, [0]);
+    let verdicts: Vec<Verdict> = s.utterances().iter().map(|u| u.verdict).collect();
+    assert_eq!(
+        verdicts,
+        [
+            Verdict::NotUnderstood,
+            Verdict::NotUnderstood,
+            Verdict::Rejected,
+            Verdict::Accepted
+        ]
+    );
+    assert!(s.utterances()[0].error.as_ref().unwrap().contains("nicer"));
+    // answering twice, or an unknown utterance, is bad input
+    assert!(matches!(
+        s.confirm(p.utterance, None, None),
+        Err(SessionError::BadInput(_))
+    ));
+    assert!(matches!(s.reject(99), Err(SessionError::BadInput(_))));
+    assert!(matches!(
+        s.say("   ", &OfflineTranslator, "offline"),
+        Err(SessionError::BadInput(_))
+    ));
+    // edit, add directly, undo, remove
+    s.edit_preference(0, Some(4), None).unwrap();
+    assert_eq!(s.preferences()[0].preference.weight, 4);
+    assert!(s.preferences()[0].echo.ends_with("weight 4"));
+    assert!(matches!(
+        s.edit_preference(0, Some(0), None),
+        Err(SessionError::BadInput(_))
+    ));
+    let direct = Preference {
+        template: Template::Early(Selector::Agent("human".into())),
+        weight: 2,
+        hard: false,
+        origin: String::new(),
+    };
+    assert_eq!(s.add_preference(direct, "form").unwrap(), 1);
+    assert_eq!(s.undo().unwrap(), Some(1));
+    assert_eq!(s.active().count(), 1);
+    s.remove_preference(0).unwrap();
+    assert!(matches!(
+        s.remove_preference(0),
+        Err(SessionError::BadInput(_))
+    ));
+    assert_eq!(s.undo().unwrap(), None);
+    // what was said and done is all still there after a reload
+    let again = store.load(s.id()).unwrap();
+    assert_eq!(again.utterances(), s.utterances());
+    assert_eq!(again.preferences(), s.preferences());
+    assert_eq!(again.preferences()[1].origin_text(), "form");
+    assert!(again.preferences().iter().all(|p| !p.active));
+}
+
+trait Origin {
+    fn origin_text(&self) -> &str;
+}
+
+impl Origin for prefsched_session::PreferenceEntry {
+    fn origin_text(&self) -> &str {
+        &self.preference.origin
+    }
+}
+
+#[test]
+fn concurrent_sessions_lose_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::open(&dir.path().join("many.db")).unwrap();
+    let threads: Vec<_> = (0..4)
+        .map(|t| {
+            let store = store.clone();
+            std::thread::spawn(move || {
+                let b = pumpkin();
+                let settings = Settings { k: 1, ..settings() };
+                let mut s = store.create(&tiny(), settings, &format!("t{t}")).unwrap();
+                s.run_round(b.as_ref(), None, &mut |_| {}).unwrap();
+                for _ in 0..5 {
+                    let p = s
+                        .say("Do the check tasks together", &OfflineTranslator, "offline")
+                        .unwrap();
+                    s.confirm(p.utterance, Some(t + 1), None).unwrap();
+                }
+                s.run_round(b.as_ref(), None, &mut |_| {}).unwrap();
+                s.pick(1, 0).unwrap();
+                (s.id(), t)
+            })
+        })
+        .collect();
+    let ids: Vec<(SessionId, i64)> = threads.into_iter().map(|h| h.join().unwrap()).collect();
+    assert_eq!(store.list().unwrap().len(), 4);
+    for (id, t) in ids {
+        let s = store.load(id).unwrap();
+        assert_eq!(s.name(), format!("t{t}"));
+        assert_eq!(s.rounds().len(), 2);
+        assert_eq!(s.utterances().len(), 5);
+        assert_eq!(s.active().count(), 5);
+        assert!(s.active().all(|p| p.preference.weight == t + 1));
+        assert_eq!(s.rounds()[1].preferences.len(), 5);
+        assert!(s.chosen().is_some());
+    }
+}
+
+#[test]
+fn two_handles_on_one_session() {
+    let b = pumpkin();
+    let store = Store::in_memory().unwrap();
+    let mut one = store.create(&tiny(), settings(), "shared").unwrap();
+    let mut two = store.load(one.id()).unwrap();
+    // changes that do not conflict both go through; each handle catches up
+    let p = one
+        .say("Do the check tasks together", &OfflineTranslator, "offline")
+        .unwrap();
+    let q = two
+        .say(
+            "Finish colour a as early as possible",
+            &OfflineTranslator,
+            "offline",
+        )
+        .unwrap();
+    assert_eq!((p.utterance, q.utterance), (0, 1));
+    assert_eq!(two.utterances().len(), 2);
+    one.confirm(0, None, None).unwrap();
+    assert_eq!(one.utterances().len(), 2);
+    // answering an utterance the other handle answered meanwhile conflicts
+    two.reject(1).unwrap();
+    assert!(matches!(
+        one.confirm(1, None, None),
+        Err(SessionError::Conflict { .. })
+    ));
+    // a round of the same number stored meanwhile conflicts; the other is kept
+    let mut three = store.load(one.id()).unwrap();
+    one.run_round(b.as_ref(), None, &mut quiet()).unwrap();
+    let e = three.run_round(b.as_ref(), None, &mut quiet()).unwrap_err();
+    assert!(matches!(e, SessionError::Conflict { .. }), "{e}");
+    three.reload().unwrap();
+    assert_eq!(three.rounds(), one.rounds());
+}
+
+fn sqlite(path: &Path) -> rusqlite::Connection {
+    rusqlite::Connection::open(path).unwrap()
+}
+
+#[test]
+fn migrations_and_foreign_files() {
+    let dir = tempfile::tempdir().unwrap();
+    // an empty file is a new database: every migration is applied, once
+    let empty = dir.path().join("empty.db");
+    std::fs::write(&empty, b"").unwrap();
+    let store = Store::open(&empty).unwrap();
+    assert_eq!(store.schema_version().unwrap(), SCHEMA_VERSION);
+    let id = store.create(&tiny(), settings(), "x").unwrap().id();
+    drop(store);
+    let store = Store::open(&empty).unwrap();
+    assert_eq!(store.schema_version().unwrap(), SCHEMA_VERSION);
+    assert_eq!(store.list().unwrap()[0].id, id);
+    let mode: String = sqlite(&empty)
+        .query_row("PRAGMA journal_mode", [], |r| r.get(0))
+        .unwrap();
+    assert_eq!(mode, "wal");
+    drop(store);
+    // a newer schema is refused
+    sqlite(&empty)
+        .pragma_update(None, "user_version", SCHEMA_VERSION + 1)
+        .unwrap();
+    let e = Store::open(&empty).unwrap_err();
+    assert!(matches!(e, SessionError::SchemaTooNew { .. }), "{e}");
+    // a text file, a damaged database and someone else's database are refused clearly
+    let text = dir.path().join("notes.db");
+    std::fs::write(&text, "these are my notes, not a database\n".repeat(200)).unwrap();
+    let e = Store::open(&text).unwrap_err();
+    assert!(matches!(e, SessionError::Corrupt(_)), "{e}");
+    assert!(
+        e.to_string().contains("not a prefsched session database"),
+        "{e}"
+    );
+    let other = dir.path().join("other.db");
+    sqlite(&other)
+        .execute_batch("CREATE TABLE t (x INTEGER)")
+        .unwrap();
+    let e = Store::open(&other).unwrap_err();
+    assert!(e.to_string().contains("other tables"), "{e}");
+    // an unwritable place
+    let e = Store::open(&dir.path().join("no/such/dir/x.db")).unwrap_err();
+    assert!(matches!(e, SessionError::Database(_)), "{e}");
+}
+
+#[test]
+fn bad_input_gives_typed_errors() {
+    let store = Store::in_memory().unwrap();
+    assert!(matches!(
+        store.load(SessionId(42)),
+        Err(SessionError::UnknownSession(SessionId(42)))
+    ));
+    assert!(matches!(
+        store.delete(SessionId(42)),
+        Err(SessionError::UnknownSession(_))
+    ));
+    assert!("x".parse::<SessionId>().is_err());
+    assert_eq!("7".parse::<SessionId>().unwrap(), SessionId(7));
+    let e = store
+        .create_from_json("{\"agents\": [", "broken.json", settings(), "")
+        .unwrap_err();
+    assert!(matches!(e, SessionError::BadInstance(_)), "{e}");
+    assert!(e.to_string().contains("broken.json:1:"), "{e}");
+    let e = store
+        .create_from_json(
+            r#"{"agents": [], "tasks": [{"id": "t", "agent": "nobody", "duration": 1}]}"#,
+            "bad.json",
+            settings(),
+            "",
+        )
+        .unwrap_err();
+    assert!(e.to_string().contains("nobody"), "{e}");
+    for bad in [
+        Settings {
+            alpha: 0.5,
+            ..settings()
+        },
+        Settings {
+            shown: 0,
+            ..settings()
+        },
+        Settings {
+            round_limit: Limit::Deterministic(-1.0),
+            ..settings()
+        },
+        Settings {
+            features: vec!["colour".into(), "size".into()],
+            ..settings()
+        },
+    ] {
+        let e = store.create(&tiny(), bad, "").unwrap_err();
+        assert!(matches!(e, SessionError::BadSettings(_)), "{e}");
+    }
+    assert!(store.list().unwrap().is_empty());
+    let mut s = store.create(&tiny(), settings(), "").unwrap();
+    assert_eq!(s.settings().features, ["check", "colour"]);
+    assert!(matches!(s.pick(0, 0), Err(SessionError::BadInput(_))));
+    s.run_round(pumpkin().as_ref(), None, &mut quiet()).unwrap();
+    assert!(matches!(s.pick(0, 100_000), Err(SessionError::BadInput(_))));
+    assert!(s.schedule_json(0, 100_000).is_none());
+    assert!(s.schedule_json(3, 0).is_none());
+    // a round shows at most the plans it found, each at most once
+    let r = &s.rounds()[0];
+    let mut shown: Vec<usize> = r.shown.iter().map(|x| x.plan).collect();
+    shown.sort_unstable();
+    shown.dedup();
+    assert_eq!(shown.len(), r.shown.len());
+}
+
+#[test]
+fn damaged_rows_are_reported_not_panicked_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("d.db");
+    let store = Store::open(&path).unwrap();
+    let mut s = store.create(&tiny(), settings(), "d").unwrap();
+    s.run_round(pumpkin().as_ref(), None, &mut quiet()).unwrap();
+    let id = s.id();
+    let conn = sqlite(&path);
+    let (plans, meta, settings, instance): (String, String, String, String) = conn
+        .query_row(
+            "SELECT r.plans, r.meta, s.settings, s.instance
+             FROM rounds r JOIN sessions s ON s.id = r.session_id",
+            [],
+            |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?)),
+        )
+        .unwrap();
+    for (sql, what) in [
+        ("UPDATE rounds SET plans = '[[1, 2]]'", "start times"),
+        ("UPDATE rounds SET plans = 'not json'", "plans"),
+        ("UPDATE rounds SET meta = '{\"index\": 0}'", "round"),
+        (
+            "UPDATE sessions SET settings = '{\"k\": \"ten\"}'",
+            "settings",
+        ),
+        ("UPDATE sessions SET instance = '{}'", "instance"),
+    ] {
+        conn.execute_batch(sql).unwrap();
+        let e = store.load(id).unwrap_err();
+        assert!(matches!(e, SessionError::Corrupt(_)), "{what}: {e}");
+        assert!(e.to_string().contains(&format!("session {id}")), "{e}");
+        conn.execute("UPDATE rounds SET plans = ?1, meta = ?2", [&plans, &meta])
+            .unwrap();
+        conn.execute(
+            "UPDATE sessions SET settings = ?1, instance = ?2",
+            [&settings, &instance],
+        )
+        .unwrap();
+        assert_eq!(store.load(id).unwrap().rounds(), s.rounds());
+    }
+}
+
+#[test]
+fn the_bundled_case_study_is_shared_bench_s() {
+    let shared =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/bench/case-study.json");
+    let a: Value = serde_json::from_str(CASE_STUDY_JSON).unwrap();
+    let b: Value = serde_json::from_str(&std::fs::read_to_string(shared).unwrap()).unwrap();
+    assert_eq!(a, b);
+    let p = case_study();
+    assert_eq!(p.tasks.len(), 44);
+    // the story's sentences say the latent preferences
+    let latent = prefsched_session::case_study_latent();
+    for (sentence, want) in prefsched_session::CASE_STUDY_SENTENCES.iter().zip(&latent) {
+        let t = prefsched_prefs::Translator::translate(&OfflineTranslator, &p, sentence).unwrap();
+        assert_eq!(t.preferences.len(), 1, "{sentence}");
+        let got = &t.preferences[0].template;
+        let tasks = |tpl: &Template| match tpl {
+            Template::Early(s) | Template::Late(s) | Template::Group(s) => s.resolve(&p).unwrap(),
+            _ => panic!("{tpl:?}"),
+        };
+        assert_eq!(
+            std::mem::discriminant(got),
+            std::mem::discriminant(&want.template)
+        );
+        assert_eq!(tasks(got), tasks(&want.template), "{sentence}");
+    }
+}
