@@ -130,9 +130,19 @@ pub(crate) fn default_axes(problem: &Problem, n_prefs: usize) -> (Axis, Axis) {
     }
 }
 
-/// An inline SVG Gantt chart of one plan.
-pub(crate) fn gantt(problem: &Problem, starts: &[i64], key: &ColorKey, title: &str) -> String {
-    svg_gantt(problem, &Schedule::from_starts(problem, starts), key, title)
+/// An inline SVG Gantt chart of one plan; its time axis runs to `span` (at least the makespan),
+/// so that the charts of one round share a scale.
+pub(crate) fn gantt(
+    problem: &Problem,
+    starts: &[i64],
+    key: &ColorKey,
+    title: &str,
+    span: i64,
+) -> String {
+    let mut schedule = Schedule::from_starts(problem, starts);
+    // svg_gantt draws the axis to the stated makespan; the title carries the real one.
+    schedule.makespan = schedule.makespan.max(span);
+    svg_gantt(problem, &schedule, key, title)
 }
 
 /// One plan for the scatter: its start times and penalties.

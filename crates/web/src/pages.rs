@@ -141,7 +141,8 @@ fn plan_card(
             problem,
             starts,
             key,
-            &format!("{heading} · makespan {makespan}")
+            &format!("{heading} · makespan {makespan}"),
+            round.bound,
         )
     );
     // The breakdown: makespan, then each preference's λ and weighted cost.
@@ -627,6 +628,7 @@ pub(crate) fn chosen_svg(session: &Session, color: Option<&str>) -> Option<Strin
             c.plan,
             prefsched_plan::makespan(problem, starts)
         ),
+        0,
     ))
 }
 

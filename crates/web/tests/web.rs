@@ -490,3 +490,33 @@ fn a_long_solve_does_not_block_other_sessions() {
     assert!(page.body.contains("cancelled before it started"));
     assert!(srv.status(other)["failure"].is_null(), "shown once");
 }
+
+#[test]
+fn names_from_instance_files_and_sentences_are_escaped() {
+    let srv = start();
+    let evil = TINY
+        .replace(
+            r#""name": "tiny""#,
+            r#""name": "<script>alert(1)</script>""#,
+        )
+        .replace(r#""id": "a""#, r#""id": "<img src=x onerror=alert(2)>""#)
+        .replace(r#"["a", "b"]"#, r#"["<img src=x onerror=alert(2)>", "b"]"#);
+    let r = srv.upload("evil.json", &evil);
+    assert_eq!(r.status, 303, "{}", r.body);
+    let id = session_of(r.location.as_deref().unwrap());
+    srv.wait_rounds(id, 1);
+    srv.post(
+        &format!("/sessions/{id}/say"),
+        &[("sentence", "<script>alert(3)</script> red first")],
+    );
+    let page = srv.get(&format!("/sessions/{id}"));
+    assert_eq!(page.status, 200);
+    assert!(page.body.contains("&lt;script&gt;alert(1)&lt;/script&gt;"));
+    assert!(page.body.contains("&lt;img src=x onerror=alert(2)&gt;"));
+    assert_eq!(
+        count(&page.body, "<script"),
+        1,
+        "only the page's own script"
+    );
+    assert!(!page.body.contains("<img"));
+}
