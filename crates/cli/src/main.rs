@@ -3,11 +3,13 @@
 //! Exit codes: 0 success; 1 failure (no schedule found, solver unavailable, I/O);
 //! 2 bad input (invalid instance, bad arguments).
 
+mod demo_cmd;
 mod diverse_cmd;
 mod output;
 mod prefs_cmd;
 mod select_cmd;
 mod serve_cmd;
+mod session_cmd;
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -92,6 +94,10 @@ enum Command {
     Select(select_cmd::SelectArgs),
     /// The web UI on 127.0.0.1: sessions in the browser, kept in a SQLite file.
     Serve(serve_cmd::ServeArgs),
+    /// The elicitation loop in the terminal: see schedules, say what you want, pick one.
+    Session(session_cmd::SessionArgs),
+    /// The paper's case-study story end to end, without input; writes an HTML report.
+    Demo(demo_cmd::DemoArgs),
     /// What each preference costs in a given schedule (and whether the schedule is valid).
     Explain {
         /// Instance JSON file.
@@ -167,6 +173,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Diverse(args) => diverse_cmd::run(&args),
         Command::Select(args) => select_cmd::run(&args),
         Command::Serve(args) => serve_cmd::run(&args),
+        Command::Session(args) => session_cmd::run(&args),
+        Command::Demo(args) => demo_cmd::run(&args),
         Command::Explain {
             instance,
             schedule,

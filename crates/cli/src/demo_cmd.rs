@@ -1,0 +1,488 @@
+//! `prefsched demo`: the paper's case-study story end to end, without input. Round 0 with no
+//! preferences; then P1 and P2 said as sentences (offline translator, with their echo), round
+//! 1; then P3, round 2; the lowest-cost shown plan of the last round is picked. Prints each
+//! round's summary and writes a self-contained HTML report (inline SVG, no scripts, no CDN).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use prefsched_cp::backend_for;
+use prefsched_model::Problem;
+use prefsched_plan::Limit;
+use prefsched_prefs::{OfflineTranslator, Preference};
+use prefsched_render::{scatter_svg, svg_gantt, ColorKey, ScatterSeries};
+use prefsched_select::{coverage, Coverage};
+use prefsched_session::{
+    case_study, case_study_latent, Round, Session, Settings, Store, CASE_STUDY_SENTENCES,
+};
+
+use crate::session_cmd::{progress, progress_bar, session_error, RoundArgs};
+use crate::{bad, describe, load, output};
+
+/// Arguments of `prefsched demo`.
+#[derive(clap::Args)]
+pub(crate) struct DemoArgs {
+    /// The case-study instance [default: ../shared/bench/case-study.json when it exists, else
+    /// the copy built into prefsched].
+    instance: Option<PathBuf>,
+    /// Write the HTML report here.
+    #[arg(long, value_name = "FILE", default_value = "report.html")]
+    out: PathBuf,
+    /// Keep the session in this database (default: in memory only).
+    #[arg(long, value_name = "FILE")]
+    db: Option<PathBuf>,
+    #[command(flatten)]
+    round: RoundArgs,
+}
+
+/// The sentences said before each round, and the round's title.
+const STORY: [(&[&str], &str); 3] = [
+    (&[], "initial, no preferences"),
+    (
+        &[CASE_STUDY_SENTENCES[0], CASE_STUDY_SENTENCES[1]],
+        "after P1 + P2",
+    ),
+    (&[CASE_STUDY_SENTENCES[2]], "after P3"),
+];
+
+/// What the report needs of a round besides the round.
+struct Facts {
+    title: &'static str,
+    /// `latent[k][plan]`: P1–P3 on every plan.
+    latent: Vec<Vec<i64>>,
+    coverage: Coverage,
+    seconds: f64,
+}
+
+fn instance(args: &DemoArgs) -> Result<(Problem, String)> {
+    if let Some(p) = &args.instance {
+        return Ok((load(p)?, p.display().to_string()));
+    }
+    let shared = Path::new("../shared/bench/case-study.json");
+    if shared.is_file() {
+        return Ok((load(shared)?, shared.display().to_string()));
+    }
+    Ok((
+        case_study(),
+        "the case study built into prefsched".to_string(),
+    ))
+}
+
+pub(crate) fn run(args: &DemoArgs) -> Result<ExitCode> {
+    let started = Instant::now();
+    let (problem, source) = instance(args)?;
+    let names = problem.feature_names();
+    let features: Vec<String> = ["assembly", "low_stock", "inspection"]
+        .iter()
+        .filter(|f| names.iter().any(|n| n == *f))
+        .map(|f| f.to_string())
+        .collect();
+    let base = Settings {
+        k: 5,
+        round_limit: Limit::Deterministic(0.5),
+        seed_limit: Limit::Deterministic(2.5),
+        features,
+        ..Settings::default()
+    };
+    let settings = args.round.apply(base);
+    let store = match &args.db {
+        Some(p) => Store::open(p),
+        None => Store::in_memory(),
+    }
+    .map_err(session_error)?;
+    let mut session = store
+        .create(&problem, settings, "demo: the case study")
+        .map_err(session_error)?;
+    let (backend, note) = backend_for(session.settings().backend)?;
+    println!("prefsched demo: the paper's case study, end to end ({source})");
+    println!("{}", describe(&problem));
+    if let Some(note) = note {
+        println!("{note}");
+    }
+    let s = session.settings().clone();
+    println!(
+        "Each round: Algorithm 1 (k = {}, {} per diverse round, α = {}), then {} plans shown, chosen by {} over the features {}.",
+        s.k,
+        match s.round_limit {
+            Limit::Deterministic(d) => format!("{d} deterministic s"),
+            Limit::Wall(w) => format!("{:.1} s", w.as_secs_f64()),
+        },
+        s.alpha,
+        s.shown,
+        format!("{:?}", s.method).to_lowercase(),
+        s.features.join(", ")
+    );
+    println!(
+        "Latent preferences (the person's, unknown to the system until said): {}.",
+        case_study_latent()
+            .iter()
+            .map(|p| p.origin.clone())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let latent = case_study_latent();
+    let mut facts = Vec::new();
+    for (r, (sentences, title)) in STORY.iter().enumerate() {
+        println!();
+        for text in *sentences {
+            println!("The person says: \"{text}\"");
+            let p = session
+                .say(text, &OfflineTranslator, "offline")
+                .map_err(session_error)?;
+            for line in p.summary().lines() {
+                println!("  {line}");
+            }
+            session
+                .confirm(p.utterance, None, None)
+                .map_err(session_error)?;
+        }
+        println!("Round {r} ({title}):");
+        let t = Instant::now();
+        let bar = progress_bar();
+        let result = session.run_round(backend.as_ref(), None, &mut |ev| progress(&bar, r, &ev));
+        bar.finish_and_clear();
+        let round = result.map_err(session_error)?.clone();
+        let f = summarise(&problem, &round, &latent, title, t.elapsed().as_secs_f64())?;
+        facts.push(f);
+    }
+    let last = session.rounds().len() - 1;
+    let round = &session.rounds()[last];
+    let rep = round
+        .representative()
+        .context("the last round shows no plan")?;
+    let plan = round.shown[rep].plan;
+    session.pick(last, plan).map_err(session_error)?;
+    println!(
+        "\nPicked: schedule {} of round {last} (plan {plan}, makespan {}).",
+        rep + 1,
+        session.rounds()[last].shown[rep].makespan
+    );
+    let html = report(
+        &session,
+        &facts,
+        &latent,
+        &source,
+        started.elapsed().as_secs_f64(),
+    );
+    output::write_atomic(&args.out, html.as_bytes())?;
+    println!(
+        "Report: {} ({} rounds, Gantt charts and scatter plots); {:.1} s in all.",
+        args.out.display(),
+        facts.len(),
+        started.elapsed().as_secs_f64()
+    );
+    if let Some(db) = &args.db {
+        println!(
+            "The session is saved in {}: prefsched session --db {} --resume {}",
+            db.display(),
+            db.display(),
+            session.id()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Print a round's summary; returns what the report needs.
+fn summarise(
+    problem: &Problem,
+    round: &Round,
+    latent: &[Preference],
+    title: &'static str,
+    seconds: f64,
+) -> Result<Facts> {
+    let values = round
+        .values(problem, latent)
+        .map_err(|e| bad(e.to_string()))?;
+    let shown: Vec<usize> = round.shown.iter().map(|s| s.plan).collect();
+    let cov = coverage(&values, &shown);
+    let ms = round.makespans(problem);
+    println!(
+        "  {} plans found (makespan {}–{}, bound {}), {} shown, {:.1} s",
+        round.plans.len(),
+        ms.iter().min().unwrap_or(&0),
+        ms.iter().max().unwrap_or(&0),
+        round.bound,
+        round.shown.len(),
+        seconds
+    );
+    let spans: Vec<String> = latent
+        .iter()
+        .zip(&cov.per_pref)
+        .map(|(p, c)| format!("{} {:.2}", p.origin, c.span))
+        .collect();
+    println!(
+        "  coverage of the latent preferences by the shown plans: {} (mean {:.2})",
+        spans.join(", "),
+        cov.mean_span
+    );
+    if let Some(i) = round.representative() {
+        let plan = round.shown[i].plan;
+        let vals: Vec<String> = latent
+            .iter()
+            .zip(&values)
+            .map(|(p, v)| format!("{} = {}", short(&p.origin), v[plan]))
+            .collect();
+        println!(
+            "  representative (the lowest-cost shown plan): #{} of {}, makespan {}, {}",
+            i + 1,
+            round.shown.len(),
+            round.shown[i].makespan,
+            vals.join(", ")
+        );
+    }
+    Ok(Facts {
+        title,
+        latent: values,
+        coverage: cov,
+        seconds,
+    })
+}
+
+/// "P1" of "P1 red early".
+fn short(origin: &str) -> &str {
+    origin.split_whitespace().next().unwrap_or(origin)
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+const STYLE: &str = "body{font-family:sans-serif;max-width:1250px;margin:2em auto;padding:0 1em;color:#222}
+h1{font-size:1.6em}h2{margin-top:2em;border-bottom:1px solid #ccc}
+table{border-collapse:collapse;margin:.6em 0}td,th{border:1px solid #ddd;padding:3px 8px;text-align:right}
+td.l,th.l{text-align:left}.said{background:#f4f7fb;border-left:4px solid #4e79a7;padding:.4em .8em;margin:.5em 0}
+.echo{color:#555}.charts{display:flex;flex-wrap:wrap;gap:12px}.charts svg{border:1px solid #eee;max-width:100%;height:auto}
+.rep{font-weight:bold}small{color:#666}";
+
+/// The HTML report: per round what was said and understood, the preferences in force, the
+/// coverage of P1–P3, scatter plots of all vs shown plans in latent-cost space, and the Gantt
+/// charts of a few shown plans; then the picked schedule.
+fn report(
+    session: &Session,
+    facts: &[Facts],
+    latent: &[Preference],
+    source: &str,
+    seconds: f64,
+) -> String {
+    let problem = session.problem();
+    let feature = problem
+        .feature_names()
+        .into_iter()
+        .find(|f| f == "assembly")
+        .or_else(|| problem.feature_names().into_iter().next());
+    let key = ColorKey::new(problem, feature.as_deref());
+    let s = session.settings();
+    let mut h = String::new();
+    let _ = write!(
+        h,
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>prefsched demo: the case study</title><style>{STYLE}</style></head><body>\n"
+    );
+    let _ = writeln!(
+        h,
+        "<h1>prefsched demo: preference elicitation on the case study</h1><p>{}</p><p>Instance: {}. Backend: {}. Each round runs Algorithm 1 (k = {}, α = {}, deterministic limits, seed {}) and shows {} plans chosen by clustering schedule embeddings over the features {}. The person's latent preferences: {}. Total time {:.1} s.</p>",
+        esc(&describe(problem)),
+        esc(source),
+        esc(session.rounds().first().map_or("", |r| r.backend.as_str())),
+        s.k,
+        s.alpha,
+        s.seed,
+        s.shown,
+        esc(&s.features.join(", ")),
+        esc(&latent.iter().map(|p| p.origin.clone()).collect::<Vec<_>>().join("; ")),
+        seconds
+    );
+    // Summary table.
+    let _ = writeln!(
+        h,
+        "<h2>Summary</h2><table><tr><th>round</th><th class=\"l\">preferences in force</th><th>plans</th><th>makespan</th><th>{}</th><th>mean coverage</th><th>representative: makespan, {}</th><th>time (s)</th></tr>",
+        latent.iter().map(|p| format!("coverage {}", esc(short(&p.origin)))).collect::<Vec<_>>().join("</th><th>"),
+        latent.iter().map(|p| esc(short(&p.origin))).collect::<Vec<_>>().join(", ")
+    );
+    for (r, f) in session.rounds().iter().zip(facts) {
+        let ms = r.makespans(problem);
+        let rep = r.representative().map(|i| r.shown[i].plan);
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td class=\"l\">{}</td><td>{}</td><td>{}–{}</td><td>{}</td><td>{:.2}</td><td>{}</td><td>{:.1}</td></tr>",
+            r.index,
+            esc(f.title),
+            r.plans.len(),
+            ms.iter().min().unwrap_or(&0),
+            ms.iter().max().unwrap_or(&0),
+            f.coverage.per_pref.iter().map(|c| format!("{:.2}", c.span)).collect::<Vec<_>>().join("</td><td>"),
+            f.coverage.mean_span,
+            rep.map_or("–".into(), |p| format!(
+                "{}, {}",
+                ms[p],
+                f.latent.iter().map(|v| v[p].to_string()).collect::<Vec<_>>().join(", ")
+            )),
+            f.seconds
+        );
+    }
+    h.push_str("</table>\n<p><small>Coverage of a latent preference = the share of its range over all plans found that the shown plans span. The representative is the shown plan of lowest cost (makespan + W·Σ w·λ of the preferences in force).</small></p>\n");
+    for (r, f) in session.rounds().iter().zip(facts) {
+        round_section(&mut h, session, r, f, latent, &key);
+    }
+    if let (Some(c), Some(schedule)) = (session.chosen(), session.chosen_schedule()) {
+        let _ = writeln!(
+            h,
+            "<h2>The picked schedule</h2><p>Plan {} of round {} (makespan {}).</p><div class=\"charts\">{}</div>",
+            c.plan,
+            c.round,
+            schedule.makespan,
+            svg_gantt(
+                problem,
+                &schedule,
+                &key,
+                &format!("Picked: round {}, makespan {}", c.round, schedule.makespan)
+            )
+        );
+        if let Some(doc) = session.chosen_json() {
+            let _ = writeln!(
+                h,
+                "<details><summary>As JSON</summary><pre>{}</pre></details>",
+                esc(&serde_json::to_string_pretty(&doc).unwrap_or_default())
+            );
+        }
+    }
+    h.push_str("</body></html>\n");
+    h
+}
+
+fn round_section(
+    h: &mut String,
+    session: &Session,
+    r: &Round,
+    f: &Facts,
+    latent: &[Preference],
+    key: &ColorKey,
+) {
+    let problem = session.problem();
+    let _ = writeln!(h, "<h2>Round {}: {}</h2>", r.index, esc(f.title));
+    for u in session
+        .utterances()
+        .iter()
+        .filter(|u| u.before_round == r.index)
+    {
+        let _ = writeln!(
+            h,
+            "<div class=\"said\">The person says: <q>{}</q><br>{}</div>",
+            esc(&u.text),
+            u.items
+                .iter()
+                .map(|it| format!("<span class=\"echo\">{}</span>", esc(&it.summary())))
+                .collect::<Vec<_>>()
+                .join("<br>")
+        );
+    }
+    if r.preferences.is_empty() {
+        h.push_str(
+            "<p>No preferences in force: the plans differ only by makespan and diversity.</p>\n",
+        );
+    } else {
+        let _ = writeln!(
+            h,
+            "<p>Preferences in force:</p><ul>{}</ul>",
+            r.preferences
+                .iter()
+                .map(|p| format!("<li>{}</li>", esc(&p.echo)))
+                .collect::<String>()
+        );
+    }
+    let ms = r.makespans(problem);
+    let _ = writeln!(
+        h,
+        "<p>{} plans found (makespan {}–{}, bound {}); {} shown.</p>",
+        r.plans.len(),
+        ms.iter().min().unwrap_or(&0),
+        ms.iter().max().unwrap_or(&0),
+        r.bound,
+        r.shown.len()
+    );
+    let shown: Vec<usize> = r.shown.iter().map(|s| s.plan).collect();
+    let rep = r.representative();
+    h.push_str("<div class=\"charts\">");
+    for (a, b) in [(0usize, 1usize), (1, 2)] {
+        if b >= latent.len() {
+            continue;
+        }
+        let pts = |idx: &[usize]| -> Vec<(f64, f64)> {
+            idx.iter()
+                .map(|&i| (f.latent[a][i] as f64, f.latent[b][i] as f64))
+                .collect()
+        };
+        let all: Vec<usize> = (0..r.plans.len()).collect();
+        let mut series = vec![
+            ScatterSeries::new("all plans", pts(&all)),
+            ScatterSeries::new("shown", pts(&shown)),
+        ];
+        if let Some(i) = rep {
+            series.push(ScatterSeries::new("representative", pts(&[shown[i]])));
+        }
+        h.push_str(&scatter_svg(
+            &format!(
+                "Round {}: {} vs {} (lower is better)",
+                r.index, latent[a].origin, latent[b].origin
+            ),
+            &latent[a].origin,
+            &latent[b].origin,
+            &series,
+        ));
+    }
+    h.push_str("</div>\n<div class=\"charts\">");
+    let mut order: Vec<usize> = rep.into_iter().collect();
+    order.extend((0..r.shown.len()).filter(|&i| Some(i) != rep));
+    for &i in order.iter().take(3) {
+        let s = &r.shown[i];
+        if let Some(schedule) = r.schedule(problem, s.plan) {
+            h.push_str(&svg_gantt(
+                problem,
+                &schedule,
+                key,
+                &format!(
+                    "Round {}, shown #{}{} — makespan {}",
+                    r.index,
+                    i + 1,
+                    if Some(i) == rep {
+                        " (representative)"
+                    } else {
+                        ""
+                    },
+                    s.makespan
+                ),
+            ));
+        }
+    }
+    h.push_str("</div>\n");
+    let _ = write!(
+        h,
+        "<table><tr><th>#</th><th>makespan</th>{}<th>cost</th><th>stands for</th><th class=\"l\">what sets it apart</th></tr>",
+        latent
+            .iter()
+            .map(|p| format!("<th>{}</th>", esc(short(&p.origin))))
+            .collect::<String>()
+    );
+    for (i, s) in r.shown.iter().enumerate() {
+        let _ = writeln!(
+            h,
+            "<tr{}><td>{}</td><td>{}</td>{}<td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>",
+            if Some(i) == rep { " class=\"rep\"" } else { "" },
+            i + 1,
+            s.makespan,
+            f.latent
+                .iter()
+                .map(|v| format!("<td>{}</td>", v[s.plan]))
+                .collect::<String>(),
+            s.cost,
+            s.cluster_size,
+            esc(&s.description)
+        );
+    }
+    h.push_str("</table>\n");
+}

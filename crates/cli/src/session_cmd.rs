@@ -1,0 +1,752 @@
+//! `prefsched session`: the elicitation loop in a terminal. Reads commands and sentences from
+//! standard input line by line (so a script can be piped in), shows each round's schedules as
+//! numbered lines with makespan and per-preference costs and the best one as a text Gantt
+//! chart, and keeps everything in a SQLite session database.
+
+use std::io::{BufRead, IsTerminal, Write};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Mutex;
+use std::time::Duration;
+
+use anyhow::{Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use prefsched_cp::{backend_for, Backend, BackendChoice, StopToken};
+use prefsched_plan::Limit;
+use prefsched_prefs::{LlmTranslator, OfflineTranslator, Translator};
+use prefsched_render::{text_gantt, ColorKey, TextOptions};
+use prefsched_session::{
+    Pending, Round, RoundEvent, Session, SessionError, SessionId, Settings, Store,
+};
+
+use crate::prefs_cmd::TranslatorChoice;
+use crate::{bad, describe, load, output, parse_seconds};
+
+/// How rounds run: the settings of a new session (or changes to a resumed one).
+#[derive(clap::Args, Clone, Debug, Default)]
+pub(crate) struct RoundArgs {
+    /// Diverse rounds (Algorithm 1's k) per elicitation round [default: 10; demo: 5].
+    #[arg(long)]
+    pub(crate) k: Option<usize>,
+    /// Deterministic time per diverse round, so that replays give the same plans (the seed
+    /// solve gets 5×) [default: 1; demo: 0.5].
+    #[arg(long, value_name = "D", value_parser = parse_seconds)]
+    pub(crate) round_dtime: Option<f64>,
+    /// Plans shown per round [default: 20].
+    #[arg(long)]
+    pub(crate) shown: Option<usize>,
+    /// Makespan bound factor α: plans keep t ≤ ⌊α·t_opt⌋ [default: 1.2].
+    #[arg(long)]
+    pub(crate) alpha: Option<f64>,
+    /// Features of interest for choosing the plans shown, comma-separated [default: all].
+    #[arg(long, value_delimiter = ',')]
+    pub(crate) features: Vec<String>,
+    /// Solver: cpsat (OR-Tools CP-SAT), pumpkin (pure Rust), or auto (CP-SAT when its library
+    /// loads) [default: auto].
+    #[arg(long, value_parser = parse_backend)]
+    pub(crate) backend: Option<BackendChoice>,
+    /// Random seed of the solver [default: 0].
+    #[arg(long)]
+    pub(crate) seed: Option<u64>,
+}
+
+pub(crate) fn parse_backend(s: &str) -> Result<BackendChoice, String> {
+    s.parse()
+}
+
+impl RoundArgs {
+    /// `base` with the options given applied.
+    pub(crate) fn apply(&self, mut s: Settings) -> Settings {
+        if let Some(k) = self.k {
+            s.k = k;
+        }
+        if let Some(d) = self.round_dtime {
+            s.round_limit = Limit::Deterministic(d);
+            s.seed_limit = Limit::Deterministic(5.0 * d);
+        }
+        if let Some(n) = self.shown {
+            s.shown = n;
+        }
+        if let Some(a) = self.alpha {
+            s.alpha = a;
+        }
+        if !self.features.is_empty() {
+            s.features = self.features.clone();
+        }
+        if let Some(b) = self.backend {
+            s.backend = b;
+        }
+        if let Some(seed) = self.seed {
+            s.seed = seed;
+        }
+        s
+    }
+
+    fn any(&self) -> bool {
+        self.k.is_some()
+            || self.round_dtime.is_some()
+            || self.shown.is_some()
+            || self.alpha.is_some()
+            || !self.features.is_empty()
+            || self.backend.is_some()
+            || self.seed.is_some()
+    }
+}
+
+/// Arguments of `prefsched session`.
+#[derive(clap::Args)]
+pub(crate) struct SessionArgs {
+    /// Instance JSON file (not with --resume).
+    #[arg(required_unless_present_any = ["resume", "list"], conflicts_with_all = ["resume", "list"])]
+    instance: Option<PathBuf>,
+    /// Session database (SQLite; created when missing).
+    #[arg(long, value_name = "FILE", default_value = "prefsched-sessions.db")]
+    db: PathBuf,
+    /// Continue the session with this id.
+    #[arg(long, value_name = "ID")]
+    resume: Option<String>,
+    /// List the sessions of the database and exit.
+    #[arg(long)]
+    list: bool,
+    #[command(flatten)]
+    round: RoundArgs,
+    /// Who reads the sentences.
+    #[arg(long, value_enum, default_value_t = TranslatorChoice::Offline)]
+    translator: TranslatorChoice,
+    /// Colour tasks by this feature in the charts (default: the first feature).
+    #[arg(long, value_name = "FEATURE")]
+    color_by: Option<String>,
+    /// Never use colours in the charts.
+    #[arg(long)]
+    no_color: bool,
+}
+
+/// A session error that is the user's doing (exit code 2), or another failure.
+pub(crate) fn session_error(e: SessionError) -> anyhow::Error {
+    match e {
+        SessionError::UnknownSession(_)
+        | SessionError::BadInstance(_)
+        | SessionError::BadSettings(_)
+        | SessionError::BadInput(_)
+        | SessionError::NotUnderstood(_)
+        | SessionError::Preference(_)
+        | SessionError::Corrupt(_)
+        | SessionError::SchemaTooNew { .. } => bad(e.to_string()),
+        other => anyhow::Error::new(other),
+    }
+}
+
+/// The round running now, for Ctrl-C (`None` at the prompt: Ctrl-C then quits; everything
+/// is already saved).
+static CURRENT: Mutex<Option<StopToken>> = Mutex::new(None);
+
+fn install_ctrl_c() {
+    let _ = ctrlc::set_handler(|| {
+        let current = CURRENT.lock().ok().and_then(|g| g.clone());
+        match current {
+            Some(t) if !t.is_stopped() => {
+                eprintln!("\ninterrupted: ending the round, keeping the plans found so far");
+                t.stop();
+            }
+            _ => {
+                eprintln!("\ninterrupted; the session is saved");
+                std::process::exit(130)
+            }
+        }
+    });
+}
+
+pub(crate) fn run(args: &SessionArgs) -> Result<ExitCode> {
+    let store = Store::open(&args.db).map_err(session_error)?;
+    if args.list {
+        let list = store.list().map_err(session_error)?;
+        if list.is_empty() {
+            println!("no sessions in {}", args.db.display());
+        }
+        for s in list {
+            println!(
+                "session {}: {} — {} round{}, {} preference{} in force{}",
+                s.id,
+                s.name,
+                s.rounds,
+                if s.rounds == 1 { "" } else { "s" },
+                s.active_preferences,
+                if s.active_preferences == 1 { "" } else { "s" },
+                s.chosen.map_or(String::new(), |c| format!(
+                    ", picked plan {} of round {}",
+                    c.plan, c.round
+                ))
+            );
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    let mut session = match (&args.resume, &args.instance) {
+        (Some(id), _) => {
+            let id: SessionId = id.parse().map_err(session_error)?;
+            let mut s = store.load(id).map_err(session_error)?;
+            if args.round.any() {
+                let settings = args.round.apply(s.settings().clone());
+                s.set_settings(settings).map_err(session_error)?;
+            }
+            s
+        }
+        (None, Some(path)) => {
+            let problem = load(path)?;
+            let settings = args.round.apply(Settings::default());
+            store
+                .create(&problem, settings, &problem.name)
+                .map_err(session_error)?
+        }
+        (None, None) => return Err(bad("give an INSTANCE file or --resume ID")),
+    };
+    let (backend, note) = backend_for(session.settings().backend)?;
+    if let Some(note) = note {
+        eprintln!("{note}");
+    }
+    let (translator, translator_name): (Box<dyn Translator>, String) = match args.translator {
+        TranslatorChoice::Offline => (Box::new(OfflineTranslator), "offline".into()),
+        TranslatorChoice::Llm => {
+            let t = LlmTranslator::from_env().map_err(|e| bad(format!("--translator llm: {e}")))?;
+            let name = format!("llm:{}", t.config().model);
+            (Box::new(t), name)
+        }
+    };
+    let feature = match &args.color_by {
+        Some(f) if session.problem().feature_names().contains(f) => Some(f.clone()),
+        Some(f) => {
+            return Err(bad(format!(
+                "--color-by: the instance has no feature {f:?}; its features are: {}",
+                session.problem().feature_names().join(", ")
+            )))
+        }
+        None => session.problem().feature_names().into_iter().next(),
+    };
+    let color =
+        !args.no_color && std::io::stdout().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+    install_ctrl_c();
+    let key = ColorKey::new(session.problem(), feature.as_deref());
+    let mut ui = Ui {
+        backend,
+        translator,
+        translator_name,
+        key,
+        text: TextOptions {
+            width: output::terminal_width().saturating_sub(12).clamp(40, 160),
+            color,
+        },
+        db: args.db.clone(),
+    };
+    let stdin = std::io::stdin();
+    let mut input = stdin.lock();
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    ui.repl(&mut session, &mut input, &mut out)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// What the loop needs besides the session.
+struct Ui {
+    backend: Box<dyn Backend>,
+    translator: Box<dyn Translator>,
+    translator_name: String,
+    key: ColorKey,
+    text: TextOptions,
+    db: PathBuf,
+}
+
+/// A command of the loop; any other line is a sentence.
+#[derive(Debug, PartialEq)]
+enum Cmd {
+    Help,
+    Run,
+    Show(Option<usize>),
+    Pick(usize),
+    List,
+    Schedules,
+    Undo,
+    Remove(usize),
+    Edit(usize, i64, Option<bool>),
+    Export(PathBuf),
+    Save(PathBuf),
+    Quit,
+}
+
+impl Cmd {
+    /// The command a line is, if it is one (a leading `:` is allowed).
+    fn parse(line: &str) -> Option<Cmd> {
+        let line = line.trim().trim_start_matches(':');
+        let words: Vec<&str> = line.split_whitespace().collect();
+        let lower: Vec<String> = words.iter().map(|w| w.to_lowercase()).collect();
+        let num = |i: usize| -> Option<usize> { words.get(i)?.parse().ok() };
+        let w: Vec<&str> = lower.iter().map(String::as_str).collect();
+        Some(match w.as_slice() {
+            ["help"] | ["?"] => Cmd::Help,
+            ["run"] | ["next"] | ["r"] => Cmd::Run,
+            ["show"] => Cmd::Show(None),
+            ["show", _] => Cmd::Show(Some(num(1)?)),
+            ["pick", _] => Cmd::Pick(num(1)?),
+            ["list"] | ["prefs"] | ["preferences"] => Cmd::List,
+            ["schedules"] | ["plans"] => Cmd::Schedules,
+            ["undo"] => Cmd::Undo,
+            ["remove", _] => Cmd::Remove(num(1)?),
+            ["edit", _, _] | ["edit", _, _, "hard" | "soft"] => Cmd::Edit(
+                num(1)?,
+                words[2].parse().ok()?,
+                w.get(3).map(|h| *h == "hard"),
+            ),
+            ["export", _] => Cmd::Export(PathBuf::from(words[1])),
+            ["save", _] => Cmd::Save(PathBuf::from(words[1])),
+            ["quit"] | ["exit"] | ["q"] => Cmd::Quit,
+            _ => return None,
+        })
+    }
+}
+
+const HELP: &str = "\
+Say what you want in plain words (\"Finish the red assembly as early as possible\"), or:
+  run              run the next round with the preferences in force
+  show [N]         the Gantt chart of schedule N of the last round (default: the best)
+  schedules        the last round's schedules again
+  pick N           pick schedule N of the last round as the final schedule
+  list             the preferences in force
+  undo             remove the preference added last
+  remove N         remove preference N
+  edit N W [hard|soft]  give preference N weight W (and make it hard or soft)
+  save FILE        write the picked schedule as JSON
+  export FILE      write the whole session as JSON
+  quit             end (everything is saved; continue later with --resume)";
+
+fn read_line(input: &mut dyn BufRead) -> Result<Option<String>> {
+    let mut line = String::new();
+    let n = input
+        .read_line(&mut line)
+        .context("reading standard input")?;
+    Ok((n > 0).then(|| line.trim_end_matches(['\n', '\r']).to_string()))
+}
+
+/// Errors that the person can fix at the prompt (printed, then the loop goes on).
+fn recoverable(e: &SessionError) -> bool {
+    !matches!(
+        e,
+        SessionError::Database(_) | SessionError::Corrupt(_) | SessionError::SchemaTooNew { .. }
+    )
+}
+
+impl Ui {
+    fn repl(
+        &mut self,
+        session: &mut Session,
+        input: &mut dyn BufRead,
+        out: &mut dyn Write,
+    ) -> Result<()> {
+        writeln!(out, "{}", describe(session.problem()))?;
+        writeln!(
+            out,
+            "session {} ({}) in {}: {} round{} so far. Type help for the commands.",
+            session.id(),
+            session.name(),
+            self.db.display(),
+            session.rounds().len(),
+            if session.rounds().len() == 1 { "" } else { "s" }
+        )?;
+        if let Some(r) = session.rounds().last() {
+            self.print_round(session, r, out)?;
+        }
+        if let Some(p) = session.pending() {
+            writeln!(out, "Still waiting for your answer on {:?}:", p.text)?;
+            writeln!(out, "{}", p.summary())?;
+            self.ask(session, &p, input, out)?;
+        }
+        loop {
+            write!(out, "> ")?;
+            out.flush()?;
+            let Some(line) = read_line(input)? else {
+                writeln!(out)?;
+                break;
+            };
+            let line = line.trim();
+            if line.is_empty() {
+                continue;
+            }
+            match Cmd::parse(line) {
+                Some(Cmd::Quit) => break,
+                Some(cmd) => {
+                    if let Err(e) = self.exec(session, cmd, out) {
+                        match e.downcast::<SessionError>() {
+                            Ok(e) if recoverable(&e) => writeln!(out, "error: {e}")?,
+                            Ok(e) => return Err(e.into()),
+                            Err(e) => writeln!(out, "error: {e:#}")?,
+                        }
+                    }
+                }
+                None => self.sentence(session, line, input, out)?,
+            }
+        }
+        writeln!(
+            out,
+            "Session {} is saved in {}; continue with: prefsched session --db {} --resume {}",
+            session.id(),
+            self.db.display(),
+            self.db.display(),
+            session.id()
+        )?;
+        Ok(())
+    }
+
+    fn sentence(
+        &mut self,
+        session: &mut Session,
+        text: &str,
+        input: &mut dyn BufRead,
+        out: &mut dyn Write,
+    ) -> Result<()> {
+        match session.say(text, self.translator.as_ref(), &self.translator_name) {
+            Ok(p) => {
+                writeln!(out, "{}", p.summary())?;
+                self.ask(session, &p, input, out)
+            }
+            Err(e) if recoverable(&e) => {
+                writeln!(out, "Sorry: {e}")?;
+                writeln!(out, "(Nothing was added. Type help for the commands.)")?;
+                Ok(())
+            }
+            Err(e) => Err(e.into()),
+        }
+    }
+
+    /// Ask whether to add a pending preference, until answered (end of input leaves it
+    /// pending, to be asked again on --resume).
+    fn ask(
+        &mut self,
+        session: &mut Session,
+        p: &Pending,
+        input: &mut dyn BufRead,
+        out: &mut dyn Write,
+    ) -> Result<()> {
+        loop {
+            write!(
+                out,
+                "Add it? [y]es / [n]o / a weight (e.g. 3) / hard / soft: "
+            )?;
+            out.flush()?;
+            let Some(answer) = read_line(input)? else {
+                writeln!(out, "\n(left unanswered; asked again when you resume)")?;
+                return Ok(());
+            };
+            let answer = answer.trim().to_lowercase();
+            let result = match answer.as_str() {
+                "" | "y" | "yes" => session.confirm(p.utterance, None, None).map(Some),
+                "n" | "no" => session.reject(p.utterance).map(|_| None),
+                "hard" => session.confirm(p.utterance, None, Some(true)).map(Some),
+                "soft" => session.confirm(p.utterance, None, Some(false)).map(Some),
+                a => match a.trim_start_matches("weight").trim().parse::<i64>() {
+                    Ok(w) => session.confirm(p.utterance, Some(w), None).map(Some),
+                    Err(_) => {
+                        writeln!(out, "Please answer y, n, a weight, hard or soft.")?;
+                        continue;
+                    }
+                },
+            };
+            match result {
+                Ok(Some(entries)) => {
+                    for e in entries {
+                        let entry = &session.preferences()[e];
+                        writeln!(out, "Added [{}] {}", e + 1, entry.echo)?;
+                    }
+                    writeln!(out, "Type run for the next round, or say more.")?;
+                    return Ok(());
+                }
+                Ok(None) => {
+                    writeln!(out, "Not added.")?;
+                    return Ok(());
+                }
+                Err(e @ SessionError::BadInput(_)) => writeln!(out, "{e}")?,
+                Err(e) => return Err(e.into()),
+            }
+        }
+    }
+
+    fn last_round<'s>(&self, session: &'s Session) -> Result<&'s Round> {
+        session
+            .rounds()
+            .last()
+            .ok_or_else(|| anyhow::anyhow!("no round yet: type run first"))
+    }
+
+    fn shown_index(&self, round: &Round, n: usize) -> Result<usize> {
+        if n == 0 || n > round.shown.len() {
+            anyhow::bail!(
+                "round {} shows schedules 1 to {}",
+                round.index,
+                round.shown.len()
+            );
+        }
+        Ok(n - 1)
+    }
+
+    fn exec(&mut self, session: &mut Session, cmd: Cmd, out: &mut dyn Write) -> Result<()> {
+        match cmd {
+            Cmd::Help => writeln!(out, "{HELP}")?,
+            Cmd::Quit => {}
+            Cmd::Run => self.run_round(session, out)?,
+            Cmd::Show(n) => {
+                let r = self.last_round(session)?;
+                let i = match n {
+                    Some(n) => self.shown_index(r, n)?,
+                    None => r.representative().unwrap_or(0),
+                };
+                self.print_gantt(session, r, i, out)?;
+            }
+            Cmd::Schedules => {
+                let r = self.last_round(session)?;
+                self.print_round(session, r, out)?;
+            }
+            Cmd::Pick(n) => {
+                let r = self.last_round(session)?;
+                let i = self.shown_index(r, n)?;
+                let (round, plan, makespan) = (r.index, r.shown[i].plan, r.shown[i].makespan);
+                session.pick(round, plan)?;
+                writeln!(
+                    out,
+                    "Picked schedule {n} of round {round} (makespan {makespan}). save FILE writes it as JSON."
+                )?;
+            }
+            Cmd::List => {
+                let active: Vec<_> = session.active().collect();
+                if active.is_empty() {
+                    writeln!(out, "No preferences in force.")?;
+                }
+                for p in active {
+                    writeln!(
+                        out,
+                        "[{}] {}  (from {:?})",
+                        p.index + 1,
+                        p.echo,
+                        p.preference.origin
+                    )?;
+                }
+            }
+            Cmd::Undo => match session.undo()? {
+                Some(i) => writeln!(out, "Removed [{}] {}", i + 1, session.preferences()[i].echo)?,
+                None => writeln!(out, "Nothing to undo: no preference in force.")?,
+            },
+            Cmd::Remove(n) => {
+                let i = n
+                    .checked_sub(1)
+                    .context("preferences are numbered from 1")?;
+                session.remove_preference(i)?;
+                writeln!(out, "Removed [{n}] {}", session.preferences()[i].echo)?;
+            }
+            Cmd::Edit(n, w, hard) => {
+                let i = n
+                    .checked_sub(1)
+                    .context("preferences are numbered from 1")?;
+                session.edit_preference(i, Some(w), hard)?;
+                writeln!(out, "[{n}] {}", session.preferences()[i].echo)?;
+            }
+            Cmd::Export(path) => {
+                let doc = session.export_json();
+                output::write_atomic(&path, serde_json::to_string_pretty(&doc)?.as_bytes())?;
+                writeln!(out, "wrote {}", path.display())?;
+            }
+            Cmd::Save(path) => match session.chosen_json() {
+                Some(doc) => {
+                    output::write_atomic(&path, serde_json::to_string_pretty(&doc)?.as_bytes())?;
+                    writeln!(out, "wrote {}", path.display())?;
+                }
+                None => writeln!(out, "Nothing picked yet: pick N first.")?,
+            },
+        }
+        Ok(())
+    }
+
+    fn run_round(&mut self, session: &mut Session, out: &mut dyn Write) -> Result<()> {
+        let stop = StopToken::new();
+        if let Ok(mut g) = CURRENT.lock() {
+            *g = Some(stop.clone());
+        }
+        let bar = progress_bar();
+        let index = session.rounds().len();
+        let result = session.run_round(self.backend.as_ref(), Some(&stop), &mut |ev| {
+            progress(&bar, index, &ev)
+        });
+        bar.finish_and_clear();
+        if let Ok(mut g) = CURRENT.lock() {
+            *g = None;
+        }
+        let round = result?.clone();
+        self.print_round(session, &round, out)
+    }
+
+    /// The round's summary, its shown schedules, and the best one's chart.
+    fn print_round(&self, session: &Session, r: &Round, out: &mut dyn Write) -> Result<()> {
+        let ms = r.makespans(session.problem());
+        writeln!(
+            out,
+            "Round {}: {} plans in {:.1} s (makespan {}–{}, bound {}), {} shown{}.",
+            r.index,
+            r.plans.len(),
+            r.solve_seconds + r.select_seconds,
+            ms.iter().min().unwrap_or(&0),
+            ms.iter().max().unwrap_or(&0),
+            r.bound,
+            r.shown.len(),
+            if r.stopped { " (stopped early)" } else { "" }
+        )?;
+        let best = r.representative();
+        let np = r.preferences.len();
+        let mut header = format!("  {:>3}  {:>8}", "#", "makespan");
+        for k in 0..np {
+            header.push_str(&format!("  {:>6}", format!("λ{}", k + 1)));
+        }
+        if np > 0 {
+            header.push_str(&format!("  {:>8}", "cost"));
+        }
+        header.push_str("  stands for  what sets it apart");
+        writeln!(out, "{header}")?;
+        for (i, s) in r.shown.iter().enumerate() {
+            let mut line = format!(
+                "  {:>3}{} {:>8}",
+                i + 1,
+                if Some(i) == best { "*" } else { " " },
+                s.makespan
+            );
+            for v in &s.penalties {
+                line.push_str(&format!("  {v:>6}"));
+            }
+            if np > 0 {
+                line.push_str(&format!("  {:>8}", s.cost));
+            }
+            line.push_str(&format!(
+                "  {:>4} plan{}  {}",
+                s.cluster_size,
+                if s.cluster_size == 1 { " " } else { "s" },
+                s.description
+            ));
+            writeln!(out, "{line}")?;
+        }
+        for (k, p) in r.preferences.iter().enumerate() {
+            writeln!(
+                out,
+                "  λ{} = [{}] {} (shown plans span {:.0}% of its range)",
+                k + 1,
+                p.entry.wrapping_add(1),
+                p.echo,
+                100.0 * r.coverage.get(k).copied().unwrap_or(0.0)
+            )?;
+        }
+        if np > 0 {
+            writeln!(
+                out,
+                "  cost = makespan + {}·Σ w·λ; * = the lowest cost shown",
+                r.scale
+            )?;
+        } else {
+            writeln!(out, "  * = the shortest shown")?;
+        }
+        if let Some(i) = best {
+            self.print_gantt(session, r, i, out)?;
+        }
+        Ok(())
+    }
+
+    fn print_gantt(
+        &self,
+        session: &Session,
+        r: &Round,
+        i: usize,
+        out: &mut dyn Write,
+    ) -> Result<()> {
+        let s = &r.shown[i];
+        let Some(schedule) = r.schedule(session.problem(), s.plan) else {
+            return Ok(());
+        };
+        let costs: Vec<String> = s
+            .penalties
+            .iter()
+            .enumerate()
+            .map(|(k, v)| format!("λ{} = {v}", k + 1))
+            .collect();
+        writeln!(
+            out,
+            "Schedule {} of round {} (makespan {}{}{}):",
+            i + 1,
+            r.index,
+            s.makespan,
+            if costs.is_empty() { "" } else { "; " },
+            costs.join(", ")
+        )?;
+        write!(
+            out,
+            "{}",
+            text_gantt(session.problem(), &schedule, &self.key, &self.text)
+        )?;
+        Ok(())
+    }
+}
+
+/// A progress bar on stderr (hidden when stderr is not a terminal).
+pub(crate) fn progress_bar() -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let pb = ProgressBar::new(1);
+    pb.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} {elapsed}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    pb.enable_steady_tick(Duration::from_millis(200));
+    pb
+}
+
+/// Move `bar` along with a round's events.
+pub(crate) fn progress(bar: &ProgressBar, round: usize, ev: &RoundEvent) {
+    match ev {
+        RoundEvent::Started { steps } => {
+            bar.set_length(*steps as u64);
+            bar.set_position(0);
+        }
+        RoundEvent::SolveStarted { solve: 0, .. } => {
+            bar.set_message(format!("round {round}: solving for the optimal makespan"))
+        }
+        RoundEvent::SolveStarted { solve, of } => {
+            bar.set_message(format!("round {round}: diverse plans {solve}/{of}"))
+        }
+        RoundEvent::SolveDone { plans, .. } => {
+            bar.inc(1);
+            bar.set_message(format!("round {round}: {plans} plans"));
+        }
+        RoundEvent::Selecting { plans } => bar.set_message(format!(
+            "round {round}: choosing the plans to show among {plans}"
+        )),
+        RoundEvent::Finished { .. } => bar.inc(1),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn commands_and_sentences() {
+        assert_eq!(Cmd::parse("run"), Some(Cmd::Run));
+        assert_eq!(Cmd::parse(":next"), Some(Cmd::Run));
+        assert_eq!(Cmd::parse("show 3"), Some(Cmd::Show(Some(3))));
+        assert_eq!(Cmd::parse("Show"), Some(Cmd::Show(None)));
+        assert_eq!(Cmd::parse("pick 2"), Some(Cmd::Pick(2)));
+        assert_eq!(
+            Cmd::parse("edit 1 5 hard"),
+            Some(Cmd::Edit(1, 5, Some(true)))
+        );
+        assert_eq!(Cmd::parse("edit 1 5"), Some(Cmd::Edit(1, 5, None)));
+        assert_eq!(
+            Cmd::parse("export out.json"),
+            Some(Cmd::Export("out.json".into()))
+        );
+        // sentences that start like a command are sentences
+        assert_eq!(Cmd::parse("show the red assembly first"), None);
+        assert_eq!(Cmd::parse("pick up the blue parts early"), None);
+        assert_eq!(Cmd::parse("run the inspections together"), None);
+        assert_eq!(Cmd::parse("remove red"), None);
+    }
+}
