@@ -305,11 +305,16 @@ fn preference_box(session: &Session, sentence: &str, running: bool, llm: bool) -
         }
         s.push_str("</ul>");
     }
+    let n = session.rounds().len();
     let _ = write!(
         s,
-        r#"<form method="post" action="/sessions/{id}/rounds"><button type="submit" id="next-round"{}>Start round {}</button></form></div>"#,
+        r#"<form method="post" action="/sessions/{id}/rounds"><button type="submit" id="next-round"{}>{}</button></form></div>"#,
         if running { " disabled" } else { "" },
-        session.rounds().len(),
+        if running {
+            format!("Round {n} is running…")
+        } else {
+            format!("Start round {n}")
+        },
     );
     s
 }
