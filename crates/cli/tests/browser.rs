@@ -19,13 +19,14 @@ fn workspace() -> PathBuf {
 }
 
 fn chromium() -> Option<PathBuf> {
-    if let Some(p) = std::env::var_os("PREFSCHED_CHROMIUM") {
-        return Some(PathBuf::from(p));
+    match std::env::var_os("PREFSCHED_CHROMIUM") {
+        Some(p) => Some(PathBuf::from(p)),
+        None => ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
+            .into_iter()
+            .map(PathBuf::from)
+            .find(|p| p.exists()),
     }
-    ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
-        .into_iter()
-        .map(PathBuf::from)
-        .find(|p| p.exists())
+    .filter(|p| p.exists())
 }
 
 /// What is missing to run the test, in words.
