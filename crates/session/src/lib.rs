@@ -14,7 +14,8 @@
 //! println!("{}", pending.summary());
 //! s.confirm(pending.utterance, None, None)?;
 //! s.run_round(backend.as_ref(), None, &mut |_| {})?;
-//! let best = s.rounds()[1].representative().unwrap();
+//! let round = &s.rounds()[1];
+//! let best = round.shown[round.representative().unwrap()].plan;
 //! s.pick(1, best)?;
 //! println!("{}", s.export_json());
 //! # Ok::<(), Box<dyn std::error::Error>>(())
