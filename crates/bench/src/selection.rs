@@ -8,7 +8,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use prefsched_cp::Backend;
 use prefsched_model::{FeatureValue, Problem, Schedule};
-use prefsched_plan::{diverse, penalty_scale, DiverseConfig, Limit, ObjectiveTerms};
+use prefsched_plan::{DiverseConfig, Limit};
 use prefsched_prefs::{Preference, Preferences, Selector, Template};
 use prefsched_render::{scatter_svg, svg_gantt, ColorKey, ScatterSeries};
 use prefsched_select::{
@@ -114,24 +114,6 @@ fn pref(template: Template, origin: &str) -> Preference {
         hard: false,
         origin: origin.into(),
     }
-}
-
-/// The case study's latent preferences P1–P3.
-fn paper_latent() -> Vec<Preference> {
-    vec![
-        pref(
-            Template::Early(feature("assembly", FeatureValue::Str("red".into()))),
-            "P1 red early",
-        ),
-        pref(
-            Template::Late(feature("low_stock", FeatureValue::Bool(true))),
-            "P2 low-stock late",
-        ),
-        pref(
-            Template::Group(feature("inspection", FeatureValue::Bool(true))),
-            "P3 inspections grouped",
-        ),
-    ]
 }
 
 /// Latent preferences the system never saw: for every feature value and every agent that
@@ -285,30 +267,10 @@ fn round_plans(
             return Ok((set.plans, set.bound.context("cached bound")?));
         }
     }
-    let out = if prefs.is_empty() {
-        diverse(problem, backend, config, None, &mut |_| {})?
-    } else {
-        // The horizon of `late` is the bound, which comes from the makespan without
-        // preferences: find it first (a seed solve only), then run with the preferences.
-        let probe = diverse(
-            problem,
-            backend,
-            &DiverseConfig {
-                k: 0,
-                ..config.clone()
-            },
-            None,
-            &mut |_| {},
-        )?;
-        let terms = Preferences::compile(problem, prefs, probe.bound)?;
-        diverse(
-            problem,
-            backend,
-            config,
-            Some(&terms as &dyn ObjectiveTerms),
-            &mut |_| {},
-        )?
-    };
+    // With preferences, the bound comes from the makespan without them, and `late` needs it
+    // as its horizon: the session crate's round does exactly this.
+    let (out, _) =
+        prefsched_session::diverse_with_preferences(problem, backend, config, prefs, &mut |_| {})?;
     let plans: Vec<Vec<i64>> = out.all.iter().map(|p| p.starts.clone()).collect();
     if let Some(dir) = &settings.cache {
         std::fs::create_dir_all(dir)?;
@@ -355,7 +317,7 @@ pub fn case_study(
     let features: Vec<String> = ["assembly", "low_stock", "inspection"]
         .map(String::from)
         .to_vec();
-    let latent = paper_latent();
+    let latent = prefsched_session::case_study_latent();
     let unseen = generated_latent(problem);
     let in_force: [Vec<Preference>; 3] = [vec![], latent[..2].to_vec(), latent.to_vec()];
     let mut md = String::new();
@@ -386,14 +348,7 @@ pub fn case_study(
             .map(|s| prefsched_plan::makespan(problem, s))
             .collect();
         let forced = Preferences::compile(problem, prefs, bound)?;
-        let scale = penalty_scale(problem, bound);
-        let costs: Vec<Cost> = plans
-            .iter()
-            .map(|s| Cost {
-                cost: prefsched_plan::makespan(problem, s) + scale * forced.evaluate(problem, s),
-                tie: end_sum(problem, s),
-            })
-            .collect();
+        let costs = prefsched_session::plan_costs(problem, &plans, &forced, bound);
         let latent_c = Preferences::compile(problem, &latent, bound)?;
         let unseen_c = Preferences::compile(problem, &unseen, bound)?;
         let values = |p: &Preferences| -> Vec<Vec<i64>> {
