@@ -127,16 +127,21 @@ impl std::fmt::Debug for Store {
     }
 }
 
-fn configure(conn: &Connection, file: bool) -> Result<(), SessionError> {
+/// Settings of every connection.
+fn configure(conn: &Connection) -> Result<(), SessionError> {
     conn.busy_timeout(Duration::from_secs(30))?;
     conn.pragma_update(None, "foreign_keys", true)?;
-    if file {
-        let mode: String = conn.query_row("PRAGMA journal_mode = WAL", [], |r| r.get(0))?;
-        if !mode.eq_ignore_ascii_case("wal") {
-            return Err(SessionError::Corrupt(format!(
-                "could not switch the database to WAL mode (it is {mode})"
-            )));
-        }
+    Ok(())
+}
+
+/// Switch a database file (known to be ours) to the WAL journal; the mode stays with the
+/// file.
+fn use_wal(conn: &Connection) -> Result<(), SessionError> {
+    let mode: String = conn.query_row("PRAGMA journal_mode = WAL", [], |r| r.get(0))?;
+    if !mode.eq_ignore_ascii_case("wal") {
+        return Err(SessionError::Corrupt(format!(
+            "could not switch the database to WAL mode (it is {mode})"
+        )));
     }
     Ok(())
 }
@@ -207,8 +212,11 @@ impl Store {
     /// is not a prefsched database, a damaged one or one of a newer schema is an error.
     pub fn open(path: &Path) -> Result<Store, SessionError> {
         let mut conn = Connection::open(path)?;
-        configure(&conn, true)?;
+        configure(&conn)?;
+        // Check that the file is ours (and bring its schema up to date) before changing its
+        // journal mode.
         migrate(&mut conn)?;
+        use_wal(&conn)?;
         Ok(Store {
             inner: Arc::new(Kind::File {
                 path: path.to_path_buf(),
@@ -220,7 +228,7 @@ impl Store {
     /// A database in memory (one connection; gone when the last clone is dropped).
     pub fn in_memory() -> Result<Store, SessionError> {
         let mut conn = Connection::open_in_memory()?;
-        configure(&conn, false)?;
+        configure(&conn)?;
         migrate(&mut conn)?;
         Ok(Store {
             inner: Arc::new(Kind::Memory(Mutex::new(conn))),
@@ -248,7 +256,7 @@ impl Store {
                     Some(c) => c,
                     None => {
                         let c = Connection::open(path)?;
-                        configure(&c, true)?;
+                        configure(&c)?;
                         c
                     }
                 };

@@ -453,6 +453,11 @@ fn migrations_and_foreign_files() {
         .unwrap();
     let e = Store::open(&other).unwrap_err();
     assert!(e.to_string().contains("other tables"), "{e}");
+    // and is left as it was
+    let mode: String = sqlite(&other)
+        .query_row("PRAGMA journal_mode", [], |r| r.get(0))
+        .unwrap();
+    assert_eq!(mode, "delete");
     // an unwritable place
     let e = Store::open(&dir.path().join("no/such/dir/x.db")).unwrap_err();
     assert!(matches!(e, SessionError::Database(_)), "{e}");
