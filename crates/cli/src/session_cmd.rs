@@ -97,7 +97,7 @@ impl RoundArgs {
 #[derive(clap::Args)]
 pub(crate) struct SessionArgs {
     /// Instance JSON file (not with --resume).
-    #[arg(required_unless_present_any = ["resume", "list"], conflicts_with_all = ["resume", "list"])]
+    #[arg(required_unless_present_any = ["resume", "list", "replay"], conflicts_with_all = ["resume", "list", "replay"])]
     instance: Option<PathBuf>,
     /// Session database (SQLite; created when missing).
     #[arg(long, value_name = "FILE", default_value = "prefsched-sessions.db")]
@@ -108,6 +108,10 @@ pub(crate) struct SessionArgs {
     /// List the sessions of the database and exit.
     #[arg(long)]
     list: bool,
+    /// Run every round of session ID again and check that the plans are the same (exit code
+    /// 1 if not).
+    #[arg(long, value_name = "ID", conflicts_with_all = ["resume", "list"])]
+    replay: Option<String>,
     #[command(flatten)]
     round: RoundArgs,
     /// Who reads the sentences.
@@ -180,6 +184,9 @@ pub(crate) fn run(args: &SessionArgs) -> Result<ExitCode> {
         }
         return Ok(ExitCode::SUCCESS);
     }
+    if let Some(id) = &args.replay {
+        return replay_session(&store, id, args);
+    }
     let mut session = match (&args.resume, &args.instance) {
         (Some(id), _) => {
             let id: SessionId = id.parse().map_err(session_error)?;
@@ -242,6 +249,36 @@ pub(crate) fn run(args: &SessionArgs) -> Result<ExitCode> {
     let mut out = stdout.lock();
     ui.repl(&mut session, &mut input, &mut out)?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// `--replay ID`: every stored round again, compared with what was stored.
+fn replay_session(store: &Store, id: &str, args: &SessionArgs) -> Result<ExitCode> {
+    let id: SessionId = id.parse().map_err(session_error)?;
+    let session = store.load(id).map_err(session_error)?;
+    let choice = args.round.backend.unwrap_or(session.settings().backend);
+    let (backend, note) = backend_for(choice)?;
+    if let Some(note) = note {
+        eprintln!("{note}");
+    }
+    let bar = progress_bar();
+    let report = prefsched_session::replay(store, id, backend.as_ref(), &mut |round, ev| {
+        progress(&bar, round, &ev)
+    });
+    bar.finish_and_clear();
+    let report = report.map_err(session_error)?;
+    for r in &report.rounds {
+        match (&r.skipped, &r.difference) {
+            (Some(why), _) => println!("round {}: not compared: {why}", r.index),
+            (None, None) => println!("round {}: the same {} plans", r.index, r.plans.0),
+            (None, Some(d)) => println!("round {}: DIFFERENT: {d}", r.index),
+        }
+    }
+    Ok(if report.identical() {
+        println!("session {id} replays to the same plans");
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }
 
 /// What the loop needs besides the session.

@@ -179,6 +179,24 @@ quit
     let s = store.load(SessionId(1)).unwrap();
     assert_eq!(s.rounds().len(), 3);
     assert!(s.rounds()[2].preferences.is_empty());
+    // and every round replays to the same plans
+    let out = run_in(
+        dir.path(),
+        &["session", "--db", "s.db", "--replay", "1"],
+        "",
+    );
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", text(&out.stderr));
+    for r in 0..3 {
+        assert!(
+            stdout.contains(&format!("round {r}: the same ")),
+            "{stdout}"
+        );
+    }
+    assert!(
+        stdout.contains("session 1 replays to the same plans"),
+        "{stdout}"
+    );
     // the settings the session was created with are kept on resume
     assert_eq!(s.rounds()[2].settings, s.rounds()[0].settings);
     assert_eq!(s.rounds()[2].settings.k, 2);
