@@ -8,7 +8,8 @@ use std::path::PathBuf;
 use md5::{Digest, Md5};
 use prefsched_model::{load_problem, parse_plans, Problem};
 use prefsched_select::{
-    distance, node_labels, pv_dbow_ids, schedule_graph, wl_document, Doc2VecConfig, WlTokens,
+    distance, node_labels, pv_dbow, pv_dbow_ids, schedule_graph, wl_document, Doc2VecConfig,
+    WlTokens,
 };
 use serde_json::Value;
 
@@ -128,6 +129,22 @@ fn embedding_has_gensims_neighbour_structure() {
         .map(|s| wl.document(&schedule_graph(&p, &labels, s), 2))
         .collect();
     let ours = pv_dbow_ids(&docs, &Doc2VecConfig::default()).unwrap();
+    // The same documents as strings give the same embedding (the ids are only names).
+    let text: Vec<Vec<String>> = plans
+        .iter()
+        .take(50)
+        .map(|s| wl_document(&schedule_graph(&p, &labels, s), 2))
+        .collect();
+    let mut wl50 = WlTokens::default();
+    let ids50: Vec<Vec<u32>> = plans
+        .iter()
+        .take(50)
+        .map(|s| wl50.document(&schedule_graph(&p, &labels, s), 2))
+        .collect();
+    assert_eq!(
+        pv_dbow(&text, &Doc2VecConfig::default()).unwrap(),
+        pv_dbow_ids(&ids50, &Doc2VecConfig::default()).unwrap()
+    );
     let gensim: Vec<Vec<f32>> = oracle["embedding"]
         .as_array()
         .unwrap()
