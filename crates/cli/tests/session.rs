@@ -7,25 +7,9 @@ use std::process::{Command, Output, Stdio};
 
 use prefsched_session::{SessionId, Store, Verdict};
 
-const TINY: &str = r#"{
-  "name": "tiny",
-  "agents": [{"id": "human", "kind": "human"}, {"id": "r1", "kind": "robot"},
-             {"id": "r2", "kind": "robot"}],
-  "tasks": [
-    {"id": "a1", "agent": "r1", "duration": 3, "features": {"colour": "a", "check": false}},
-    {"id": "a2", "agent": "r2", "duration": 2, "features": {"colour": "a", "check": false}},
-    {"id": "a3", "agent": "human", "duration": 2, "features": {"colour": "a", "check": true}},
-    {"id": "b1", "agent": "r1", "duration": 2, "features": {"colour": "b", "check": false}},
-    {"id": "b2", "agent": "r2", "duration": 3, "features": {"colour": "b", "check": false}},
-    {"id": "b3", "agent": "human", "duration": 2, "features": {"colour": "b", "check": true}},
-    {"id": "c1", "agent": "human", "duration": 1, "features": {"colour": "b", "check": false}}
-  ],
-  "htn": {"type": "parallel", "name": "all", "children": [
-    {"type": "sequential", "name": "a", "children": ["a1", "a2", "a3"]},
-    {"type": "sequential", "name": "b", "children": ["b1", "b2", "b3"]},
-    "c1"
-  ]}
-}"#;
+/// A small instance: a human and two robots, colours a/b, a `check` flag on the human's tasks;
+/// two chains in parallel (shared with the session crate's tests).
+const TINY: &str = include_str!("../../session/tests/data/tiny.json");
 
 /// Fast, reproducible rounds on the tiny instance.
 const ROUND: [&str; 10] = [

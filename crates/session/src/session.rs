@@ -8,7 +8,7 @@ use prefsched_prefs::{echo, meaning_of, preference_from_meaning, Expr, Preferenc
 use rusqlite::{params, OptionalExtension, Transaction};
 use serde_json::{json, Value};
 
-use crate::store::event;
+use crate::store::{event, read_events};
 use crate::{compute_round, InForce, Round, RoundEvent, SessionError, SessionId, Settings, Store};
 
 /// Longest sentence accepted, in characters.
@@ -255,20 +255,20 @@ pub struct SessionInfo {
 /// (and this object is then reloaded); a conflicting one is [`SessionError::Conflict`].
 #[derive(Clone, Debug)]
 pub struct Session {
-    store: Store,
-    id: SessionId,
-    version: i64,
-    name: String,
-    created_at: i64,
-    updated_at: i64,
-    problem: Problem,
-    instance: String,
-    settings: Settings,
-    utterances: Vec<Utterance>,
-    preferences: Vec<PreferenceEntry>,
-    rounds: Vec<Round>,
-    chosen: Option<Choice>,
-    history: Vec<Event>,
+    pub(crate) store: Store,
+    pub(crate) id: SessionId,
+    pub(crate) version: i64,
+    pub(crate) name: String,
+    pub(crate) created_at: i64,
+    pub(crate) updated_at: i64,
+    pub(crate) problem: Problem,
+    pub(crate) instance: String,
+    pub(crate) settings: Settings,
+    pub(crate) utterances: Vec<Utterance>,
+    pub(crate) preferences: Vec<PreferenceEntry>,
+    pub(crate) rounds: Vec<Round>,
+    pub(crate) chosen: Option<Choice>,
+    pub(crate) history: Vec<Event>,
 }
 
 /// The tasks an expression involves, and its size.
@@ -311,41 +311,6 @@ fn check_weight(weight: i64) -> Result<(), SessionError> {
 }
 
 impl Session {
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn assemble(
-        store: Store,
-        id: SessionId,
-        version: i64,
-        name: String,
-        created_at: i64,
-        updated_at: i64,
-        problem: Problem,
-        instance: String,
-        settings: Settings,
-        utterances: Vec<Utterance>,
-        preferences: Vec<PreferenceEntry>,
-        rounds: Vec<Round>,
-        chosen: Option<Choice>,
-        history: Vec<Event>,
-    ) -> Session {
-        Session {
-            store,
-            id,
-            version,
-            name,
-            created_at,
-            updated_at,
-            problem,
-            instance,
-            settings,
-            utterances,
-            preferences,
-            rounds,
-            chosen,
-            history,
-        }
-    }
-
     /// Its id.
     pub fn id(&self) -> SessionId {
         self.id
@@ -459,27 +424,11 @@ impl Session {
     }
 
     fn load_history(&self) -> Result<Vec<Event>, SessionError> {
+        // Lenient, unlike a load (a damaged detail reads as null): this runs after a commit.
         self.store.with(|conn| {
-            let mut st = conn.prepare(
-                "SELECT at, kind, detail FROM events WHERE session_id = ?1 ORDER BY seq",
-            )?;
-            let rows = st.query_map([self.id.0], |r| {
-                Ok((
-                    r.get::<_, i64>(0)?,
-                    r.get::<_, String>(1)?,
-                    r.get::<_, String>(2)?,
-                ))
-            })?;
-            let mut out = Vec::new();
-            for row in rows {
-                let (at, kind, detail) = row?;
-                out.push(Event {
-                    at,
-                    kind,
-                    detail: serde_json::from_str(&detail).unwrap_or(Value::Null),
-                });
-            }
-            Ok(out)
+            read_events(conn, self.id, |d| {
+                Ok(serde_json::from_str(d).unwrap_or(Value::Null))
+            })
         })
     }
 

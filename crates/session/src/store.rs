@@ -207,6 +207,33 @@ pub(crate) fn event(
     Ok(())
 }
 
+/// The history of session `id`, oldest first; `detail` decodes each event's detail.
+pub(crate) fn read_events(
+    conn: &Connection,
+    id: SessionId,
+    detail: impl Fn(&str) -> Result<Value, SessionError>,
+) -> Result<Vec<Event>, SessionError> {
+    let mut st =
+        conn.prepare("SELECT at, kind, detail FROM events WHERE session_id = ?1 ORDER BY seq")?;
+    let rows = st.query_map([id.0], |r| {
+        Ok((
+            r.get::<_, i64>(0)?,
+            r.get::<_, String>(1)?,
+            r.get::<_, String>(2)?,
+        ))
+    })?;
+    let mut out = Vec::new();
+    for row in rows {
+        let (at, kind, text) = row?;
+        out.push(Event {
+            at,
+            kind,
+            detail: detail(&text)?,
+        });
+    }
+    Ok(out)
+}
+
 impl Store {
     /// Open (or create) the database file at `path`, applying missing migrations. A file that
     /// is not a prefsched database, a damaged one or one of a newer schema is an error.
@@ -574,27 +601,9 @@ impl Store {
                     return Err(corrupt(id, "the chosen plan does not exist"));
                 }
             }
-            let history = {
-                let mut st = tx.prepare(
-                    "SELECT at, kind, detail FROM events WHERE session_id = ?1 ORDER BY seq",
-                )?;
-                let rows = st.query_map([id.0], |r| {
-                    Ok((
-                        r.get::<_, i64>(0)?,
-                        r.get::<_, String>(1)?,
-                        r.get::<_, String>(2)?,
-                    ))
-                })?;
-                let mut out = Vec::new();
-                for row in rows {
-                    let (at, kind, detail) = row?;
-                    let detail = json_col(id, "event", &detail)?;
-                    out.push(Event { at, kind, detail });
-                }
-                out
-            };
-            Ok(Session::assemble(
-                self.clone(),
+            let history = read_events(&tx, id, |d| json_col(id, "event", d))?;
+            Ok(Session {
+                store: self.clone(),
                 id,
                 version,
                 name,
@@ -608,7 +617,7 @@ impl Store {
                 rounds,
                 chosen,
                 history,
-            ))
+            })
         })
     }
 }

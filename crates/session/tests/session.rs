@@ -15,25 +15,7 @@ use serde_json::{json, Value};
 
 /// A small instance: a human and two robots, colours a/b, a `check` flag on the human's tasks;
 /// two chains in parallel.
-const TINY: &str = r#"{
-  "name": "tiny",
-  "agents": [{"id": "human", "kind": "human"}, {"id": "r1", "kind": "robot"},
-             {"id": "r2", "kind": "robot"}],
-  "tasks": [
-    {"id": "a1", "agent": "r1", "duration": 3, "features": {"colour": "a", "check": false}},
-    {"id": "a2", "agent": "r2", "duration": 2, "features": {"colour": "a", "check": false}},
-    {"id": "a3", "agent": "human", "duration": 2, "features": {"colour": "a", "check": true}},
-    {"id": "b1", "agent": "r1", "duration": 2, "features": {"colour": "b", "check": false}},
-    {"id": "b2", "agent": "r2", "duration": 3, "features": {"colour": "b", "check": false}},
-    {"id": "b3", "agent": "human", "duration": 2, "features": {"colour": "b", "check": true}},
-    {"id": "c1", "agent": "human", "duration": 1, "features": {"colour": "b", "check": false}}
-  ],
-  "htn": {"type": "parallel", "name": "all", "children": [
-    {"type": "sequential", "name": "a", "children": ["a1", "a2", "a3"]},
-    {"type": "sequential", "name": "b", "children": ["b1", "b2", "b3"]},
-    "c1"
-  ]}
-}"#;
+const TINY: &str = include_str!("data/tiny.json");
 
 fn tiny() -> Problem {
     prefsched_model::parse_problem(TINY, "tiny.json").unwrap()

@@ -146,9 +146,7 @@ fn to_session(id: SessionId) -> Response {
 }
 
 /// A form's fields; a body that is not a form is bad input.
-fn fields(
-    form: Result<Form<HashMap<String, String>>, FormRejection>,
-) -> Result<HashMap<String, String>, Failure> {
+fn fields(form: FormBody) -> Result<HashMap<String, String>, Failure> {
     form.map(|Form(f)| f)
         .map_err(|e| Failure::Bad(format!("the form could not be read: {e}")))
 }
@@ -378,25 +376,44 @@ where
     .await
 }
 
-async fn say(
-    State(st): State<AppState>,
-    Path(id): Path<String>,
-    form: Result<Form<HashMap<String, String>>, FormRejection>,
-) -> Response {
-    let id = match parse_id(&id) {
+/// A form's body, as axum hands it over.
+type FormBody = Result<Form<HashMap<String, String>>, FormRejection>;
+
+/// Answer a form posted to session `raw`: read its fields, change the session with `f` (given
+/// the fields; it returns where to go next, `None`: the session page) and answer as
+/// [`answer_form`] does. On bad input the field `refill` (if any) refills the preference box.
+async fn change_by_form<F>(
+    st: &AppState,
+    raw: &str,
+    form: FormBody,
+    refill: Option<&str>,
+    f: F,
+) -> Response
+where
+    F: FnOnce(&mut Session, &HashMap<String, String>) -> Result<Option<String>, Failure>
+        + Send
+        + 'static,
+{
+    let id = match parse_id(raw) {
         Ok(id) => id,
         Err(e) => return e.into_response(),
     };
-    let f = match fields(form) {
+    let fields = match fields(form) {
         Ok(f) => f,
-        Err(e) => return answer_form(&st, id, Err(e), String::new()).await,
+        Err(e) => return answer_form(st, id, Err(e), String::new()).await,
     };
-    let sentence = f.get("sentence").cloned().unwrap_or_default();
-    let llm = f.get("translator").is_some_and(|t| t == "llm");
-    let text = sentence.clone();
+    let sentence = refill
+        .and_then(|k| fields.get(k).cloned())
+        .unwrap_or_default();
+    let outcome = change(st, id, move |s| f(s, &fields)).await;
+    answer_form(st, id, outcome, sentence).await
+}
+
+async fn say(State(st): State<AppState>, Path(id): Path<String>, form: FormBody) -> Response {
     let config = st.config.llm.clone();
-    let outcome = change(&st, id, move |s| {
-        if llm {
+    change_by_form(&st, &id, form, Some("sentence"), move |s, f| {
+        let text = f.get("sentence").cloned().unwrap_or_default();
+        if f.get("translator").is_some_and(|t| t == "llm") {
             let config = config
                 .map_err(|e| Failure::Bad(format!("the language model is not available: {e}")))?;
             let t = LlmTranslator::new(config);
@@ -407,8 +424,7 @@ async fn say(
         }
         Ok(None)
     })
-    .await;
-    answer_form(&st, id, outcome, sentence).await
+    .await
 }
 
 /// `weight` (blank: keep) and `hard` (a checkbox: present or not) of a form.
@@ -420,62 +436,41 @@ fn weight_and_hard(f: &HashMap<String, String>) -> Result<(Option<i64>, bool), F
     Ok((weight, f.contains_key("hard")))
 }
 
-async fn answer(
-    State(st): State<AppState>,
-    Path(id): Path<String>,
-    form: Result<Form<HashMap<String, String>>, FormRejection>,
-) -> Response {
-    let id = match parse_id(&id) {
-        Ok(id) => id,
-        Err(e) => return e.into_response(),
-    };
-    let outcome = match fields(form) {
-        Err(e) => Err(e),
-        Ok(f) => {
-            change(&st, id, move |s| {
-                let u: usize = number(&f, "utterance", "the utterance")?;
-                match f.get("action").map(String::as_str) {
-                    Some("reject") => s.reject(u)?,
-                    _ => {
-                        let (weight, hard) = weight_and_hard(&f)?;
-                        s.confirm(u, weight, Some(hard))?;
-                    }
-                }
-                Ok(None)
-            })
-            .await
+async fn answer(State(st): State<AppState>, Path(id): Path<String>, form: FormBody) -> Response {
+    change_by_form(&st, &id, form, None, |s, f| {
+        let u: usize = number(f, "utterance", "the utterance")?;
+        match f.get("action").map(String::as_str) {
+            Some("reject") => s.reject(u)?,
+            _ => {
+                let (weight, hard) = weight_and_hard(f)?;
+                s.confirm(u, weight, Some(hard))?;
+            }
         }
-    };
-    answer_form(&st, id, outcome, String::new()).await
+        Ok(None)
+    })
+    .await
 }
 
 async fn edit_preference(
     State(st): State<AppState>,
     Path((id, n)): Path<(String, String)>,
-    form: Result<Form<HashMap<String, String>>, FormRejection>,
+    form: FormBody,
 ) -> Response {
-    let id = match parse_id(&id) {
-        Ok(id) => id,
-        Err(e) => return e.into_response(),
-    };
-    let outcome = match (fields(form), n.trim().parse::<usize>()) {
-        (Err(e), _) => Err(e),
-        (_, Err(_)) => Err(Failure::Bad(format!("no preference {n:?}"))),
-        (Ok(f), Ok(n)) => {
-            change(&st, id, move |s| {
-                match f.get("action").map(String::as_str) {
-                    Some("remove") => s.remove_preference(n)?,
-                    _ => {
-                        let (weight, hard) = weight_and_hard(&f)?;
-                        s.edit_preference(n, weight, Some(hard))?;
-                    }
-                }
-                Ok(None)
-            })
-            .await
+    change_by_form(&st, &id, form, None, move |s, f| {
+        let n: usize = n
+            .trim()
+            .parse()
+            .map_err(|_| Failure::Bad(format!("no preference {n:?}")))?;
+        match f.get("action").map(String::as_str) {
+            Some("remove") => s.remove_preference(n)?,
+            _ => {
+                let (weight, hard) = weight_and_hard(f)?;
+                s.edit_preference(n, weight, Some(hard))?;
+            }
         }
-    };
-    answer_form(&st, id, outcome, String::new()).await
+        Ok(None)
+    })
+    .await
 }
 
 /// Register and start the next round of `id` on the worker pool.
@@ -634,28 +629,14 @@ async fn compare(
     }
 }
 
-async fn pick(
-    State(st): State<AppState>,
-    Path(id): Path<String>,
-    form: Result<Form<HashMap<String, String>>, FormRejection>,
-) -> Response {
-    let id = match parse_id(&id) {
-        Ok(id) => id,
-        Err(e) => return e.into_response(),
-    };
-    let outcome = match fields(form) {
-        Err(e) => Err(e),
-        Ok(f) => {
-            change(&st, id, move |s| {
-                let round: usize = number(&f, "round", "the round")?;
-                let plan: usize = number(&f, "plan", "the plan")?;
-                s.pick(round, plan)?;
-                Ok(Some(format!("/sessions/{id}?round={round}")))
-            })
-            .await
-        }
-    };
-    answer_form(&st, id, outcome, String::new()).await
+async fn pick(State(st): State<AppState>, Path(id): Path<String>, form: FormBody) -> Response {
+    change_by_form(&st, &id, form, None, |s, f| {
+        let round: usize = number(f, "round", "the round")?;
+        let plan: usize = number(f, "plan", "the plan")?;
+        s.pick(round, plan)?;
+        Ok(Some(format!("/sessions/{}?round={round}", s.id())))
+    })
+    .await
 }
 
 /// A download of session `id` made by `f` (`None`: nothing picked yet).
