@@ -413,28 +413,17 @@ pub fn pv_dbow_ids(
         .build()
         .map_err(|e| SelectError::BadSetting(format!("thread pool: {e}")))?;
     let batch = cfg.shards * cfg.batch_docs;
-    let total_docs = (cfg.epochs * n).max(1) as f32;
-    let alpha_at = |epoch: usize, d: usize| {
-        let progress = (epoch * n + d) as f32 / total_docs;
-        cfg.alpha - (cfg.alpha - cfg.min_alpha) * progress
+    let trainer = Trainer {
+        vocab: &vocab,
+        cfg,
+        docs: n,
     };
     if cfg.shards == 1 {
         let mut rows = Direct(&mut syn1);
         let mut work = vec![0f32; dim];
         for epoch in 0..cfg.epochs {
             for (d, dv) in docvecs.chunks_mut(dim).enumerate() {
-                let mut rng = Rng::new(&[cfg.seed, epoch as u64, d as u64]);
-                let alpha = alpha_at(epoch, d);
-                train_doc(
-                    &vocab,
-                    &vocab.docs[d],
-                    dv,
-                    &mut rows,
-                    &mut work,
-                    alpha,
-                    cfg.negative,
-                    &mut rng,
-                );
+                trainer.train(epoch, d, dv, &mut rows, &mut work);
             }
         }
         return Ok(docvecs.chunks(dim).map(<[f32]>::to_vec).collect());
@@ -452,18 +441,7 @@ pub fn pv_dbow_ids(
                         let mut work = vec![0f32; dim];
                         for (k, dv) in shard_vecs.chunks_mut(dim).enumerate() {
                             let d = first + s * cfg.batch_docs + k;
-                            let alpha = alpha_at(epoch, d);
-                            let mut rng = Rng::new(&[cfg.seed, epoch as u64, d as u64]);
-                            train_doc(
-                                &vocab,
-                                &vocab.docs[d],
-                                dv,
-                                &mut ov,
-                                &mut work,
-                                alpha,
-                                cfg.negative,
-                                &mut rng,
-                            );
+                            trainer.train(epoch, d, dv, &mut ov, &mut work);
                         }
                         ov.into_delta()
                     })
@@ -482,115 +460,127 @@ pub fn pv_dbow_ids(
     Ok(docvecs.chunks(dim).map(<[f32]>::to_vec).collect())
 }
 
-/// Train one document: the AVX2 + FMA build of [`train_doc_impl`] where the CPU has them, else
-/// the portable build. Both do the same operations in the same order with fused multiply-adds
-/// (`mul_add`, done in software where the CPU has no FMA), so they give the same bits.
-#[allow(clippy::too_many_arguments)]
-fn train_doc(
-    vocab: &Vocab,
-    doc: &[u32],
-    dv: &mut [f32],
-    ov: &mut impl Rows,
-    work: &mut [f32],
-    alpha: f32,
-    negative: usize,
-    rng: &mut Rng,
-) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
-            unsafe { train_doc_avx2(vocab, doc, dv, ov, work, alpha, negative, rng) };
-            return;
-        }
-    }
-    train_doc_impl(vocab, doc, dv, ov, work, alpha, negative, rng, dot, |_| {});
+/// What every document's training step shares: the vocabulary and the settings.
+struct Trainer<'a> {
+    vocab: &'a Vocab,
+    cfg: &'a Doc2VecConfig,
+    /// Documents per epoch.
+    docs: usize,
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-#[allow(clippy::too_many_arguments)]
-unsafe fn train_doc_avx2(
-    vocab: &Vocab,
-    doc: &[u32],
-    dv: &mut [f32],
-    ov: &mut impl Rows,
-    work: &mut [f32],
-    alpha: f32,
-    negative: usize,
-    rng: &mut Rng,
-) {
-    // SAFETY: this function only runs where AVX2 and FMA are available.
-    let fast = |a: &[f32], b: &[f32]| unsafe { dot_avx2(a, b) };
-    let fetch = |row: &[f32]| {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        for line in row.chunks(16) {
-            // SAFETY: prefetching a valid address has no effect on memory.
-            _mm_prefetch::<_MM_HINT_T0>(line.as_ptr().cast());
-        }
-    };
-    train_doc_impl(vocab, doc, dv, ov, work, alpha, negative, rng, fast, fetch);
-}
-
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn train_doc_impl(
-    vocab: &Vocab,
-    doc: &[u32],
-    dv: &mut [f32],
-    ov: &mut impl Rows,
-    work: &mut [f32],
-    alpha: f32,
-    negative: usize,
-    rng: &mut Rng,
-    dot: impl Fn(&[f32], &[f32]) -> f32,
-    prefetch: impl Fn(&[f32]),
-) {
-    // Draw everything random first (same order as a token-by-token loop: the keep draw, then
-    // the negatives), so the rows can be fetched ahead of their use.
-    let mut plan: Vec<(usize, f32)> = Vec::with_capacity(doc.len() * (negative + 1));
-    let mut ends: Vec<usize> = Vec::with_capacity(doc.len());
-    for &word in doc {
-        if vocab.keep[word as usize] < (rng.next_u64() >> 32) {
-            continue;
-        }
-        plan.push((ov.slot_of(word), 1.0));
-        for _ in 0..negative {
-            let t = vocab.negative(rng);
-            if t != word {
-                plan.push((ov.slot_of(t), 0.0));
+impl Trainer<'_> {
+    /// Train document `d` in `epoch`: the AVX2 + FMA build of [`Trainer::train_with`] where
+    /// the CPU has them, else the portable build. Both do the same operations in the same
+    /// order with fused multiply-adds (`mul_add`, done in software where the CPU has no FMA),
+    /// so they give the same bits.
+    fn train(
+        &self,
+        epoch: usize,
+        d: usize,
+        dv: &mut [f32],
+        rows: &mut impl Rows,
+        work: &mut [f32],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                // SAFETY: the CPU supports AVX2 and FMA (checked just above).
+                unsafe { self.train_avx2(epoch, d, dv, rows, work) };
+                return;
             }
         }
-        ends.push(plan.len());
+        self.train_with(epoch, d, dv, rows, work, dot, |_| {});
     }
-    let dim = work.len();
-    let rows = ov.data();
-    let mut from = 0;
-    for &to in &ends {
-        // Fetch the rows of the token after next while this one trains.
-        let ahead = (negative + 1) * 2;
-        for &(slot, _) in plan
-            .get((to + ahead / 2).min(plan.len())..(to + ahead).min(plan.len()))
-            .unwrap_or(&[])
-        {
-            prefetch(&rows[slot * dim..(slot + 1) * dim]);
-        }
-        work.fill(0.0);
-        for &(slot, label) in &plan[from..to] {
-            let row = &mut rows[slot * dim..(slot + 1) * dim];
-            let f = dot(dv, row);
-            if f <= -MAX_EXP || f >= MAX_EXP {
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn train_avx2(
+        &self,
+        epoch: usize,
+        d: usize,
+        dv: &mut [f32],
+        rows: &mut impl Rows,
+        work: &mut [f32],
+    ) {
+        // SAFETY: this function only runs where AVX2 and FMA are available.
+        let fast = |a: &[f32], b: &[f32]| unsafe { dot_avx2(a, b) };
+        let fetch = |row: &[f32]| {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            for line in row.chunks(16) {
+                // SAFETY: prefetching a valid address has no effect on memory.
+                _mm_prefetch::<_MM_HINT_T0>(line.as_ptr().cast());
+            }
+        };
+        self.train_with(epoch, d, dv, rows, work, fast, fetch);
+    }
+
+    /// One pass of PV-DBOW over document `d`: its own random stream (seed, epoch, document)
+    /// and the learning rate decayed linearly over all epochs.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn train_with(
+        &self,
+        epoch: usize,
+        d: usize,
+        dv: &mut [f32],
+        ov: &mut impl Rows,
+        work: &mut [f32],
+        dot: impl Fn(&[f32], &[f32]) -> f32,
+        prefetch: impl Fn(&[f32]),
+    ) {
+        let (vocab, cfg) = (self.vocab, self.cfg);
+        let doc = &vocab.docs[d];
+        let negative = cfg.negative;
+        let mut rng = Rng::new(&[cfg.seed, epoch as u64, d as u64]);
+        let rng = &mut rng;
+        let progress = (epoch * self.docs + d) as f32 / (cfg.epochs * self.docs).max(1) as f32;
+        let alpha = cfg.alpha - (cfg.alpha - cfg.min_alpha) * progress;
+        // Draw everything random first (same order as a token-by-token loop: the keep draw, then
+        // the negatives), so the rows can be fetched ahead of their use.
+        let mut plan: Vec<(usize, f32)> = Vec::with_capacity(doc.len() * (negative + 1));
+        let mut ends: Vec<usize> = Vec::with_capacity(doc.len());
+        for &word in doc {
+            if vocab.keep[word as usize] < (rng.next_u64() >> 32) {
                 continue;
             }
-            let g = (label - vocab.sigmoid(f)) * alpha;
-            for ((w, r), d) in work.iter_mut().zip(row.iter_mut()).zip(dv.iter()) {
-                *w = g.mul_add(*r, *w);
-                *r = g.mul_add(*d, *r);
+            plan.push((ov.slot_of(word), 1.0));
+            for _ in 0..negative {
+                let t = vocab.negative(rng);
+                if t != word {
+                    plan.push((ov.slot_of(t), 0.0));
+                }
             }
+            ends.push(plan.len());
         }
-        for (d, w) in dv.iter_mut().zip(work.iter()) {
-            *d += w;
+        let dim = work.len();
+        let rows = ov.data();
+        let mut from = 0;
+        for &to in &ends {
+            // Fetch the rows of the token after next while this one trains.
+            let ahead = (negative + 1) * 2;
+            for &(slot, _) in plan
+                .get((to + ahead / 2).min(plan.len())..(to + ahead).min(plan.len()))
+                .unwrap_or(&[])
+            {
+                prefetch(&rows[slot * dim..(slot + 1) * dim]);
+            }
+            work.fill(0.0);
+            for &(slot, label) in &plan[from..to] {
+                let row = &mut rows[slot * dim..(slot + 1) * dim];
+                let f = dot(dv, row);
+                if f <= -MAX_EXP || f >= MAX_EXP {
+                    continue;
+                }
+                let g = (label - vocab.sigmoid(f)) * alpha;
+                for ((w, r), d) in work.iter_mut().zip(row.iter_mut()).zip(dv.iter()) {
+                    *w = g.mul_add(*r, *w);
+                    *r = g.mul_add(*d, *r);
+                }
+            }
+            for (d, w) in dv.iter_mut().zip(work.iter()) {
+                *d += w;
+            }
+            from = to;
         }
-        from = to;
     }
 }
