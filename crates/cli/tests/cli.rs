@@ -732,61 +732,40 @@ fn llm_translator_through_a_local_server() {
     };
     assert!(line(&out).is_some(), "{}", text(&out.stdout));
     assert_eq!(line(&out), line(&offline));
-    // An answer that stays malformed: exit 2, nothing written.
+    // An answer that stays malformed, an endpoint that is down, no configuration: exit 2 with
+    // the reason, nothing written.
     let json = dir.path().join("out.json");
+    let out_path = json.to_str().unwrap();
+    let assert_llm_bad = |args: &[&str], base: Option<&str>, needle: &str| {
+        let out = run_llm(args, base);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(needle), "expected {needle:?} in {err}");
+        assert!(!json.exists());
+    };
     let base = llm_server(vec![llm_recording("malformed.json"); 2]);
-    let out = run_llm(
-        &[
-            "solve",
-            cs,
-            "--prefer",
-            sentence,
-            "--json",
-            json.to_str().unwrap(),
-        ],
+    assert_llm_bad(
+        &["solve", cs, "--prefer", sentence, "--json", out_path],
         Some(&base),
+        "invalid twice",
     );
-    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
-    assert!(
-        text(&out.stderr).contains("invalid twice"),
-        "{}",
-        text(&out.stderr)
-    );
-    assert!(!json.exists());
-    // The endpoint is down.
     let port = std::net::TcpListener::bind("127.0.0.1:0")
         .unwrap()
         .local_addr()
         .unwrap()
         .port();
     let down = format!("http://127.0.0.1:{port}/v1");
-    let out = run_llm(
+    assert_llm_bad(
         &[
-            "diverse",
-            cs,
-            "--k",
-            "1",
-            "--prefer",
-            sentence,
-            "--json",
-            json.to_str().unwrap(),
+            "diverse", cs, "--k", "1", "--prefer", sentence, "--json", out_path,
         ],
         Some(&down),
+        "is down",
     );
-    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
-    assert!(
-        text(&out.stderr).contains("is down"),
-        "{}",
-        text(&out.stderr)
-    );
-    assert!(!json.exists());
-    // Not configured.
-    let out = run_llm(&["solve", cs, "--prefer", sentence], None);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(
-        text(&out.stderr).contains("PREFSCHED_LLM_MODEL"),
-        "{}",
-        text(&out.stderr)
+    assert_llm_bad(
+        &["solve", cs, "--prefer", sentence, "--json", out_path],
+        None,
+        "PREFSCHED_LLM_MODEL",
     );
 }
 
