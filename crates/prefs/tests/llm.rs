@@ -4,24 +4,20 @@
 //! model): good template and script answers, repairs, answers that stay bad, hostile answers,
 //! refusals, HTTP errors, a huge body, a slow answer and a server that is down.
 
+mod common;
+use common::case_study;
+
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpListener;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use prefsched_model::{load_problem, Problem};
 use prefsched_plan::{list_schedule, SplitMix64};
 use prefsched_prefs::{
     preference_from_meaning, LlmConfig, LlmError, LlmTranslator, Preference, Preferences,
     ScriptErrorKind, Template, TranslateError, Translator,
 };
 use serde_json::{json, Value};
-
-fn case_study() -> Problem {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/bench/case-study.json");
-    load_problem(&p).unwrap()
-}
 
 fn recording(name: &str) -> String {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -1,18 +1,15 @@
 //! For every template, the lowered penalty equals the directly evaluated one: on arbitrary
 //! fixed schedules, and on the schedules the solvers return when they optimise it.
 
+mod common;
+use common::case_study;
+
 use std::time::Duration;
 
 use prefsched_cp::{cpsat::CpSat, pumpkin::Pumpkin, Backend, LinearExpr, SolveParams};
-use prefsched_model::{check, load_problem, FeatureValue, Problem, Schedule};
+use prefsched_model::FeatureValue;
 use prefsched_plan::{list_schedule, ObjectiveTerms, ScheduleModel, SplitMix64};
 use prefsched_prefs::{Preference, Preferences, Selector, Template};
-
-fn case_study() -> Problem {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/bench/case-study.json");
-    load_problem(&p).unwrap()
-}
 
 fn feature(name: &str, value: FeatureValue) -> Selector {
     Selector::Feature {
@@ -102,21 +99,10 @@ fn solver_reported_penalty_equals_evaluated_when_optimising() {
     for t in templates() {
         let compiled = Preferences::compile(&p, &[soft(t.clone())], 260).unwrap();
         for b in [&cpsat as &dyn Backend, &Pumpkin] {
-            let mut sm = ScheduleModel::new(&p, Some(260));
-            let lambda = compiled.add_to(&p, &mut sm).unwrap();
-            sm.model
-                .minimize(lambda.clone() * 10 + LinearExpr::from(sm.makespan));
-            let params = SolveParams {
-                time_limit: Some(Duration::from_secs(2)),
-                ..SolveParams::default()
-            };
-            let r = b.solve(&sm.model, &params).unwrap();
-            assert!(r.status.has_solution(), "{t:?} {}", b.name());
-            let starts = sm.starts_of(&r.values);
-            let s = Schedule::from_starts(&p, &starts);
-            assert!(check(&p, &s, Some(260)).is_empty());
+            let (starts, reported) =
+                common::solve_checked(&p, &compiled, b, Duration::from_secs(2));
             assert_eq!(
-                prefsched_cp::eval(&lambda, &r.values),
+                reported,
                 compiled.evaluate(&p, &starts),
                 "{t:?} {}",
                 b.name()

@@ -2,22 +2,19 @@
 //! schedules and through real solves); slack variables, hard constraints, and the sandbox's
 //! limits and refusals, each with its line and column.
 
+mod common;
+use common::case_study;
+
 use std::time::Duration;
 
-use prefsched_cp::{cpsat::CpSat, pumpkin::Pumpkin, Backend, LinearExpr, SolveParams};
-use prefsched_model::{check, load_problem, FeatureValue, Problem, Schedule};
+use prefsched_cp::{cpsat::CpSat, pumpkin::Pumpkin, Backend, SolveParams};
+use prefsched_model::{FeatureValue, Problem};
 use prefsched_plan::{list_schedule, ObjectiveTerms, ScheduleModel, SplitMix64};
 use prefsched_prefs::script::{run_script, ScriptLimits};
 use prefsched_prefs::{
     echo, preference_from_meaning, PrefError, Preference, Preferences, ScriptErrorKind, Selector,
     Template, TranslateError,
 };
-
-fn case_study() -> Problem {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/bench/case-study.json");
-    load_problem(&p).unwrap()
-}
 
 /// The paper's Fig. 3 for feature "inspection": every ordered pair of inspection tasks gets
 /// |s_j − e_i| through two slack variables, summed by `apply_constraint`.
@@ -133,19 +130,8 @@ fn fig3_script_solver_reported_penalty_equals_evaluated() {
     let compiled = Preferences::compile(&p, &[script(FIG3)], 260).unwrap();
     let group = Preferences::compile(&p, &[soft(group_inspection())], 260).unwrap();
     for b in [&cpsat as &dyn Backend, &Pumpkin] {
-        let mut sm = ScheduleModel::new(&p, Some(260));
-        let lambda = compiled.add_to(&p, &mut sm).unwrap();
-        sm.model
-            .minimize(lambda.clone() * 10 + LinearExpr::from(sm.makespan));
-        let params = SolveParams {
-            time_limit: Some(Duration::from_millis(700)),
-            ..SolveParams::default()
-        };
-        let r = b.solve(&sm.model, &params).unwrap();
-        assert!(r.status.has_solution(), "{}", b.name());
-        let starts = sm.starts_of(&r.values);
-        assert!(check(&p, &Schedule::from_starts(&p, &starts), Some(260)).is_empty());
-        let reported = prefsched_cp::eval(&lambda, &r.values);
+        let (starts, reported) =
+            common::solve_checked(&p, &compiled, b, Duration::from_millis(700));
         assert_eq!(reported, compiled.evaluate(&p, &starts), "{}", b.name());
         assert_eq!(reported, group.evaluate(&p, &starts), "{}", b.name());
     }

@@ -1,0 +1,40 @@
+//! Helpers shared by the prefs integration tests.
+#![allow(dead_code)]
+
+use std::time::Duration;
+
+use prefsched_cp::{Backend, LinearExpr, SolveParams};
+use prefsched_model::{check, load_problem, Problem, Schedule};
+use prefsched_plan::{ObjectiveTerms, ScheduleModel};
+use prefsched_prefs::Preferences;
+
+/// The case study of `shared/bench`.
+pub fn case_study() -> Problem {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/bench/case-study.json");
+    load_problem(&p).unwrap()
+}
+
+/// Solve `p` within makespan 260 minimising 10·λ + t, λ the penalties of `compiled`, on
+/// `backend` for at most `limit`; the schedule must exist and pass the checker. Returns its
+/// start times and the λ the solver reports for it.
+pub fn solve_checked(
+    p: &Problem,
+    compiled: &Preferences,
+    backend: &dyn Backend,
+    limit: Duration,
+) -> (Vec<i64>, i64) {
+    let mut sm = ScheduleModel::new(p, Some(260));
+    let lambda = compiled.add_to(p, &mut sm).unwrap();
+    sm.model
+        .minimize(lambda.clone() * 10 + LinearExpr::from(sm.makespan));
+    let params = SolveParams {
+        time_limit: Some(limit),
+        ..SolveParams::default()
+    };
+    let r = backend.solve(&sm.model, &params).unwrap();
+    assert!(r.status.has_solution(), "{}", backend.name());
+    let starts = sm.starts_of(&r.values);
+    assert!(check(p, &Schedule::from_starts(p, &starts), Some(260)).is_empty());
+    (starts, prefsched_cp::eval(&lambda, &r.values))
+}
