@@ -14,6 +14,12 @@
 //! added back in shard order. Either way the result depends on the seed and the settings, never
 //! on the number of threads or their timing. Sharding trades quality for speed (stale output
 //! weights; measured in docs/selection.md), so it is opt-in.
+//!
+//! **Speed without changing the numbers.** The training step has a portable build and AVX2 +
+//! FMA and AVX-512 builds that do the same operations in the same order and give the same bits
+//! (a test checks): random draws without data-dependent branches, output rows on cache-line
+//! boundaries, and for 32, 64 and 128 dimensions the document vector kept in registers with a
+//! token's dot products taken together (docs/selection-bench.md).
 
 use std::collections::HashMap;
 
@@ -87,6 +93,12 @@ impl Rng {
         z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
         z ^ (z >> 31)
+    }
+
+    /// Jump over `n` draws.
+    #[inline(always)]
+    pub(crate) fn skip(&mut self, n: u64) {
+        self.0 = self.0.wrapping_add(n.wrapping_mul(0x9e37_79b9_7f4a_7c15));
     }
 
     /// Uniform in [0, 1).
@@ -186,11 +198,7 @@ impl Vocab {
         let r = rng.next_u64();
         let i = ((r >> 32) * self.alias.len() as u64) >> 32;
         let (p, other) = self.alias[i as usize];
-        if (r as u32) < p {
-            i as u32
-        } else {
-            other
-        }
+        std::hint::select_unpredictable((r as u32) < p, i as u32, other)
     }
 }
 
@@ -302,6 +310,40 @@ impl<'a> Overlay<'a> {
 }
 
 const MAX_EXP: f32 = 6.0;
+/// Most rows of one token (the word and its negatives) whose dot products are taken together.
+const MAX_BATCH: usize = 8;
+
+/// Whether no row occurs twice among one token's rows.
+#[inline(always)]
+fn distinct(token: &[(usize, f32)]) -> bool {
+    token
+        .iter()
+        .enumerate()
+        .all(|(i, a)| token[..i].iter().all(|b| b.0 != a.0))
+}
+
+/// A document step's buffers, reused from document to document.
+struct Scratch {
+    /// The document's gradient of one token.
+    work: Aligned,
+    /// Kept tokens and the random stream after their keep draw.
+    kept: Vec<(u32, Rng)>,
+    /// (row, label) of every kept token and its negatives, in training order.
+    plan: Vec<(usize, f32)>,
+    /// Where each kept token's rows end in `plan`.
+    ends: Vec<usize>,
+}
+
+impl Scratch {
+    fn new(dim: usize) -> Scratch {
+        Scratch {
+            work: Aligned::zeroed(dim),
+            kept: Vec::new(),
+            plan: Vec::new(),
+            ends: Vec::new(),
+        }
+    }
+}
 const SIGMOID_TABLE: usize = 1000;
 
 /// Dot product in 32 independent lanes (four registers of eight), so that the additions do not
@@ -362,6 +404,115 @@ unsafe fn dot_avx2(a: &[f32], b: &[f32]) -> f32 {
     }
 }
 
+/// [`dot`] with AVX-512: the same 32 lanes in two registers of sixteen, added in the same tree.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+#[inline]
+unsafe fn dot_avx512(a: &[f32], b: &[f32]) -> f32 {
+    use std::arch::x86_64::*;
+    let n = a.len().min(b.len());
+    let blocks = n / 32;
+    // SAFETY: every load reads 16 floats at offset i + 16 ≤ 32·blocks ≤ n of both slices.
+    unsafe {
+        let mut acc = [_mm512_setzero_ps(); 2];
+        for c in 0..blocks {
+            for (r, acc) in acc.iter_mut().enumerate() {
+                let i = c * 32 + r * 16;
+                *acc = _mm512_fmadd_ps(
+                    _mm512_loadu_ps(a.as_ptr().add(i)),
+                    _mm512_loadu_ps(b.as_ptr().add(i)),
+                    *acc,
+                );
+            }
+        }
+        sum_avx512(acc) + tail_dot(&a[blocks * 32..n], &b[blocks * 32..n])
+    }
+}
+
+/// The 32 lanes of [`dot_avx512`] added in [`dot`]'s tree.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+#[inline]
+fn sum_avx512(acc: [std::arch::x86_64::__m512; 2]) -> f32 {
+    use std::arch::x86_64::*;
+    let z = _mm512_add_ps(acc[0], acc[1]);
+    let high = _mm256_castpd_ps(_mm512_extractf64x4_pd::<1>(_mm512_castps_pd(z)));
+    let s = _mm256_add_ps(_mm512_castps512_ps256(z), high);
+    let q = _mm_add_ps(_mm256_castps256_ps128(s), _mm256_extractf128_ps(s, 1));
+    let h = _mm_add_ps(q, _mm_movehl_ps(q, q));
+    let t = _mm_add_ss(h, _mm_shuffle_ps(h, h, 1));
+    _mm_cvtss_f32(t)
+}
+
+/// One output row's step: `work += g·row`, then `row += g·doc` (fused multiply-adds).
+#[inline(always)]
+fn update(g: f32, work: &mut [f32], row: &mut [f32], doc: &[f32]) {
+    for ((w, r), d) in work.iter_mut().zip(row.iter_mut()).zip(doc.iter()) {
+        *w = g.mul_add(*r, *w);
+        *r = g.mul_add(*d, *r);
+    }
+}
+
+/// [`update`] with AVX-512 (the compiler keeps to 256-bit vectors on its own).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+#[inline]
+unsafe fn update_avx512(g: f32, work: &mut [f32], row: &mut [f32], doc: &[f32]) {
+    use std::arch::x86_64::*;
+    let n = work.len().min(row.len()).min(doc.len());
+    let blocks = n / 16;
+    // SAFETY: every access reads or writes 16 floats at offset i + 16 ≤ n of its slice.
+    unsafe {
+        let gv = _mm512_set1_ps(g);
+        for c in 0..blocks {
+            let i = c * 16;
+            let (w, r, d) = (
+                work.as_mut_ptr().add(i),
+                row.as_mut_ptr().add(i),
+                doc.as_ptr().add(i),
+            );
+            let rv = _mm512_loadu_ps(r);
+            _mm512_storeu_ps(w, _mm512_fmadd_ps(gv, rv, _mm512_loadu_ps(w)));
+            _mm512_storeu_ps(r, _mm512_fmadd_ps(gv, _mm512_loadu_ps(d), rv));
+        }
+    }
+    update(
+        g,
+        &mut work[blocks * 16..n],
+        &mut row[blocks * 16..n],
+        &doc[blocks * 16..n],
+    );
+}
+
+/// A zeroed `f32` buffer whose first element sits on a 64-byte cache line, so that rows of a
+/// multiple of 16 floats never straddle two lines (a split load costs twice).
+struct Aligned {
+    buf: Vec<f32>,
+    offset: usize,
+    len: usize,
+}
+
+impl Aligned {
+    fn zeroed(len: usize) -> Aligned {
+        let buf = vec![0f32; len + 16];
+        let offset = buf.as_ptr().align_offset(64).min(16);
+        Aligned { buf, offset, len }
+    }
+}
+
+impl std::ops::Deref for Aligned {
+    type Target = [f32];
+    fn deref(&self) -> &[f32] {
+        &self.buf[self.offset..self.offset + self.len]
+    }
+}
+
+impl std::ops::DerefMut for Aligned {
+    fn deref_mut(&mut self) -> &mut [f32] {
+        &mut self.buf[self.offset..self.offset + self.len]
+    }
+}
+
 /// Embed each document of tokens; one vector of `cfg.dimensions` per document, in order.
 pub fn pv_dbow(
     documents: &[Vec<String>],
@@ -387,6 +538,15 @@ pub fn pv_dbow_ids(
     documents: &[Vec<u32>],
     cfg: &Doc2VecConfig,
 ) -> Result<Vec<Vec<f32>>, SelectError> {
+    train(documents, cfg, Kernel::best())
+}
+
+/// [`pv_dbow_ids`] with a given kernel (available on this CPU).
+fn train(
+    documents: &[Vec<u32>],
+    cfg: &Doc2VecConfig,
+    kernel: Kernel,
+) -> Result<Vec<Vec<f32>>, SelectError> {
     if documents.is_empty() {
         return Ok(Vec::new());
     }
@@ -399,15 +559,16 @@ pub fn pv_dbow_ids(
     let dim = cfg.dimensions;
     let n = documents.len();
     // Document vectors start uniform in (−1/d, 1/d) (gensim's initialisation).
-    let mut docvecs: Vec<f32> = Vec::with_capacity(n * dim);
-    for d in 0..n {
+    let mut docvecs = Aligned::zeroed(n * dim);
+    for (d, dv) in docvecs.chunks_mut(dim).enumerate() {
         let mut rng = Rng::new(&[cfg.seed, u64::MAX, d as u64]);
-        docvecs.extend((0..dim).map(|_| (rng.next_f32() * 2.0 - 1.0) / dim as f32));
+        dv.iter_mut()
+            .for_each(|x| *x = (rng.next_f32() * 2.0 - 1.0) / dim as f32);
     }
     if vocab.len() == 0 {
         return Ok(docvecs.chunks(dim).map(<[f32]>::to_vec).collect());
     }
-    let mut syn1 = vec![0f32; vocab.len() * dim];
+    let mut syn1 = Aligned::zeroed(vocab.len() * dim);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(cfg.threads)
         .build()
@@ -417,13 +578,14 @@ pub fn pv_dbow_ids(
         vocab: &vocab,
         cfg,
         docs: n,
+        kernel,
     };
     if cfg.shards == 1 {
         let mut rows = Direct(&mut syn1);
-        let mut work = vec![0f32; dim];
+        let mut scratch = Scratch::new(dim);
         for epoch in 0..cfg.epochs {
             for (d, dv) in docvecs.chunks_mut(dim).enumerate() {
-                trainer.train(epoch, d, dv, &mut rows, &mut work);
+                trainer.train(epoch, d, dv, &mut rows, &mut scratch);
             }
         }
         return Ok(docvecs.chunks(dim).map(<[f32]>::to_vec).collect());
@@ -438,10 +600,10 @@ pub fn pv_dbow_ids(
                     .enumerate()
                     .map(|(s, shard_vecs)| {
                         let mut ov = Overlay::new(syn1_ref, dim);
-                        let mut work = vec![0f32; dim];
+                        let mut scratch = Scratch::new(dim);
                         for (k, dv) in shard_vecs.chunks_mut(dim).enumerate() {
                             let d = first + s * cfg.batch_docs + k;
-                            trainer.train(epoch, d, dv, &mut ov, &mut work);
+                            trainer.train(epoch, d, dv, &mut ov, &mut scratch);
                         }
                         ov.into_delta()
                     })
@@ -460,36 +622,82 @@ pub fn pv_dbow_ids(
     Ok(docvecs.chunks(dim).map(<[f32]>::to_vec).collect())
 }
 
-/// What every document's training step shares: the vocabulary and the settings.
+/// The instruction set the training step is built for. All give the same bits: the same
+/// operations in the same order, fused multiply-adds throughout (`mul_add` is done in software
+/// where the CPU has no FMA).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kernel {
+    Portable,
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
+}
+
+impl Kernel {
+    /// The fastest this CPU runs.
+    fn best() -> Kernel {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if Kernel::Avx512.available() {
+                return Kernel::Avx512;
+            }
+            if Kernel::Avx2.available() {
+                return Kernel::Avx2;
+            }
+        }
+        Kernel::Portable
+    }
+
+    fn available(self) -> bool {
+        match self {
+            Kernel::Portable => true,
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 => {
+                std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+            }
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx512 => Kernel::Avx2.available() && std::is_x86_feature_detected!("avx512f"),
+        }
+    }
+}
+
+/// What every document's training step shares: the vocabulary, the settings and the kernel.
 struct Trainer<'a> {
     vocab: &'a Vocab,
     cfg: &'a Doc2VecConfig,
     /// Documents per epoch.
     docs: usize,
+    /// Checked available when the trainer is made.
+    kernel: Kernel,
 }
 
 impl Trainer<'_> {
-    /// Train document `d` in `epoch`: the AVX2 + FMA build of [`Trainer::train_with`] where
-    /// the CPU has them, else the portable build. Both do the same operations in the same
-    /// order with fused multiply-adds (`mul_add`, done in software where the CPU has no FMA),
-    /// so they give the same bits.
+    /// Train document `d` in `epoch` with the trainer's kernel.
     fn train(
         &self,
         epoch: usize,
         d: usize,
         dv: &mut [f32],
         rows: &mut impl Rows,
-        work: &mut [f32],
+        scratch: &mut Scratch,
     ) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-                // SAFETY: the CPU supports AVX2 and FMA (checked just above).
-                unsafe { self.train_avx2(epoch, d, dv, rows, work) };
-                return;
-            }
+        match self.kernel {
+            Kernel::Portable => self.train_with(epoch, d, dv, rows, scratch, dot, update),
+            // SAFETY: the kernel was checked available when the trainer was made.
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 => unsafe { self.train_avx2(epoch, d, dv, rows, scratch) },
+            // SAFETY: as above.
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx512 => unsafe {
+                match dv.len() {
+                    128 => self.train_avx512_in_registers::<8>(epoch, d, dv, rows, scratch),
+                    64 => self.train_avx512_in_registers::<4>(epoch, d, dv, rows, scratch),
+                    32 => self.train_avx512_in_registers::<2>(epoch, d, dv, rows, scratch),
+                    _ => self.train_avx512(epoch, d, dv, rows, scratch),
+                }
+            },
         }
-        self.train_with(epoch, d, dv, rows, work, dot, |_| {});
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -500,18 +708,177 @@ impl Trainer<'_> {
         d: usize,
         dv: &mut [f32],
         rows: &mut impl Rows,
-        work: &mut [f32],
+        scratch: &mut Scratch,
     ) {
         // SAFETY: this function only runs where AVX2 and FMA are available.
         let fast = |a: &[f32], b: &[f32]| unsafe { dot_avx2(a, b) };
-        let fetch = |row: &[f32]| {
-            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-            for line in row.chunks(16) {
-                // SAFETY: prefetching a valid address has no effect on memory.
-                _mm_prefetch::<_MM_HINT_T0>(line.as_ptr().cast());
+        self.train_with(epoch, d, dv, rows, scratch, fast, update);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    unsafe fn train_avx512(
+        &self,
+        epoch: usize,
+        d: usize,
+        dv: &mut [f32],
+        rows: &mut impl Rows,
+        scratch: &mut Scratch,
+    ) {
+        // SAFETY: this function only runs where AVX-512F, AVX2 and FMA are available.
+        let fast = |a: &[f32], b: &[f32]| unsafe { dot_avx512(a, b) };
+        // SAFETY: as above.
+        let step =
+            |g, w: &mut [f32], r: &mut [f32], d: &[f32]| unsafe { update_avx512(g, w, r, d) };
+        self.train_with(epoch, d, dv, rows, scratch, fast, step);
+    }
+
+    /// [`Trainer::train_with`] with AVX-512 for `B`·16 dimensions (`B` even, 2 ≤ `B` ≤ 8),
+    /// the document vector and the token's gradient held in registers for the whole document
+    /// (half the loads and stores of the general build), and the dot products of a token's rows
+    /// taken together where no row occurs twice among them (a row's dot product then does not
+    /// depend on the other rows' steps, so nothing waits). The same operations in the same
+    /// order as the general build: a row's dot product as [`dot_avx512`], its step as
+    /// [`update_avx512`], the document vector updated after each token.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    unsafe fn train_avx512_in_registers<const B: usize>(
+        &self,
+        epoch: usize,
+        d: usize,
+        dv: &mut [f32],
+        ov: &mut impl Rows,
+        scratch: &mut Scratch,
+    ) {
+        use std::arch::x86_64::*;
+        let cfg = self.cfg;
+        let progress = (epoch * self.docs + d) as f32 / (cfg.epochs * self.docs).max(1) as f32;
+        let alpha = cfg.alpha - (cfg.alpha - cfg.min_alpha) * progress;
+        self.draw(epoch, d, ov, scratch);
+        let rows = ov.data();
+        assert_eq!(dv.len(), B * 16, "a document vector of B·16 floats");
+        // SAFETY: the loads and stores are of 16 floats at 16·i, i < B, inside `dv` (checked
+        // just above).
+        unsafe {
+            let mut doc = [_mm512_setzero_ps(); B];
+            for (i, r) in doc.iter_mut().enumerate() {
+                *r = _mm512_loadu_ps(dv.as_ptr().add(16 * i));
             }
-        };
-        self.train_with(epoch, d, dv, rows, work, fast, fetch);
+            let mut from = 0;
+            for &to in &scratch.ends {
+                let mut work = [_mm512_setzero_ps(); B];
+                let token = &scratch.plan[from..to];
+                if token.len() <= MAX_BATCH && distinct(token) {
+                    self.avx512_batch(alpha, token, rows, &doc, &mut work);
+                } else {
+                    for row in token.chunks(1) {
+                        self.avx512_batch(alpha, row, rows, &doc, &mut work);
+                    }
+                }
+                for (d, w) in doc.iter_mut().zip(&work) {
+                    *d = _mm512_add_ps(*d, *w);
+                }
+                from = to;
+            }
+            for (i, r) in doc.iter().enumerate() {
+                _mm512_storeu_ps(dv.as_mut_ptr().add(16 * i), *r);
+            }
+        }
+    }
+
+    /// The dot products of `batch`'s rows with `doc`, then their steps (`work += g·row`,
+    /// `row += g·doc`), for [`Trainer::train_avx512_in_registers`] (inlined there, so the
+    /// vectors stay in registers).
+    ///
+    /// # Safety
+    /// The CPU has AVX-512F, AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn avx512_batch<const B: usize>(
+        &self,
+        alpha: f32,
+        batch: &[(usize, f32)],
+        rows: &mut [f32],
+        doc: &[std::arch::x86_64::__m512; B],
+        work: &mut [std::arch::x86_64::__m512; B],
+    ) {
+        use std::arch::x86_64::*;
+        let dim = B * 16;
+        let mut gs = [None; MAX_BATCH];
+        for (g, &(slot, label)) in gs.iter_mut().zip(batch) {
+            let row = &rows[slot * dim..(slot + 1) * dim];
+            // SAFETY: 16-float loads at 32·c and 32·c + 16 < B·16 = the row's length; the CPU
+            // has the features (the caller's contract).
+            let f = unsafe {
+                let mut acc = [_mm512_setzero_ps(); 2];
+                for c in 0..B / 2 {
+                    for (k, acc) in acc.iter_mut().enumerate() {
+                        let r = _mm512_loadu_ps(row.as_ptr().add(32 * c + 16 * k));
+                        *acc = _mm512_fmadd_ps(doc[2 * c + k], r, *acc);
+                    }
+                }
+                // `+ 0.0`: the empty tail of [`dot_avx512`].
+                sum_avx512(acc) + tail_dot(&[], &[])
+            };
+            *g = (f > -MAX_EXP && f < MAX_EXP).then(|| (label - self.vocab.sigmoid(f)) * alpha);
+        }
+        for (g, &(slot, _)) in gs.iter().zip(batch) {
+            let Some(g) = *g else { continue };
+            let row = &mut rows[slot * dim..(slot + 1) * dim];
+            // SAFETY: the CPU has the features (the caller's contract).
+            let g = unsafe { _mm512_set1_ps(g) };
+            for (i, w) in work.iter_mut().enumerate() {
+                // SAFETY: a 16-float load and store at 16·i < B·16 = the row's length.
+                unsafe {
+                    let p = row.as_mut_ptr().add(16 * i);
+                    let r = _mm512_loadu_ps(p);
+                    *w = _mm512_fmadd_ps(g, r, *w);
+                    _mm512_storeu_ps(p, _mm512_fmadd_ps(g, doc[i], r));
+                }
+            }
+        }
+    }
+
+    /// Draw document `d`'s random numbers for `epoch` into `scratch`, in the order of a
+    /// token-by-token loop (the keep draw, then the negatives of a kept token): `plan` gets
+    /// (row, label) of each kept token and its negatives, `ends` where each token's rows end.
+    /// Both passes are free of data-dependent branches (they would
+    /// be mispredicted half the time): pass 1 walks the keep draws, jumping over a kept token's
+    /// negative draws in the stream; pass 2 draws each kept token's negatives from there.
+    #[inline(always)]
+    fn draw(&self, epoch: usize, d: usize, ov: &mut impl Rows, scratch: &mut Scratch) {
+        let (vocab, cfg) = (self.vocab, self.cfg);
+        let doc = &vocab.docs[d];
+        let negative = cfg.negative;
+        let Scratch {
+            kept, plan, ends, ..
+        } = scratch;
+        kept.clear();
+        kept.resize(doc.len(), (0, Rng(0)));
+        let mut rng = Rng::new(&[cfg.seed, epoch as u64, d as u64]);
+        let mut k = 0;
+        for &word in doc {
+            let keep = vocab.keep[word as usize] >= (rng.next_u64() >> 32);
+            kept[k] = (word, rng.clone());
+            k += usize::from(keep);
+            rng.skip(negative as u64 * u64::from(keep));
+        }
+        plan.clear();
+        plan.resize(k * (negative + 1), (0, 0.0));
+        ends.clear();
+        let mut len = 0;
+        for (word, rng) in &mut kept[..k] {
+            plan[len] = (ov.slot_of(*word), 1.0);
+            len += 1;
+            for _ in 0..negative {
+                // A negative equal to the word is drawn but not trained (as gensim).
+                let t = vocab.negative(rng);
+                plan[len] = (ov.slot_of(t), 0.0);
+                len += usize::from(t != *word);
+            }
+            ends.push(len);
+        }
+        plan.truncate(len);
     }
 
     /// One pass of PV-DBOW over document `d`: its own random stream (seed, epoch, document)
@@ -524,46 +891,21 @@ impl Trainer<'_> {
         d: usize,
         dv: &mut [f32],
         ov: &mut impl Rows,
-        work: &mut [f32],
+        scratch: &mut Scratch,
         dot: impl Fn(&[f32], &[f32]) -> f32,
-        prefetch: impl Fn(&[f32]),
+        update: impl Fn(f32, &mut [f32], &mut [f32], &[f32]),
     ) {
         let (vocab, cfg) = (self.vocab, self.cfg);
-        let doc = &vocab.docs[d];
-        let negative = cfg.negative;
-        let mut rng = Rng::new(&[cfg.seed, epoch as u64, d as u64]);
-        let rng = &mut rng;
         let progress = (epoch * self.docs + d) as f32 / (cfg.epochs * self.docs).max(1) as f32;
         let alpha = cfg.alpha - (cfg.alpha - cfg.min_alpha) * progress;
-        // Draw everything random first (same order as a token-by-token loop: the keep draw, then
-        // the negatives), so the rows can be fetched ahead of their use.
-        let mut plan: Vec<(usize, f32)> = Vec::with_capacity(doc.len() * (negative + 1));
-        let mut ends: Vec<usize> = Vec::with_capacity(doc.len());
-        for &word in doc {
-            if vocab.keep[word as usize] < (rng.next_u64() >> 32) {
-                continue;
-            }
-            plan.push((ov.slot_of(word), 1.0));
-            for _ in 0..negative {
-                let t = vocab.negative(rng);
-                if t != word {
-                    plan.push((ov.slot_of(t), 0.0));
-                }
-            }
-            ends.push(plan.len());
-        }
+        self.draw(epoch, d, ov, scratch);
+        let Scratch {
+            work, plan, ends, ..
+        } = scratch;
         let dim = work.len();
         let rows = ov.data();
         let mut from = 0;
-        for &to in &ends {
-            // Fetch the rows of the token after next while this one trains.
-            let ahead = (negative + 1) * 2;
-            for &(slot, _) in plan
-                .get((to + ahead / 2).min(plan.len())..(to + ahead).min(plan.len()))
-                .unwrap_or(&[])
-            {
-                prefetch(&rows[slot * dim..(slot + 1) * dim]);
-            }
+        for &to in ends.iter() {
             work.fill(0.0);
             for &(slot, label) in &plan[from..to] {
                 let row = &mut rows[slot * dim..(slot + 1) * dim];
@@ -572,15 +914,122 @@ impl Trainer<'_> {
                     continue;
                 }
                 let g = (label - vocab.sigmoid(f)) * alpha;
-                for ((w, r), d) in work.iter_mut().zip(row.iter_mut()).zip(dv.iter()) {
-                    *w = g.mul_add(*r, *w);
-                    *r = g.mul_add(*d, *r);
-                }
+                update(g, work, row, dv);
             }
             for (d, w) in dv.iter_mut().zip(work.iter()) {
                 *d += w;
             }
             from = to;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Documents over a skewed vocabulary: a few tokens everywhere, many rare ones.
+    fn corpus(docs: usize, len: usize) -> Vec<Vec<u32>> {
+        let mut rng = Rng::new(&[7]);
+        (0..docs)
+            .map(|_| {
+                (0..len)
+                    .map(|_| {
+                        let u = rng.next_f32();
+                        (u * u * u * 400.0) as u32
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    fn bits(v: &[Vec<f32>]) -> Vec<u32> {
+        v.iter().flatten().map(|x| x.to_bits()).collect()
+    }
+
+    #[test]
+    fn every_kernel_gives_the_same_bits() {
+        // Big enough that a rounding difference in one dot product moves a σ-table index
+        // somewhere (a smaller corpus let an unfused multiply-add through).
+        let docs = corpus(200, 300);
+        #[allow(unused_mut)]
+        let mut kernels = vec![Kernel::Portable];
+        #[cfg(target_arch = "x86_64")]
+        kernels.extend([Kernel::Avx2, Kernel::Avx512]);
+        // 128 (the default), 64 and 32 have AVX-512 builds of their own; 100 and 7 leave
+        // tails after the 32- and 16-float blocks.
+        for dimensions in [128, 64, 32, 100, 7] {
+            // No down-sampling: every token trains, so rounding differences would show.
+            let cfg = Doc2VecConfig {
+                dimensions,
+                epochs: 2,
+                sample: 0.0,
+                ..Doc2VecConfig::default()
+            };
+            let want = bits(&train(&docs, &cfg, Kernel::Portable).unwrap());
+            assert!(want.iter().any(|&b| b != 0));
+            for &k in &kernels {
+                if k.available() {
+                    assert_eq!(
+                        bits(&train(&docs, &cfg, k).unwrap()),
+                        want,
+                        "{k:?}, {dimensions}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn skip_jumps_over_draws() {
+        let (mut a, mut b) = (Rng::new(&[1, 2]), Rng::new(&[1, 2]));
+        for _ in 0..5 {
+            a.next_u64();
+        }
+        b.skip(5);
+        assert_eq!(a.next_u64(), b.next_u64());
+    }
+
+    /// The branch-free draws equal a plain token-by-token loop over the same stream.
+    #[test]
+    fn draws_follow_a_token_by_token_loop() {
+        let docs = corpus(20, 300);
+        let cfg = Doc2VecConfig::default();
+        let vocab = Vocab::new(&docs, &cfg);
+        let trainer = Trainer {
+            vocab: &vocab,
+            cfg: &cfg,
+            docs: docs.len(),
+            kernel: Kernel::Portable,
+        };
+        let mut syn1 = vec![0f32; vocab.len()];
+        let mut scratch = Scratch::new(1);
+        let mut kept_somewhere = 0;
+        for epoch in 0..2 {
+            for d in 0..docs.len() {
+                trainer.draw(epoch, d, &mut Direct(&mut syn1), &mut scratch);
+                let mut rng = Rng::new(&[cfg.seed, epoch as u64, d as u64]);
+                let (mut plan, mut ends) = (Vec::new(), Vec::new());
+                for &word in &vocab.docs[d] {
+                    if vocab.keep[word as usize] < (rng.next_u64() >> 32) {
+                        continue;
+                    }
+                    plan.push((word as usize, 1.0));
+                    for _ in 0..cfg.negative {
+                        let t = vocab.negative(&mut rng);
+                        if t != word {
+                            plan.push((t as usize, 0.0));
+                        }
+                    }
+                    ends.push(plan.len());
+                }
+                assert_eq!(scratch.plan, plan);
+                assert_eq!(scratch.ends, ends);
+                kept_somewhere += ends.len();
+            }
+        }
+        // Down-sampling dropped some tokens and kept others.
+        let total: usize = vocab.docs.iter().map(Vec::len).sum::<usize>() * 2;
+        assert!(kept_somewhere > 0 && kept_somewhere < total);
     }
 }
