@@ -33,13 +33,14 @@ pub fn timing_table(
     let mut t = String::new();
     writeln!(
         t,
-        "Selection of 20 from {} plans of {} ({} tasks), features {}; median of {repeat} runs, seconds.\n",
+        "Selection of 20 from {} plans of {} ({} tasks), features {}; median of {repeat} runs, seconds; PV-DBOW kernel {}.\n",
         plans.len(),
         problem.name,
         problem.tasks.len(),
-        features.join(",")
+        features.join(","),
+        prefsched_select::simd_kernel()
     )?;
-    writeln!(t, "| method | threads | graphs | WL | PV-DBOW | linkage | choice | stages | vs reference 4.85 s | same 20 as 1 thread |")?;
+    writeln!(t, "| method | threads | graphs | WL | PV-DBOW | linkage | choice | stages | speed-up vs 4.85 s | same 20 as 1 thread |")?;
     writeln!(t, "|---|---|---|---|---|---|---|---|---|---|")?;
     for method in [Method::Cluster, Method::Paper] {
         let mut first: Option<Vec<usize>> = None;
@@ -65,7 +66,7 @@ pub fn timing_table(
             };
             writeln!(
                 t,
-                "| {} | {th} | {:.3} | {:.3} | {:.3} | {:.3} | {:.4} | {:.3} | {:.3}× | {same} |",
+                "| {} | {th} | {:.3} | {:.3} | {:.3} | {:.3} | {:.4} | {:.3} | {:.1}× | {same} |",
                 method_name(method),
                 m.graphs.as_secs_f64(),
                 m.wl.as_secs_f64(),
@@ -73,7 +74,7 @@ pub fn timing_table(
                 m.clustering.as_secs_f64(),
                 m.choice.as_secs_f64(),
                 m.total().as_secs_f64(),
-                m.total().as_secs_f64() / 4.85,
+                4.85 / m.total().as_secs_f64(),
             )?;
         }
     }

@@ -19,7 +19,8 @@
 //! FMA and AVX-512 builds that do the same operations in the same order and give the same bits
 //! (a test checks): random draws without data-dependent branches, output rows on cache-line
 //! boundaries, and for 32, 64 and 128 dimensions the document vector kept in registers with a
-//! token's dot products taken together (docs/selection-bench.md).
+//! token's dot products taken together (docs/selection-bench.md). `PREFSCHED_SIMD=avx2` or
+//! `=portable` caps the instruction set, for benchmarks.
 
 use std::collections::HashMap;
 
@@ -444,44 +445,79 @@ fn sum_avx512(acc: [std::arch::x86_64::__m512; 2]) -> f32 {
     _mm_cvtss_f32(t)
 }
 
-/// One output row's step: `work += g·row`, then `row += g·doc` (fused multiply-adds).
+/// The steps of a batch of rows whose step sizes `gs` are known: for every element `k` and
+/// every row `j` of the batch in order, `work[k] += g_j·row_j[k]`, then `row_j[k] += g_j·doc[k]`
+/// (fused multiply-adds) — per element the operations of taking the rows one after another, as
+/// no row occurs twice in a batch. Element-major, so `work[k]` is loaded and stored once.
 #[inline(always)]
-fn update(g: f32, work: &mut [f32], row: &mut [f32], doc: &[f32]) {
-    for ((w, r), d) in work.iter_mut().zip(row.iter_mut()).zip(doc.iter()) {
-        *w = g.mul_add(*r, *w);
-        *r = g.mul_add(*d, *r);
+fn steps(
+    gs: &[Option<f32>],
+    batch: &[(usize, f32)],
+    rows: &mut [f32],
+    doc: &[f32],
+    work: &mut [f32],
+) {
+    let dim = doc.len();
+    for (k, (w, d)) in work.iter_mut().zip(doc).enumerate() {
+        for (g, &(slot, _)) in gs.iter().zip(batch) {
+            if let Some(g) = *g {
+                let r = &mut rows[slot * dim + k];
+                *w = g.mul_add(*r, *w);
+                *r = g.mul_add(*d, *r);
+            }
+        }
     }
 }
 
-/// [`update`] with AVX-512 (the compiler keeps to 256-bit vectors on its own).
+/// [`steps`] with AVX2 + FMA, eight elements at a time.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx2,fma")]
+#[target_feature(enable = "avx2,fma")]
 #[inline]
-unsafe fn update_avx512(g: f32, work: &mut [f32], row: &mut [f32], doc: &[f32]) {
+unsafe fn steps_avx2(
+    gs: &[Option<f32>],
+    batch: &[(usize, f32)],
+    rows: &mut [f32],
+    doc: &[f32],
+    work: &mut [f32],
+) {
     use std::arch::x86_64::*;
-    let n = work.len().min(row.len()).min(doc.len());
-    let blocks = n / 16;
-    // SAFETY: every access reads or writes 16 floats at offset i + 16 ≤ n of its slice.
-    unsafe {
-        let gv = _mm512_set1_ps(g);
-        for c in 0..blocks {
-            let i = c * 16;
-            let (w, r, d) = (
-                work.as_mut_ptr().add(i),
-                row.as_mut_ptr().add(i),
-                doc.as_ptr().add(i),
-            );
-            let rv = _mm512_loadu_ps(r);
-            _mm512_storeu_ps(w, _mm512_fmadd_ps(gv, rv, _mm512_loadu_ps(w)));
-            _mm512_storeu_ps(r, _mm512_fmadd_ps(gv, _mm512_loadu_ps(d), rv));
+    let dim = doc.len().min(work.len());
+    // The rows that step: (step size, first element), each checked to lie in `rows`.
+    let mut active = [(_mm256_setzero_ps(), 0usize); MAX_BATCH];
+    let mut m = 0;
+    for (g, &(slot, _)) in gs.iter().zip(batch) {
+        if let Some(g) = *g {
+            let _ = &rows[slot * dim..(slot + 1) * dim];
+            active[m] = (_mm256_set1_ps(g), slot * dim);
+            m += 1;
         }
     }
-    update(
-        g,
-        &mut work[blocks * 16..n],
-        &mut row[blocks * 16..n],
-        &doc[blocks * 16..n],
-    );
+    let blocks = dim / 8;
+    // SAFETY: every access is of 8 floats at i + 8 ≤ dim inside `doc`, `work` or a row (checked
+    // above to lie in `rows`).
+    unsafe {
+        for c in 0..blocks {
+            let i = c * 8;
+            let d = _mm256_loadu_ps(doc.as_ptr().add(i));
+            let mut w = _mm256_loadu_ps(work.as_ptr().add(i));
+            for &(g, first) in &active[..m] {
+                let p = rows.as_mut_ptr().add(first + i);
+                let r = _mm256_loadu_ps(p);
+                w = _mm256_fmadd_ps(g, r, w);
+                _mm256_storeu_ps(p, _mm256_fmadd_ps(g, d, r));
+            }
+            _mm256_storeu_ps(work.as_mut_ptr().add(i), w);
+        }
+    }
+    for k in blocks * 8..dim {
+        for (g, &(slot, _)) in gs.iter().zip(batch) {
+            if let Some(g) = *g {
+                let r = &mut rows[slot * dim + k];
+                work[k] = g.mul_add(*r, work[k]);
+                *r = g.mul_add(doc[k], *r);
+            }
+        }
+    }
 }
 
 /// A zeroed `f32` buffer whose first element sits on a 64-byte cache line, so that rows of a
@@ -511,6 +547,23 @@ impl std::ops::DerefMut for Aligned {
     fn deref_mut(&mut self) -> &mut [f32] {
         &mut self.buf[self.offset..self.offset + self.len]
     }
+}
+
+/// Ask the CPU to bring `row` into the L1 cache ahead of its use.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn prefetch(row: &[f32]) {
+    use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+    for line in row.chunks(16) {
+        // SAFETY: SSE is part of x86_64; a prefetch of a valid address has no other effect.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>(line.as_ptr().cast()) };
+    }
+}
+
+/// The instruction set [`pv_dbow`] trains with on this machine: the best the CPU has, capped
+/// by the environment variable `PREFSCHED_SIMD` (`portable` or `avx2`).
+pub fn simd_kernel() -> &'static str {
+    Kernel::best().name()
 }
 
 /// Embed each document of tokens; one vector of `cfg.dimensions` per document, in order.
@@ -569,10 +622,6 @@ fn train(
         return Ok(docvecs.chunks(dim).map(<[f32]>::to_vec).collect());
     }
     let mut syn1 = Aligned::zeroed(vocab.len() * dim);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(cfg.threads)
-        .build()
-        .map_err(|e| SelectError::BadSetting(format!("thread pool: {e}")))?;
     let batch = cfg.shards * cfg.batch_docs;
     let trainer = Trainer {
         vocab: &vocab,
@@ -590,6 +639,10 @@ fn train(
         }
         return Ok(docvecs.chunks(dim).map(<[f32]>::to_vec).collect());
     }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(cfg.threads)
+        .build()
+        .map_err(|e| SelectError::BadSetting(format!("thread pool: {e}")))?;
     pool.install(|| {
         for epoch in 0..cfg.epochs {
             for (b, vecs) in docvecs.chunks_mut(batch * dim).enumerate() {
@@ -635,18 +688,31 @@ enum Kernel {
 }
 
 impl Kernel {
-    /// The fastest this CPU runs.
+    /// The fastest this CPU runs, capped by the environment variable `PREFSCHED_SIMD`
+    /// (`portable`, `avx2`; for benchmarks — every kernel gives the same bits).
     fn best() -> Kernel {
+        let cap = std::env::var("PREFSCHED_SIMD").unwrap_or_default();
         #[cfg(target_arch = "x86_64")]
         {
-            if Kernel::Avx512.available() {
+            if Kernel::Avx512.available() && !matches!(cap.as_str(), "avx2" | "portable") {
                 return Kernel::Avx512;
             }
-            if Kernel::Avx2.available() {
+            if Kernel::Avx2.available() && cap != "portable" {
                 return Kernel::Avx2;
             }
         }
+        let _ = cap;
         Kernel::Portable
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Kernel::Portable => "portable",
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 => "AVX2 + FMA",
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx512 => "AVX-512",
+        }
     }
 
     fn available(self) -> bool {
@@ -683,7 +749,7 @@ impl Trainer<'_> {
         scratch: &mut Scratch,
     ) {
         match self.kernel {
-            Kernel::Portable => self.train_with(epoch, d, dv, rows, scratch, dot, update),
+            Kernel::Portable => self.train_with(epoch, d, dv, rows, scratch, dot, steps, |_| {}),
             // SAFETY: the kernel was checked available when the trainer was made.
             #[cfg(target_arch = "x86_64")]
             Kernel::Avx2 => unsafe { self.train_avx2(epoch, d, dv, rows, scratch) },
@@ -712,7 +778,13 @@ impl Trainer<'_> {
     ) {
         // SAFETY: this function only runs where AVX2 and FMA are available.
         let fast = |a: &[f32], b: &[f32]| unsafe { dot_avx2(a, b) };
-        self.train_with(epoch, d, dv, rows, scratch, fast, update);
+        // SAFETY: as above.
+        let step = |g: &[Option<f32>],
+                    b: &[(usize, f32)],
+                    r: &mut [f32],
+                    d: &[f32],
+                    w: &mut [f32]| unsafe { steps_avx2(g, b, r, d, w) };
+        self.train_with(epoch, d, dv, rows, scratch, fast, step, prefetch);
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -728,18 +800,22 @@ impl Trainer<'_> {
         // SAFETY: this function only runs where AVX-512F, AVX2 and FMA are available.
         let fast = |a: &[f32], b: &[f32]| unsafe { dot_avx512(a, b) };
         // SAFETY: as above.
-        let step =
-            |g, w: &mut [f32], r: &mut [f32], d: &[f32]| unsafe { update_avx512(g, w, r, d) };
-        self.train_with(epoch, d, dv, rows, scratch, fast, step);
+        let step = |g: &[Option<f32>],
+                    b: &[(usize, f32)],
+                    r: &mut [f32],
+                    d: &[f32],
+                    w: &mut [f32]| unsafe { steps_avx2(g, b, r, d, w) };
+        self.train_with(epoch, d, dv, rows, scratch, fast, step, prefetch);
     }
 
     /// [`Trainer::train_with`] with AVX-512 for `B`·16 dimensions (`B` even, 2 ≤ `B` ≤ 8),
     /// the document vector and the token's gradient held in registers for the whole document
-    /// (half the loads and stores of the general build), and the dot products of a token's rows
+    /// (half the loads and stores of the general build), the rows of the token after next
+    /// fetched ahead, and the dot products of a token's rows
     /// taken together where no row occurs twice among them (a row's dot product then does not
     /// depend on the other rows' steps, so nothing waits). The same operations in the same
     /// order as the general build: a row's dot product as [`dot_avx512`], its step as
-    /// [`update_avx512`], the document vector updated after each token.
+    /// [`steps`], the document vector updated after each token.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx2,fma")]
     unsafe fn train_avx512_in_registers<const B: usize>(
@@ -765,7 +841,13 @@ impl Trainer<'_> {
                 *r = _mm512_loadu_ps(dv.as_ptr().add(16 * i));
             }
             let mut from = 0;
-            for &to in &scratch.ends {
+            for (t, &to) in scratch.ends.iter().enumerate() {
+                // Ask for the rows of the token after next while this one trains.
+                if let (Some(&a), Some(&b)) = (scratch.ends.get(t + 1), scratch.ends.get(t + 2)) {
+                    for &(slot, _) in &scratch.plan[a..b] {
+                        prefetch(&rows[slot * B * 16..(slot + 1) * B * 16]);
+                    }
+                }
                 let mut work = [_mm512_setzero_ps(); B];
                 let token = &scratch.plan[from..to];
                 if token.len() <= MAX_BATCH && distinct(token) {
@@ -820,7 +902,7 @@ impl Trainer<'_> {
                 // `+ 0.0`: the empty tail of [`dot_avx512`].
                 sum_avx512(acc) + tail_dot(&[], &[])
             };
-            *g = (f > -MAX_EXP && f < MAX_EXP).then(|| (label - self.vocab.sigmoid(f)) * alpha);
+            *g = self.gradient(f, label, alpha);
         }
         for (g, &(slot, _)) in gs.iter().zip(batch) {
             let Some(g) = *g else { continue };
@@ -837,6 +919,37 @@ impl Trainer<'_> {
                 }
             }
         }
+    }
+
+    /// The dot products of `batch`'s rows with the document `dv`, then their steps
+    /// (`work += g·row`, `row += g·dv`), for [`Trainer::train_with`]. Not a closure, so that it
+    /// is inlined into the kernels' builds.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn batch(
+        &self,
+        alpha: f32,
+        batch: &[(usize, f32)],
+        rows: &mut [f32],
+        dv: &[f32],
+        work: &mut [f32],
+        dot: &impl Fn(&[f32], &[f32]) -> f32,
+        steps: &impl Fn(&[Option<f32>], &[(usize, f32)], &mut [f32], &[f32], &mut [f32]),
+    ) {
+        let dim = dv.len();
+        let mut gs = [None; MAX_BATCH];
+        for (g, &(slot, label)) in gs.iter_mut().zip(batch) {
+            let f = dot(dv, &rows[slot * dim..(slot + 1) * dim]);
+            *g = self.gradient(f, label, alpha);
+        }
+        steps(&gs[..batch.len()], batch, rows, dv, work);
+    }
+
+    /// The step size of a row whose dot product with the document is `f`: none outside σ's
+    /// table (as gensim).
+    #[inline(always)]
+    fn gradient(&self, f: f32, label: f32, alpha: f32) -> Option<f32> {
+        (f > -MAX_EXP && f < MAX_EXP).then(|| (label - self.vocab.sigmoid(f)) * alpha)
     }
 
     /// Draw document `d`'s random numbers for `epoch` into `scratch`, in the order of a
@@ -893,9 +1006,10 @@ impl Trainer<'_> {
         ov: &mut impl Rows,
         scratch: &mut Scratch,
         dot: impl Fn(&[f32], &[f32]) -> f32,
-        update: impl Fn(f32, &mut [f32], &mut [f32], &[f32]),
+        steps: impl Fn(&[Option<f32>], &[(usize, f32)], &mut [f32], &[f32], &mut [f32]),
+        prefetch: impl Fn(&[f32]),
     ) {
-        let (vocab, cfg) = (self.vocab, self.cfg);
+        let cfg = self.cfg;
         let progress = (epoch * self.docs + d) as f32 / (cfg.epochs * self.docs).max(1) as f32;
         let alpha = cfg.alpha - (cfg.alpha - cfg.min_alpha) * progress;
         self.draw(epoch, d, ov, scratch);
@@ -905,16 +1019,21 @@ impl Trainer<'_> {
         let dim = work.len();
         let rows = ov.data();
         let mut from = 0;
-        for &to in ends.iter() {
-            work.fill(0.0);
-            for &(slot, label) in &plan[from..to] {
-                let row = &mut rows[slot * dim..(slot + 1) * dim];
-                let f = dot(dv, row);
-                if f <= -MAX_EXP || f >= MAX_EXP {
-                    continue;
+        for (t, &to) in ends.iter().enumerate() {
+            // Ask for the rows of the token after next while this one trains.
+            if let (Some(&a), Some(&b)) = (ends.get(t + 1), ends.get(t + 2)) {
+                for &(slot, _) in &plan[a..b] {
+                    prefetch(&rows[slot * dim..(slot + 1) * dim]);
                 }
-                let g = (label - vocab.sigmoid(f)) * alpha;
-                update(g, work, row, dv);
+            }
+            work.fill(0.0);
+            let token = &plan[from..to];
+            if token.len() <= MAX_BATCH && distinct(token) {
+                self.batch(alpha, token, rows, dv, work, &dot, &steps);
+            } else {
+                for row in token.chunks(1) {
+                    self.batch(alpha, row, rows, dv, work, &dot, &steps);
+                }
             }
             for (d, w) in dv.iter_mut().zip(work.iter()) {
                 *d += w;
@@ -947,10 +1066,63 @@ mod tests {
         v.iter().flatten().map(|x| x.to_bits()).collect()
     }
 
+    /// PV-DBOW the plain way: token by token, row by row, the draws as they come.
+    fn reference(docs: &[Vec<u32>], cfg: &Doc2VecConfig) -> Vec<Vec<f32>> {
+        let vocab = Vocab::new(docs, cfg);
+        let dim = cfg.dimensions;
+        let mut vecs: Vec<Vec<f32>> = (0..docs.len())
+            .map(|d| {
+                let mut rng = Rng::new(&[cfg.seed, u64::MAX, d as u64]);
+                (0..dim)
+                    .map(|_| (rng.next_f32() * 2.0 - 1.0) / dim as f32)
+                    .collect()
+            })
+            .collect();
+        let mut syn1 = vec![0f32; vocab.len() * dim];
+        let total = (cfg.epochs * docs.len()) as f32;
+        for epoch in 0..cfg.epochs {
+            for (d, dv) in vecs.iter_mut().enumerate() {
+                let mut rng = Rng::new(&[cfg.seed, epoch as u64, d as u64]);
+                let progress = (epoch * docs.len() + d) as f32 / total;
+                let alpha = cfg.alpha - (cfg.alpha - cfg.min_alpha) * progress;
+                for &word in &vocab.docs[d] {
+                    if vocab.keep[word as usize] < (rng.next_u64() >> 32) {
+                        continue;
+                    }
+                    let mut targets = vec![(word, 1.0)];
+                    for _ in 0..cfg.negative {
+                        let t = vocab.negative(&mut rng);
+                        if t != word {
+                            targets.push((t, 0.0));
+                        }
+                    }
+                    let mut work = vec![0f32; dim];
+                    for (t, label) in targets {
+                        let row = &mut syn1[t as usize * dim..(t as usize + 1) * dim];
+                        let f = dot(dv, row);
+                        if f <= -MAX_EXP || f >= MAX_EXP {
+                            continue;
+                        }
+                        let g = (label - vocab.sigmoid(f)) * alpha;
+                        for k in 0..dim {
+                            work[k] = g.mul_add(row[k], work[k]);
+                            row[k] = g.mul_add(dv[k], row[k]);
+                        }
+                    }
+                    for (x, w) in dv.iter_mut().zip(&work) {
+                        *x += w;
+                    }
+                }
+            }
+        }
+        vecs
+    }
+
     #[test]
-    fn every_kernel_gives_the_same_bits() {
+    fn every_kernel_gives_the_bits_of_the_plain_algorithm() {
         // Big enough that a rounding difference in one dot product moves a σ-table index
-        // somewhere (a smaller corpus let an unfused multiply-add through).
+        // somewhere (a smaller corpus let an unfused multiply-add through), and with rows
+        // repeated within a token (a skewed vocabulary).
         let docs = corpus(200, 300);
         #[allow(unused_mut)]
         let mut kernels = vec![Kernel::Portable];
@@ -966,7 +1138,7 @@ mod tests {
                 sample: 0.0,
                 ..Doc2VecConfig::default()
             };
-            let want = bits(&train(&docs, &cfg, Kernel::Portable).unwrap());
+            let want = bits(&reference(&docs, &cfg));
             assert!(want.iter().any(|&b| b != 0));
             for &k in &kernels {
                 if k.available() {

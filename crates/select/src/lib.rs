@@ -21,7 +21,7 @@ use std::time::{Duration, Instant};
 
 pub use cluster::{clusters, distance, medoids, members, spread, Linkage};
 pub use coverage::{coverage, Coverage, PrefCoverage};
-pub use doc2vec::{pv_dbow, pv_dbow_ids, Doc2VecConfig};
+pub use doc2vec::{pv_dbow, pv_dbow_ids, simd_kernel, Doc2VecConfig};
 pub use graph::{node_labels, schedule_graph, ScheduleGraph, AGENT_FEATURE};
 pub use wl::{wl_document, WlTokens};
 

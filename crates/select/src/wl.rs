@@ -31,24 +31,20 @@ pub struct WlTokens {
 }
 
 impl WlTokens {
-    fn intern(&mut self, text: String) -> u32 {
-        if let Some(&id) = self.by_text.get(&text) {
+    fn intern(&mut self, text: &str) -> u32 {
+        if let Some(&id) = self.by_text.get(text) {
             return id;
         }
         let id = self.tokens.len() as u32;
-        self.tokens.push(text.clone());
-        self.by_text.insert(text, id);
+        self.tokens.push(text.to_string());
+        self.by_text.insert(text.to_string(), id);
         id
     }
 
     /// The document of `graph` as token ids.
     pub fn document(&mut self, graph: &ScheduleGraph, iterations: usize) -> Vec<u32> {
         let n = graph.labels.len();
-        let mut current: Vec<u32> = graph
-            .labels
-            .iter()
-            .map(|l| self.intern(l.clone()))
-            .collect();
+        let mut current: Vec<u32> = graph.labels.iter().map(|l| self.intern(l)).collect();
         let mut doc = vec![0u32; n * (iterations + 1)];
         for (i, &t) in current.iter().enumerate() {
             doc[i * (iterations + 1)] = t;
@@ -65,7 +61,7 @@ impl WlTokens {
                     Some(&id) => id,
                     None => {
                         let text = self.hash_signature(&key);
-                        let id = self.intern(text);
+                        let id = self.intern(&text);
                         self.by_signature.insert(key.clone(), id);
                         id
                     }
