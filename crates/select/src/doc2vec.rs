@@ -405,32 +405,7 @@ unsafe fn dot_avx2(a: &[f32], b: &[f32]) -> f32 {
     }
 }
 
-/// [`dot`] with AVX-512: the same 32 lanes in two registers of sixteen, added in the same tree.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx2,fma")]
-#[inline]
-unsafe fn dot_avx512(a: &[f32], b: &[f32]) -> f32 {
-    use std::arch::x86_64::*;
-    let n = a.len().min(b.len());
-    let blocks = n / 32;
-    // SAFETY: every load reads 16 floats at offset i + 16 ≤ 32·blocks ≤ n of both slices.
-    unsafe {
-        let mut acc = [_mm512_setzero_ps(); 2];
-        for c in 0..blocks {
-            for (r, acc) in acc.iter_mut().enumerate() {
-                let i = c * 32 + r * 16;
-                *acc = _mm512_fmadd_ps(
-                    _mm512_loadu_ps(a.as_ptr().add(i)),
-                    _mm512_loadu_ps(b.as_ptr().add(i)),
-                    *acc,
-                );
-            }
-        }
-        sum_avx512(acc) + tail_dot(&a[blocks * 32..n], &b[blocks * 32..n])
-    }
-}
-
-/// The 32 lanes of [`dot_avx512`] added in [`dot`]'s tree.
+/// 32 lanes in two AVX-512 registers of sixteen, added in [`dot`]'s tree.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx2,fma")]
 #[inline]
@@ -760,7 +735,8 @@ impl Trainer<'_> {
                     128 => self.train_avx512_in_registers::<8>(epoch, d, dv, rows, scratch),
                     64 => self.train_avx512_in_registers::<4>(epoch, d, dv, rows, scratch),
                     32 => self.train_avx512_in_registers::<2>(epoch, d, dv, rows, scratch),
-                    _ => self.train_avx512(epoch, d, dv, rows, scratch),
+                    // Other sizes: the AVX2 build (the CPU has AVX2 too).
+                    _ => self.train_avx2(epoch, d, dv, rows, scratch),
                 }
             },
         }
@@ -787,35 +763,15 @@ impl Trainer<'_> {
         self.train_with(epoch, d, dv, rows, scratch, fast, step, prefetch);
     }
 
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx2,fma")]
-    unsafe fn train_avx512(
-        &self,
-        epoch: usize,
-        d: usize,
-        dv: &mut [f32],
-        rows: &mut impl Rows,
-        scratch: &mut Scratch,
-    ) {
-        // SAFETY: this function only runs where AVX-512F, AVX2 and FMA are available.
-        let fast = |a: &[f32], b: &[f32]| unsafe { dot_avx512(a, b) };
-        // SAFETY: as above.
-        let step = |g: &[Option<f32>],
-                    b: &[(usize, f32)],
-                    r: &mut [f32],
-                    d: &[f32],
-                    w: &mut [f32]| unsafe { steps_avx2(g, b, r, d, w) };
-        self.train_with(epoch, d, dv, rows, scratch, fast, step, prefetch);
-    }
-
     /// [`Trainer::train_with`] with AVX-512 for `B`·16 dimensions (`B` even, 2 ≤ `B` ≤ 8),
     /// the document vector and the token's gradient held in registers for the whole document
     /// (half the loads and stores of the general build), the rows of the token after next
     /// fetched ahead, and the dot products of a token's rows
     /// taken together where no row occurs twice among them (a row's dot product then does not
     /// depend on the other rows' steps, so nothing waits). The same operations in the same
-    /// order as the general build: a row's dot product as [`dot_avx512`], its step as
-    /// [`steps`], the document vector updated after each token.
+    /// order as the general build: a row's dot product as [`dot`] (the same 32 lanes in two
+    /// registers of sixteen), its step as [`steps`], the document vector updated after each
+    /// token.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx2,fma")]
     unsafe fn train_avx512_in_registers<const B: usize>(
@@ -827,9 +783,7 @@ impl Trainer<'_> {
         scratch: &mut Scratch,
     ) {
         use std::arch::x86_64::*;
-        let cfg = self.cfg;
-        let progress = (epoch * self.docs + d) as f32 / (cfg.epochs * self.docs).max(1) as f32;
-        let alpha = cfg.alpha - (cfg.alpha - cfg.min_alpha) * progress;
+        let alpha = self.alpha(epoch, d);
         self.draw(epoch, d, ov, scratch);
         let rows = ov.data();
         assert_eq!(dv.len(), B * 16, "a document vector of B·16 floats");
@@ -899,7 +853,7 @@ impl Trainer<'_> {
                         *acc = _mm512_fmadd_ps(doc[2 * c + k], r, *acc);
                     }
                 }
-                // `+ 0.0`: the empty tail of [`dot_avx512`].
+                // `+ 0.0`: the empty tail of [`dot`].
                 sum_avx512(acc) + tail_dot(&[], &[])
             };
             *g = self.gradient(f, label, alpha);
@@ -943,6 +897,14 @@ impl Trainer<'_> {
             *g = self.gradient(f, label, alpha);
         }
         steps(&gs[..batch.len()], batch, rows, dv, work);
+    }
+
+    /// The learning rate for document `d` in `epoch`: linear from `alpha` to `min_alpha`.
+    #[inline(always)]
+    fn alpha(&self, epoch: usize, d: usize) -> f32 {
+        let cfg = self.cfg;
+        let progress = (epoch * self.docs + d) as f32 / (cfg.epochs * self.docs).max(1) as f32;
+        cfg.alpha - (cfg.alpha - cfg.min_alpha) * progress
     }
 
     /// The step size of a row whose dot product with the document is `f`: none outside σ's
@@ -1009,9 +971,7 @@ impl Trainer<'_> {
         steps: impl Fn(&[Option<f32>], &[(usize, f32)], &mut [f32], &[f32], &mut [f32]),
         prefetch: impl Fn(&[f32]),
     ) {
-        let cfg = self.cfg;
-        let progress = (epoch * self.docs + d) as f32 / (cfg.epochs * self.docs).max(1) as f32;
-        let alpha = cfg.alpha - (cfg.alpha - cfg.min_alpha) * progress;
+        let alpha = self.alpha(epoch, d);
         self.draw(epoch, d, ov, scratch);
         let Scratch {
             work, plan, ends, ..
