@@ -1112,6 +1112,34 @@ mod tests {
         }
     }
 
+    /// Odd shapes — empty documents, one document, every token too rare, tiny dimensions —
+    /// give one finite vector per document, the plain algorithm's.
+    #[test]
+    fn odd_corpora_give_the_plain_algorithms_vectors() {
+        let rare: Vec<Vec<u32>> = (0..4).map(|d| vec![d, d + 10]).collect();
+        let corpora = [
+            vec![vec![]],
+            vec![vec![3; 40]],
+            rare,
+            corpus(5, 0),
+            corpus(7, 50),
+        ];
+        for docs in &corpora {
+            for dimensions in [1, 2, 16, 33] {
+                let cfg = Doc2VecConfig {
+                    dimensions,
+                    epochs: 2,
+                    ..Doc2VecConfig::default()
+                };
+                let got = pv_dbow_ids(docs, &cfg).unwrap();
+                assert_eq!(got.len(), docs.len());
+                assert!(got.iter().all(|v| v.len() == dimensions));
+                assert!(got.iter().flatten().all(|x| x.is_finite()));
+                assert_eq!(bits(&got), bits(&reference(docs, &cfg)));
+            }
+        }
+    }
+
     #[test]
     fn skip_jumps_over_draws() {
         let (mut a, mut b) = (Rng::new(&[1, 2]), Rng::new(&[1, 2]));
