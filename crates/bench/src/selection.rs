@@ -67,7 +67,7 @@ pub fn timing_table(
             writeln!(
                 t,
                 "| {} | {th} | {:.3} | {:.3} | {:.3} | {:.3} | {:.4} | {:.3} | {:.1}× | {same} |",
-                method_name(method),
+                method.as_str(),
                 m.graphs.as_secs_f64(),
                 m.wl.as_secs_f64(),
                 m.embedding.as_secs_f64(),
@@ -79,15 +79,6 @@ pub fn timing_table(
         }
     }
     Ok(t)
-}
-
-fn method_name(m: Method) -> &'static str {
-    match m {
-        Method::Cluster => "cluster",
-        Method::Paper => "paper",
-        Method::TopK => "topk",
-        Method::Random => "random",
-    }
 }
 
 /// Makespan-only costs (no preferences in force).
@@ -349,7 +340,7 @@ pub fn case_study(
             .map(|s| prefsched_plan::makespan(problem, s))
             .collect();
         let forced = Preferences::compile(problem, prefs, bound)?;
-        let costs = prefsched_session::plan_costs(problem, &plans, &forced, bound);
+        let costs = prefsched_session::plan_costs(problem, &plans, config.a, &forced, bound);
         let latent_c = Preferences::compile(problem, &latent, bound)?;
         let unseen_c = Preferences::compile(problem, &unseen, bound)?;
         let values = |p: &Preferences| -> Vec<Vec<i64>> {

@@ -13,7 +13,7 @@ use prefsched_cp::backend_for;
 use prefsched_model::Problem;
 use prefsched_plan::Limit;
 use prefsched_prefs::{OfflineTranslator, Preference};
-use prefsched_render::{scatter_svg, svg_gantt, ColorKey, ScatterSeries};
+use prefsched_render::{scatter_svg, svg_gantt, xml_escape as esc, ColorKey, ScatterSeries};
 use prefsched_select::{coverage, Coverage};
 use prefsched_session::{
     case_study, case_study_latent, Round, Session, Settings, Store, CASE_STUDY_SENTENCES,
@@ -244,13 +244,6 @@ fn summarise(
 /// "P1" of "P1 red early".
 fn short(origin: &str) -> &str {
     origin.split_whitespace().next().unwrap_or(origin)
-}
-
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 const STYLE: &str = "body{font-family:sans-serif;max-width:1250px;margin:2em auto;padding:0 1em;color:#222}

@@ -114,7 +114,7 @@ enum Command {
     },
 }
 
-fn parse_backend(s: &str) -> Result<BackendChoice, String> {
+pub(crate) fn parse_backend(s: &str) -> Result<BackendChoice, String> {
     s.parse()
 }
 
@@ -205,7 +205,7 @@ pub(crate) fn describe(p: &Problem) -> String {
 }
 
 /// Pick the colour feature: the one asked for (must exist) or the first one.
-fn color_feature(p: &Problem, asked: Option<String>) -> Result<Option<String>> {
+pub(crate) fn color_feature(p: &Problem, asked: Option<String>) -> Result<Option<String>> {
     let names = p.feature_names();
     match asked {
         Some(f) if names.contains(&f) => Ok(Some(f)),

@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use anyhow::Result;
 use prefsched_model::Problem;
 use prefsched_prefs::{
-    echo, preference_from_meaning, LlmTranslator, OfflineTranslator, Preference, Template,
-    Translator,
+    echo, preference_from_meaning, LlmConfig, LlmTranslator, OfflineTranslator, Preference,
+    Template, Translator,
 };
 
 use crate::{bad, output};
@@ -22,6 +22,21 @@ pub(crate) enum TranslatorChoice {
     /// A language model at an OpenAI-compatible endpoint (PREFSCHED_LLM_BASE_URL,
     /// PREFSCHED_LLM_MODEL, PREFSCHED_LLM_API_KEY or OPENAI_API_KEY).
     Llm,
+}
+
+impl TranslatorChoice {
+    /// The translator; for the language model also its configuration (from the environment).
+    pub(crate) fn build(self) -> Result<(Box<dyn Translator>, Option<LlmConfig>)> {
+        Ok(match self {
+            TranslatorChoice::Offline => (Box::new(OfflineTranslator), None),
+            TranslatorChoice::Llm => {
+                let t =
+                    LlmTranslator::from_env().map_err(|e| bad(format!("--translator llm: {e}")))?;
+                let config = t.config().clone();
+                (Box::new(t), Some(config))
+            }
+        })
+    }
 }
 
 /// The preference arguments shared by `solve`, `diverse` and `explain`.
@@ -68,14 +83,8 @@ pub(crate) fn gather(problem: &Problem, args: &PrefArgs) -> Result<Vec<Preferenc
     if args.prefer.is_empty() {
         return Ok(out);
     }
-    let (translator, asking): (Box<dyn Translator>, Option<String>) = match args.translator {
-        TranslatorChoice::Offline => (Box::new(OfflineTranslator), None),
-        TranslatorChoice::Llm => {
-            let t = LlmTranslator::from_env().map_err(|e| bad(format!("--translator llm: {e}")))?;
-            let asking = format!("asking {} at {}", t.config().model, t.config().base_url);
-            (Box::new(t), Some(asking))
-        }
-    };
+    let (translator, llm) = args.translator.build()?;
+    let asking = llm.map(|c| format!("asking {} at {}", c.model, c.base_url));
     for s in &args.prefer {
         let spinner = asking.as_deref().map(output::spinner);
         let t = translator.translate(problem, s);

@@ -6,11 +6,9 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use prefsched_model::{load_plans, Schedule};
-use prefsched_plan::{makespan, penalty_scale, ObjectiveTerms};
+use prefsched_plan::makespan;
 use prefsched_prefs::Preferences;
-use prefsched_select::{
-    end_sum, feature_order, members, select, Cost, Linkage, Method, SelectConfig,
-};
+use prefsched_select::{feature_order, members, select, Linkage, Method, SelectConfig};
 use serde_json::{json, Value};
 
 use crate::{bad, load, output, prefs_cmd};
@@ -80,14 +78,7 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
         eprintln!("I understood: {line}");
     }
     let terms = Preferences::compile(&p, &prefs, bound).map_err(|e| bad(e.to_string()))?;
-    let scale = penalty_scale(&p, bound);
-    let costs: Vec<Cost> = plans
-        .iter()
-        .map(|s| Cost {
-            cost: args.a * makespan(&p, s) + scale * terms.evaluate(&p, s),
-            tie: end_sum(&p, s),
-        })
-        .collect();
+    let costs = prefsched_session::plan_costs(&p, &plans, args.a, &terms, bound);
     let mut cfg = SelectConfig::new(args.features.clone());
     cfg.n = args.n;
     cfg.method = args.method;
@@ -100,7 +91,7 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
         "{} of {} plans by {}:",
         sel.chosen.len(),
         plans.len(),
-        args.method_name()
+        args.method.as_str()
     );
     for (k, c) in sel.chosen.iter().enumerate() {
         let group: Vec<usize> = match &groups {
@@ -143,7 +134,7 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
     if let Some(out) = &args.json {
         let doc = json!({
             "instance": p.name,
-            "method": args.method_name(),
+            "method": args.method.as_str(),
             "seed": args.seed,
             "features": args.features,
             "plans_in": plans.len(),
@@ -154,15 +145,4 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
         output::write_atomic(out, serde_json::to_string_pretty(&doc)?.as_bytes())?;
     }
     Ok(ExitCode::SUCCESS)
-}
-
-impl SelectArgs {
-    fn method_name(&self) -> &'static str {
-        match self.method {
-            Method::Cluster => "cluster",
-            Method::Paper => "paper",
-            Method::TopK => "topk",
-            Method::Random => "random",
-        }
-    }
 }

@@ -9,7 +9,7 @@ use prefsched_cp::BackendChoice;
 use prefsched_plan::Limit;
 use prefsched_web::{Server, WebConfig};
 
-use crate::{bad, parse_seconds};
+use crate::{bad, parse_backend, parse_seconds};
 
 /// Arguments of `prefsched serve`.
 #[derive(clap::Args)]
@@ -35,10 +35,6 @@ pub(crate) struct ServeArgs {
     /// Plans shown per round of new sessions.
     #[arg(long)]
     shown: Option<usize>,
-}
-
-fn parse_backend(s: &str) -> Result<BackendChoice, String> {
-    s.parse()
 }
 
 pub(crate) fn run(args: &ServeArgs) -> Result<ExitCode> {

@@ -13,14 +13,14 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use prefsched_cp::{backend_for, Backend, BackendChoice, StopToken};
 use prefsched_plan::Limit;
-use prefsched_prefs::{LlmTranslator, OfflineTranslator, Translator};
+use prefsched_prefs::Translator;
 use prefsched_render::{text_gantt, ColorKey, TextOptions};
 use prefsched_session::{
     Pending, Round, RoundEvent, Session, SessionError, SessionId, Settings, Store,
 };
 
 use crate::prefs_cmd::TranslatorChoice;
-use crate::{bad, describe, load, output, parse_seconds};
+use crate::{bad, describe, load, output, parse_backend, parse_seconds};
 
 /// How rounds run: the settings of a new session (or changes to a resumed one).
 #[derive(clap::Args, Clone, Debug, Default)]
@@ -48,10 +48,6 @@ pub(crate) struct RoundArgs {
     /// Random seed of the solver [default: 0].
     #[arg(long)]
     pub(crate) seed: Option<u64>,
-}
-
-pub(crate) fn parse_backend(s: &str) -> Result<BackendChoice, String> {
-    s.parse()
 }
 
 impl RoundArgs {
@@ -210,24 +206,9 @@ pub(crate) fn run(args: &SessionArgs) -> Result<ExitCode> {
     if let Some(note) = note {
         eprintln!("{note}");
     }
-    let (translator, translator_name): (Box<dyn Translator>, String) = match args.translator {
-        TranslatorChoice::Offline => (Box::new(OfflineTranslator), "offline".into()),
-        TranslatorChoice::Llm => {
-            let t = LlmTranslator::from_env().map_err(|e| bad(format!("--translator llm: {e}")))?;
-            let name = format!("llm:{}", t.config().model);
-            (Box::new(t), name)
-        }
-    };
-    let feature = match &args.color_by {
-        Some(f) if session.problem().feature_names().contains(f) => Some(f.clone()),
-        Some(f) => {
-            return Err(bad(format!(
-                "--color-by: the instance has no feature {f:?}; its features are: {}",
-                session.problem().feature_names().join(", ")
-            )))
-        }
-        None => session.problem().feature_names().into_iter().next(),
-    };
+    let (translator, llm) = args.translator.build()?;
+    let translator_name = llm.map_or_else(|| "offline".to_string(), |c| c.name());
+    let feature = crate::color_feature(session.problem(), args.color_by.clone())?;
     let color =
         !args.no_color && std::io::stdout().is_terminal() && std::env::var_os("NO_COLOR").is_none();
     install_ctrl_c();

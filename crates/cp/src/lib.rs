@@ -685,6 +685,17 @@ pub enum BackendChoice {
     Pumpkin,
 }
 
+impl BackendChoice {
+    /// The name `from_str` reads.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            BackendChoice::Auto => "auto",
+            BackendChoice::CpSat => "cpsat",
+            BackendChoice::Pumpkin => "pumpkin",
+        }
+    }
+}
+
 impl std::str::FromStr for BackendChoice {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {

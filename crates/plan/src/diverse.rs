@@ -72,7 +72,8 @@ impl Limit {
         }
     }
 
-    fn apply(self, params: &mut SolveParams) {
+    /// Set this limit on `params`.
+    pub fn apply(self, params: &mut SolveParams) {
         match self {
             Limit::Wall(d) => params.time_limit = Some(d),
             Limit::Deterministic(d) => params.deterministic_limit = Some(d),
@@ -148,6 +149,9 @@ pub struct DiverseConfig {
     pub climb_steps: usize,
     /// Stop: ends the current round, keeps everything found.
     pub stop: Option<StopToken>,
+    /// With preferences: the optimal makespan without them, when the caller has already
+    /// solved it (with the seed limit); the run then does not solve it again.
+    pub t_opt: Option<i64>,
 }
 
 impl Default for DiverseConfig {
@@ -166,6 +170,7 @@ impl Default for DiverseConfig {
             tie_break: TieBreak::None,
             climb_steps: 0,
             stop: None,
+            t_opt: None,
         }
     }
 }
@@ -345,15 +350,19 @@ pub fn diverse(
             (t, 1, sm, raw)
         }
         Some(t) => {
-            let mk = crate::solve_makespan(
-                problem,
-                backend,
-                &crate::MakespanOptions {
-                    params: params(config.seed_limit, 0),
-                    makespan_bound: None,
-                },
-            )?;
-            let t_opt = mk.schedule.map(|s| s.makespan);
+            let t_opt = match config.t_opt {
+                Some(known) => Some(known),
+                None => crate::solve_makespan(
+                    problem,
+                    backend,
+                    &crate::MakespanOptions {
+                        params: params(config.seed_limit, 0),
+                        makespan_bound: None,
+                    },
+                )?
+                .schedule
+                .map(|s| s.makespan),
+            };
             let bound = t_opt.map_or(0, |t| makespan_bound(config.alpha, t));
             let (mut sm, _, scale) =
                 crate::preferred::preference_model(problem, t, bound, config.a)?;

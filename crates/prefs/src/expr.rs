@@ -36,6 +36,33 @@ impl Expr {
         Expr::Sum(vec![a, Expr::Scale(-1, Box::new(b))])
     }
 
+    /// Nodes in the expression tree (a leaf counts 1).
+    pub fn size(&self) -> usize {
+        match self {
+            Expr::Const(_) | Expr::Start(_) | Expr::End(_) | Expr::Before(..) => 1,
+            Expr::Scale(_, e) | Expr::Abs(e) => 1 + e.size(),
+            Expr::Sum(es) | Expr::Max(es) | Expr::Min(es) => {
+                1 + es.iter().map(Expr::size).sum::<usize>()
+            }
+        }
+    }
+
+    /// Add the tasks the expression mentions to `out`.
+    pub fn tasks(&self, out: &mut std::collections::BTreeSet<usize>) {
+        match self {
+            Expr::Const(_) => {}
+            Expr::Start(i) | Expr::End(i) => {
+                out.insert(*i);
+            }
+            Expr::Before(i, j) => {
+                out.insert(*i);
+                out.insert(*j);
+            }
+            Expr::Scale(_, e) | Expr::Abs(e) => e.tasks(out),
+            Expr::Sum(es) | Expr::Max(es) | Expr::Min(es) => es.iter().for_each(|e| e.tasks(out)),
+        }
+    }
+
     /// `max(e, 0)`.
     pub fn positive_part(e: Expr) -> Expr {
         Expr::Max(vec![e, Expr::Const(0)])

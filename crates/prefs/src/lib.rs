@@ -107,6 +107,14 @@ pub struct Preference {
     pub origin: String,
 }
 
+impl Preference {
+    /// Whether it is a hard constraint (λ = 0 required): hard, and of a kind that can be met
+    /// fully ([`Template::can_be_hard`]); otherwise its w·λ counts in the objective.
+    pub fn enforced(&self) -> bool {
+        self.hard && self.template.can_be_hard()
+    }
+}
+
 /// A compiled preference: its penalty over the problem's tasks.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Compiled {
@@ -159,17 +167,6 @@ impl Preferences {
             .map(|c| c.penalty.evaluate(&self.durations, starts))
             .collect()
     }
-
-    /// Whether the kind can be required to be met fully (λ = 0).
-    fn can_be_hard(t: &Template) -> bool {
-        matches!(
-            t,
-            Template::Precede { .. }
-                | Template::Avoid { .. }
-                | Template::Deadline { .. }
-                | Template::Release { .. }
-        )
-    }
 }
 
 impl ObjectiveTerms for Preferences {
@@ -181,7 +178,7 @@ impl ObjectiveTerms for Preferences {
                 sm.model.add_linear(v, h.min, h.max);
             }
             let lambda = c.penalty.lower(sm);
-            if c.preference.hard && Preferences::can_be_hard(&c.preference.template) {
+            if c.preference.enforced() {
                 sm.model.add_linear(lambda, i64::MIN, 0);
             } else {
                 total = total + lambda * c.preference.weight;
@@ -195,9 +192,7 @@ impl ObjectiveTerms for Preferences {
             .items
             .iter()
             .zip(self.values(starts))
-            .filter(|(c, v)| {
-                *v > 0 && c.preference.hard && Preferences::can_be_hard(&c.preference.template)
-            })
+            .filter(|(c, v)| *v > 0 && c.preference.enforced())
             .map(|(c, v)| {
                 format!(
                     "{:?} (from {:?}) has penalty {v}, must be 0",
@@ -223,9 +218,7 @@ impl ObjectiveTerms for Preferences {
         self.items
             .iter()
             .zip(self.values(starts))
-            .filter(|(c, _)| {
-                !(c.preference.hard && Preferences::can_be_hard(&c.preference.template))
-            })
+            .filter(|(c, _)| !c.preference.enforced())
             .map(|(c, v)| c.preference.weight * v)
             .sum()
     }

@@ -235,8 +235,6 @@ pub struct SoftTerm {
     pub expr: Expr,
     /// Its weight (≥ 1).
     pub weight: i64,
-    /// The line of its `apply_constraint`.
-    pub line: usize,
 }
 
 /// What a script produced.
@@ -251,17 +249,19 @@ pub struct ScriptOutput {
 }
 
 impl ScriptOutput {
-    /// The script's penalty λ = Σ weight·expr over its soft terms (0 when it has none).
-    pub fn penalty(&self) -> Expr {
-        Expr::Sum(
+    /// The script's penalty λ = Σ weight·expr over its soft terms (0 when it has none), and its
+    /// hard constraints.
+    pub fn into_parts(self) -> (Expr, Vec<HardConstraint>) {
+        let penalty = Expr::Sum(
             self.soft
-                .iter()
+                .into_iter()
                 .map(|t| match t.weight {
-                    1 => t.expr.clone(),
-                    w => Expr::Scale(w, Box::new(t.expr.clone())),
+                    1 => t.expr,
+                    w => Expr::Scale(w, Box::new(t.expr)),
                 })
                 .collect(),
-        )
+        );
+        (penalty, self.hard)
     }
 }
 
@@ -325,12 +325,6 @@ fn run_here(
         Err(ctx) => ctx.state.replace(State::default()),
     };
     resolve(problem, horizon, state, limits)
-}
-
-/// A nominal horizon for checking a script before the run's bound is known: the sum of all
-/// durations (no plan without idle time is longer).
-pub fn nominal_horizon(problem: &Problem) -> i64 {
-    problem.tasks.iter().map(|t| t.duration).sum::<i64>().max(1)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -502,7 +496,7 @@ impl Ctx {
     }
 
     fn task_by_id(&self, id: &str) -> Fallible<TaskRef> {
-        match self.problem.tasks.iter().position(|t| t.id == id) {
+        match self.problem.task_index(id) {
             Some(i) => Ok(TaskRef(i)),
             None => fail(format!(
                 "no task {id:?} (the problem has {} tasks, e.g. {})",
@@ -1266,7 +1260,7 @@ fn convert(
             let e = resolved.get(id).cloned().flatten().ok_or_else(|| {
                 ScriptErrorKind::Runtime("a slack variable is used before it is bound".into())
             })?;
-            budget.take(expr_size(&e))?;
+            budget.take(e.size() as u64)?;
             e
         }
         Op::Sum => Expr::Sum(
@@ -1280,14 +1274,6 @@ fn convert(
         Op::Max => Expr::Max(all(budget)?),
         Op::Min => Expr::Min(all(budget)?),
     })
-}
-
-fn expr_size(e: &Expr) -> u64 {
-    match e {
-        Expr::Const(_) | Expr::Start(_) | Expr::End(_) | Expr::Before(..) => 1,
-        Expr::Scale(_, e) | Expr::Abs(e) => 1 + expr_size(e),
-        Expr::Sum(es) | Expr::Max(es) | Expr::Min(es) => 1 + es.iter().map(expr_size).sum::<u64>(),
-    }
 }
 
 fn expr_depth(e: &Expr) -> u32 {
@@ -1380,23 +1366,6 @@ fn check_depth(e: &Expr, line: usize) -> Result<(), ScriptError> {
         ));
     }
     Ok(())
-}
-
-fn collect_tasks(e: &Expr, out: &mut std::collections::BTreeSet<usize>) {
-    match e {
-        Expr::Const(_) => {}
-        Expr::Start(i) | Expr::End(i) => {
-            out.insert(*i);
-        }
-        Expr::Before(i, j) => {
-            out.insert(*i);
-            out.insert(*j);
-        }
-        Expr::Scale(_, e) | Expr::Abs(e) => collect_tasks(e, out),
-        Expr::Sum(es) | Expr::Max(es) | Expr::Min(es) => {
-            es.iter().for_each(|e| collect_tasks(e, out))
-        }
-    }
 }
 
 /// Slack variables replaced by their bindings (in dependency order), then every term and
@@ -1514,6 +1483,8 @@ fn resolve(
         ));
     }
     let mut soft = Vec::new();
+    // The most all soft terms together can reach.
+    let mut sum: i128 = 0;
     for (e, weight, line) in &state.soft {
         let expr = convert(e, &resolved, &mut budget).map_err(err(*line))?;
         check_depth(&expr, *line)?;
@@ -1527,10 +1498,10 @@ fn resolve(
                 )),
             ));
         }
+        sum += w * lo.abs().max(hi.abs());
         soft.push(SoftTerm {
             expr,
             weight: *weight,
-            line: *line,
         });
     }
     for (c, line) in &state.hard {
@@ -1553,13 +1524,6 @@ fn resolve(
             origin: format!("line {line}: {}", describe_cmp(c.cmp)),
         });
     }
-    let sum: i128 = soft
-        .iter()
-        .map(|t| {
-            let (lo, hi) = range(&t.expr, &durations, horizon);
-            i128::from(t.weight) * lo.abs().max(hi.abs())
-        })
-        .sum();
     if sum > MAX_MAGNITUDE {
         return Err(ScriptError {
             line: None,
@@ -1570,8 +1534,8 @@ fn resolve(
         });
     }
     let mut tasks = std::collections::BTreeSet::new();
-    soft.iter().for_each(|t| collect_tasks(&t.expr, &mut tasks));
-    hard.iter().for_each(|h| collect_tasks(&h.expr, &mut tasks));
+    soft.iter().for_each(|t| t.expr.tasks(&mut tasks));
+    hard.iter().for_each(|h| h.expr.tasks(&mut tasks));
     Ok(ScriptOutput {
         soft,
         hard,

@@ -133,6 +133,19 @@ pub enum Template {
 }
 
 impl Template {
+    /// Whether the kind can be required to be met fully (λ = 0): precede, avoid, deadline and
+    /// release; early, late and group always have some cost, and a script states its own hard
+    /// constraints.
+    pub fn can_be_hard(&self) -> bool {
+        matches!(
+            self,
+            Template::Precede { .. }
+                | Template::Avoid { .. }
+                | Template::Deadline { .. }
+                | Template::Release { .. }
+        )
+    }
+
     /// The penalty expression over `problem`'s tasks and the hard constraints that come with it
     /// (only scripts have any); `horizon` is H of [`Template::Late`] and a script's `horizon()`.
     pub fn compile(
@@ -141,17 +154,18 @@ impl Template {
         horizon: i64,
     ) -> Result<(Expr, Vec<HardConstraint>), PrefError> {
         if let Template::Script { source, .. } = self {
-            let out = run_script(problem, source, horizon, &ScriptLimits::default())?;
-            return Ok((out.penalty(), out.hard));
+            return Ok(
+                run_script(problem, source, horizon, &ScriptLimits::default())?.into_parts(),
+            );
         }
         Ok((self.penalty(problem, horizon)?, Vec::new()))
     }
 
-    /// The penalty expression over `problem`'s tasks; `horizon` is H of [`Template::Late`]. For a
-    /// script, its soft terms only ([`Template::compile`] gives its hard constraints too).
-    pub fn penalty(&self, problem: &Problem, horizon: i64) -> Result<Expr, PrefError> {
+    /// The penalty expression of a template other than a script (scripts come with hard
+    /// constraints: [`Template::compile`]); `horizon` is H of [`Template::Late`].
+    fn penalty(&self, problem: &Problem, horizon: i64) -> Result<Expr, PrefError> {
         Ok(match self {
-            Template::Script { .. } => self.compile(problem, horizon)?.0,
+            Template::Script { .. } => unreachable!("Template::compile runs scripts"),
             Template::Precede { before, after } => {
                 let (a, b) = (before.resolve(problem)?, after.resolve(problem)?);
                 let mut terms = Vec::new();

@@ -235,11 +235,20 @@ fn nice_step(span: i64, ticks: usize) -> i64 {
     step as i64
 }
 
-fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
+/// Escape text for XML/HTML element content and quoted attribute values.
+pub fn xml_escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            _ => out.push(c),
+        }
+    }
+    out
 }
 
 /// The opening of an SVG document: size, white background, a bold title at (`left`, 20).
@@ -261,9 +270,22 @@ fn svg_start(width: f64, height: f64, left: f64, title: &str) -> String {
 /// An SVG Gantt chart: one lane per agent, a rectangle per task coloured by the key (a
 /// `<title>` on each shows id, agent, times and features on hover), a time axis and a legend.
 pub fn svg_gantt(problem: &Problem, schedule: &Schedule, key: &ColorKey, title: &str) -> String {
+    svg_gantt_to(problem, schedule, key, title, schedule.makespan)
+}
+
+/// [`svg_gantt`] with the time axis running to `end` (at least the makespan), so that charts of
+/// several plans can share one scale.
+pub fn svg_gantt_to(
+    problem: &Problem,
+    schedule: &Schedule,
+    key: &ColorKey,
+    title: &str,
+    end: i64,
+) -> String {
+    let end = end.max(schedule.makespan);
     let (left, top, lane_h, plot_w) = (90.0, 40.0, 34.0, 900.0);
     let lanes = problem.agents.len().max(1) as f64;
-    let span = schedule.makespan.max(1) as f64;
+    let span = end.max(1) as f64;
     let x = |t: i64| left + t as f64 / span * plot_w;
     let legend_y = top + lanes * lane_h + 40.0;
     let height = legend_y + 30.0;
@@ -329,9 +351,9 @@ pub fn svg_gantt(problem: &Problem, schedule: &Schedule, key: &ColorKey, title: 
         r##"<line x1="{left}" y1="{axis_y}" x2="{}" y2="{axis_y}" stroke="#333"/>"##,
         left + plot_w
     );
-    let step = nice_step(schedule.makespan.max(1), 10);
+    let step = nice_step(end.max(1), 10);
     let mut t = 0;
-    while t <= schedule.makespan {
+    while t <= end {
         let _ = writeln!(
             s,
             r##"<line x1="{0:.2}" y1="{axis_y}" x2="{0:.2}" y2="{1}" stroke="#333"/><text x="{0:.2}" y="{2}" text-anchor="middle">{3}</text>"##,

@@ -593,27 +593,39 @@ fn train(
         dv.iter_mut()
             .for_each(|x| *x = (rng.next_f32() * 2.0 - 1.0) / dim as f32);
     }
-    if vocab.len() == 0 {
-        return Ok(docvecs.chunks(dim).map(<[f32]>::to_vec).collect());
-    }
-    let mut syn1 = Aligned::zeroed(vocab.len() * dim);
-    let batch = cfg.shards * cfg.batch_docs;
-    let trainer = Trainer {
-        vocab: &vocab,
-        cfg,
-        docs: n,
-        kernel,
-    };
-    if cfg.shards == 1 {
-        let mut rows = Direct(&mut syn1);
-        let mut scratch = Scratch::new(dim);
-        for epoch in 0..cfg.epochs {
-            for (d, dv) in docvecs.chunks_mut(dim).enumerate() {
-                trainer.train(epoch, d, dv, &mut rows, &mut scratch);
+    if vocab.len() > 0 {
+        let mut syn1 = Aligned::zeroed(vocab.len() * dim);
+        let trainer = Trainer {
+            vocab: &vocab,
+            cfg,
+            kernel,
+        };
+        if cfg.shards == 1 {
+            let mut rows = Direct(&mut syn1);
+            let mut scratch = Scratch::new(dim);
+            for epoch in 0..cfg.epochs {
+                for (d, dv) in docvecs.chunks_mut(dim).enumerate() {
+                    trainer.train(epoch, d, dv, &mut rows, &mut scratch);
+                }
             }
+        } else {
+            train_sharded(&trainer, &mut docvecs, &mut syn1)?;
         }
-        return Ok(docvecs.chunks(dim).map(<[f32]>::to_vec).collect());
     }
+    Ok(docvecs.chunks(dim).map(<[f32]>::to_vec).collect())
+}
+
+/// The epochs of `shards > 1`: batches of `shards × batch_docs` documents, the shards of a
+/// batch in parallel against the output weights of the batch start, each in an [`Overlay`],
+/// their changes added back in shard order.
+fn train_sharded(
+    trainer: &Trainer,
+    docvecs: &mut [f32],
+    syn1: &mut [f32],
+) -> Result<(), SelectError> {
+    let cfg = trainer.cfg;
+    let dim = cfg.dimensions;
+    let batch = cfg.shards * cfg.batch_docs;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(cfg.threads)
         .build()
@@ -622,7 +634,7 @@ fn train(
         for epoch in 0..cfg.epochs {
             for (b, vecs) in docvecs.chunks_mut(batch * dim).enumerate() {
                 let first = b * batch;
-                let syn1_ref = &syn1;
+                let syn1_ref = &*syn1;
                 let deltas: Vec<(Vec<u32>, Vec<f32>)> = vecs
                     .par_chunks_mut(cfg.batch_docs * dim)
                     .enumerate()
@@ -647,7 +659,7 @@ fn train(
             }
         }
     });
-    Ok(docvecs.chunks(dim).map(<[f32]>::to_vec).collect())
+    Ok(())
 }
 
 /// The instruction set the training step is built for. All give the same bits: the same
@@ -707,8 +719,6 @@ impl Kernel {
 struct Trainer<'a> {
     vocab: &'a Vocab,
     cfg: &'a Doc2VecConfig,
-    /// Documents per epoch.
-    docs: usize,
     /// Checked available when the trainer is made.
     kernel: Kernel,
 }
@@ -903,7 +913,8 @@ impl Trainer<'_> {
     #[inline(always)]
     fn alpha(&self, epoch: usize, d: usize) -> f32 {
         let cfg = self.cfg;
-        let progress = (epoch * self.docs + d) as f32 / (cfg.epochs * self.docs).max(1) as f32;
+        let docs = self.vocab.docs.len();
+        let progress = (epoch * docs + d) as f32 / (cfg.epochs * docs).max(1) as f32;
         cfg.alpha - (cfg.alpha - cfg.min_alpha) * progress
     }
 
@@ -1159,7 +1170,6 @@ mod tests {
         let trainer = Trainer {
             vocab: &vocab,
             cfg: &cfg,
-            docs: docs.len(),
             kernel: Kernel::Portable,
         };
         let mut syn1 = vec![0f32; vocab.len()];

@@ -34,6 +34,22 @@ impl ScheduleGraph {
     }
 }
 
+/// Each task's value of feature `f` as text: its own feature of that name, else, for
+/// [`AGENT_FEATURE`] when no task has a feature of that name, its agent's id; None where the
+/// task has neither.
+pub(crate) fn feature_values(problem: &Problem, f: &str) -> Vec<Option<String>> {
+    let agent = f == AGENT_FEATURE && !problem.feature_names().iter().any(|k| k == f);
+    problem
+        .tasks
+        .iter()
+        .map(|t| match t.features.get(f) {
+            Some(v) => Some(v.to_string()),
+            None if agent => Some(problem.agents[t.agent].id.clone()),
+            None => None,
+        })
+        .collect()
+}
+
 /// The node labels of `problem`'s tasks for these features of interest; an unknown feature is
 /// an error naming the known ones.
 pub fn node_labels(problem: &Problem, features: &[String]) -> Result<Vec<String>, SelectError> {
@@ -48,19 +64,15 @@ pub fn node_labels(problem: &Problem, features: &[String]) -> Result<Vec<String>
             });
         }
     }
-    Ok(problem
-        .tasks
+    let values: Vec<Vec<Option<String>>> = features
         .iter()
-        .map(|t| {
-            features
+        .map(|f| feature_values(problem, f))
+        .collect();
+    Ok((0..problem.tasks.len())
+        .map(|i| {
+            values
                 .iter()
-                .map(|f| match t.features.get(f) {
-                    Some(v) => v.to_string(),
-                    None if f == AGENT_FEATURE && !known.contains(f) => {
-                        problem.agents[t.agent].id.clone()
-                    }
-                    None => "-".to_string(),
-                })
+                .map(|v| v[i].as_deref().unwrap_or("-"))
                 .collect::<Vec<_>>()
                 .join("/")
         })

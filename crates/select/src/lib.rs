@@ -66,6 +66,18 @@ pub enum Method {
     Random,
 }
 
+impl Method {
+    /// The name [`Method::from_str`] reads.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Method::Cluster => "cluster",
+            Method::Paper => "paper",
+            Method::TopK => "topk",
+            Method::Random => "random",
+        }
+    }
+}
+
 impl FromStr for Method {
     type Err = SelectError;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
@@ -377,25 +389,23 @@ pub fn feature_order(
 ) -> String {
     let mut parts = Vec::new();
     for f in features {
-        let mut sums: BTreeMap<String, (i64, i64)> = BTreeMap::new();
+        let mut sums: BTreeMap<&str, (i64, i64)> = BTreeMap::new();
+        let values = graph::feature_values(problem, f);
         for &p in group {
-            for (i, t) in problem.tasks.iter().enumerate() {
-                let v = match t.features.get(f) {
-                    Some(v) => v.to_string(),
-                    None if f == AGENT_FEATURE => problem.agents[t.agent].id.clone(),
-                    None => continue,
-                };
-                let e = sums.entry(v).or_default();
-                e.0 += plans[p][i];
-                e.1 += 1;
+            for (i, v) in values.iter().enumerate() {
+                if let Some(v) = v {
+                    let e = sums.entry(v.as_str()).or_default();
+                    e.0 += plans[p][i];
+                    e.1 += 1;
+                }
             }
         }
-        let mut vals: Vec<(f64, String)> = sums
+        let mut vals: Vec<(f64, &str)> = sums
             .into_iter()
             .map(|(v, (s, c))| (s as f64 / c as f64, v))
             .collect();
-        vals.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
-        let names: Vec<String> = vals.into_iter().map(|(_, v)| v).collect();
+        vals.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(b.1)));
+        let names: Vec<&str> = vals.into_iter().map(|(_, v)| v).collect();
         parts.push(format!("{f}: {}", names.join(" < ")));
     }
     parts.join("; ")
@@ -428,13 +438,10 @@ pub fn timing_profile(problem: &Problem, plans: &[Vec<i64>], features: &[String]
     let mut groups: Vec<Vec<usize>> = Vec::new();
     for f in features {
         let mut by_value: BTreeMap<String, Vec<usize>> = BTreeMap::new();
-        for (i, t) in problem.tasks.iter().enumerate() {
-            let v = match t.features.get(f) {
-                Some(v) => v.to_string(),
-                None if f == AGENT_FEATURE => problem.agents[t.agent].id.clone(),
-                None => continue,
-            };
-            by_value.entry(v).or_default().push(i);
+        for (i, v) in graph::feature_values(problem, f).into_iter().enumerate() {
+            if let Some(v) = v {
+                by_value.entry(v).or_default().push(i);
+            }
         }
         groups.extend(by_value.into_values());
     }

@@ -8,7 +8,7 @@ use prefsched_cp::{Backend, SolveParams, StopToken};
 use prefsched_model::{Problem, Schedule};
 use prefsched_plan::{
     diverse, makespan, makespan_bound, penalty_scale, solve_makespan, DiverseConfig,
-    DiverseOutcome, Limit, MakespanOptions, ObjectiveTerms, PlanError, Progress,
+    DiverseOutcome, MakespanOptions, ObjectiveTerms, PlanError, Progress,
 };
 use prefsched_prefs::{meaning_of, preference_from_meaning, Preference, Preferences};
 use prefsched_select::{coverage, end_sum, feature_order, members, select, Cost};
@@ -374,9 +374,10 @@ impl Round {
 /// Algorithm 1 with preferences, as sessions and the bench run it. Without preferences, the
 /// paper's run. With preferences, the makespan bound comes from the optimal makespan without
 /// them, and `late` needs that bound as its horizon H before the preferences can be compiled:
-/// the makespan is solved first (the same solve, with the same parameters, as the seed solve
-/// inside [`diverse`], so both agree), then the run with the compiled preferences. Returns the
-/// outcome and the preferences compiled with its bound.
+/// the makespan is solved first (with the seed limit), then the run with the compiled
+/// preferences and that makespan ([`DiverseConfig::t_opt`], so the run does not solve it again
+/// and its bound is the one the preferences were compiled with). Returns the outcome and the
+/// preferences compiled with its bound.
 pub fn diverse_with_preferences(
     problem: &Problem,
     backend: &dyn Backend,
@@ -396,10 +397,7 @@ pub fn diverse_with_preferences(
         stop: config.stop.clone(),
         ..SolveParams::default()
     };
-    match config.seed_limit {
-        Limit::Wall(d) => params.time_limit = Some(d),
-        Limit::Deterministic(d) => params.deterministic_limit = Some(d),
-    }
+    config.seed_limit.apply(&mut params);
     let mk = solve_makespan(
         problem,
         backend,
@@ -413,28 +411,28 @@ pub fn diverse_with_preferences(
         .map(|s| s.makespan)
         .ok_or(PlanError::NoPlan { status: mk.status })?;
     let compiled = Preferences::compile(problem, prefs, makespan_bound(config.alpha, t))?;
+    let config = DiverseConfig {
+        t_opt: Some(t),
+        ..config.clone()
+    };
     let out = diverse(
         problem,
         backend,
-        config,
+        &config,
         Some(&compiled as &dyn ObjectiveTerms),
         progress,
     )?;
-    // The run's own seed solve should agree; if a wall-clock limit made it differ, compile
-    // again with the run's bound so that H is the bound every plan keeps.
-    let compiled = if out.bound == makespan_bound(config.alpha, t) {
-        compiled
-    } else {
-        Preferences::compile(problem, prefs, out.bound)?
-    };
+    debug_assert_eq!(out.bound, makespan_bound(config.alpha, t));
     Ok((out, compiled))
 }
 
-/// The cost of each plan, for ranking (top-k, the representative): makespan + W·Σ w·λ of
-/// `compiled`, W = [`penalty_scale`] for `bound`; ties broken by the sum of end times.
+/// The cost of each plan, for ranking (top-k, the representative): A·makespan + W·Σ w·λ of
+/// `compiled` (the objective of Algorithm 1 without its diversity term), W = [`penalty_scale`]
+/// for `bound`; ties broken by the sum of end times.
 pub fn plan_costs(
     problem: &Problem,
     plans: &[Vec<i64>],
+    a: i64,
     compiled: &Preferences,
     bound: i64,
 ) -> Vec<Cost> {
@@ -442,7 +440,7 @@ pub fn plan_costs(
     plans
         .iter()
         .map(|s| Cost {
-            cost: makespan(problem, s) + scale * compiled.evaluate(problem, s),
+            cost: a * makespan(problem, s) + scale * compiled.evaluate(problem, s),
             tie: end_sum(problem, s),
         })
         .collect()
@@ -492,28 +490,25 @@ pub fn compute_round(
         other => other?,
     };
     let solve_seconds = started.elapsed().as_secs_f64();
+    // Plans by their start times (Π_all is distinct and holds Π_b; the index keeps it so).
     let mut plans: Vec<Vec<i64>> = Vec::with_capacity(out.all.len());
     let mut found_in = Vec::with_capacity(out.all.len());
-    let mut at: HashMap<Vec<i64>, usize> = HashMap::new();
-    for p in &out.all {
-        at.entry(p.starts.clone()).or_insert_with(|| {
-            plans.push(p.starts.clone());
-            found_in.push(p.round);
-            plans.len() - 1
-        });
-    }
+    let mut at: HashMap<&[i64], usize> = HashMap::new();
     let mut best = Vec::with_capacity(out.best.len());
-    for p in &out.best {
-        let i = *at.entry(p.starts.clone()).or_insert_with(|| {
+    let all = out.all.iter().map(|p| (p, false));
+    for (p, in_best) in all.chain(out.best.iter().map(|p| (p, true))) {
+        let i = *at.entry(p.starts.as_slice()).or_insert_with(|| {
             plans.push(p.starts.clone());
             found_in.push(p.round);
             plans.len() - 1
         });
-        best.push(i);
+        if in_best {
+            best.push(i);
+        }
     }
     progress(RoundEvent::Selecting { plans: plans.len() });
     let t = Instant::now();
-    let costs = plan_costs(problem, &plans, &compiled, out.bound);
+    let costs = plan_costs(problem, &plans, settings.a, &compiled, out.bound);
     let selection = select(problem, &plans, &costs, &settings.select_config())?;
     let groups = selection.assignment.as_deref().map(members);
     let values: Vec<Vec<i64>> = plans.iter().map(|s| compiled.values(s)).collect();

@@ -4,7 +4,7 @@ use std::collections::BTreeSet;
 
 use prefsched_cp::{Backend, StopToken};
 use prefsched_model::{Problem, Schedule};
-use prefsched_prefs::{echo, meaning_of, preference_from_meaning, Expr, Preference, Translator};
+use prefsched_prefs::{echo, meaning_of, preference_from_meaning, Preference, Translator};
 use rusqlite::{params, OptionalExtension, Transaction};
 use serde_json::{json, Value};
 
@@ -271,26 +271,6 @@ pub struct Session {
     pub(crate) history: Vec<Event>,
 }
 
-/// The tasks an expression involves, and its size.
-fn expr_facts(e: &Expr, tasks: &mut BTreeSet<usize>) -> usize {
-    match e {
-        Expr::Const(_) => 1,
-        Expr::Start(i) | Expr::End(i) => {
-            tasks.insert(*i);
-            1
-        }
-        Expr::Before(i, j) => {
-            tasks.insert(*i);
-            tasks.insert(*j);
-            1
-        }
-        Expr::Scale(_, e) | Expr::Abs(e) => 1 + expr_facts(e, tasks),
-        Expr::Sum(es) | Expr::Max(es) | Expr::Min(es) => {
-            1 + es.iter().map(|e| expr_facts(e, tasks)).sum::<usize>()
-        }
-    }
-}
-
 fn next_idx(tx: &Transaction, table: &str, id: SessionId) -> Result<usize, SessionError> {
     let n: i64 = tx.query_row(
         &format!("SELECT COALESCE(MAX(idx) + 1, 0) FROM {table} WHERE session_id = ?1"),
@@ -448,10 +428,11 @@ impl Session {
             .map_or_else(|| self.problem.horizon(), |r| r.bound);
         let (penalty, hard) = p.template.compile(&self.problem, horizon)?;
         let mut tasks = BTreeSet::new();
-        let size = expr_facts(&penalty, &mut tasks);
+        penalty.tasks(&mut tasks);
         for h in &hard {
-            expr_facts(&h.expr, &mut tasks);
+            h.expr.tasks(&mut tasks);
         }
+        let size = penalty.size();
         Ok(Stated {
             preference: p,
             meaning,

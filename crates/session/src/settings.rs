@@ -64,25 +64,6 @@ impl Default for Settings {
     }
 }
 
-/// Name of a backend choice, as [`BackendChoice::from_str`] reads it.
-pub(crate) fn backend_name(b: BackendChoice) -> &'static str {
-    match b {
-        BackendChoice::Auto => "auto",
-        BackendChoice::CpSat => "cpsat",
-        BackendChoice::Pumpkin => "pumpkin",
-    }
-}
-
-/// Name of a selection method, as [`Method::from_str`] reads it.
-pub(crate) fn method_name(m: Method) -> &'static str {
-    match m {
-        Method::Cluster => "cluster",
-        Method::Paper => "paper",
-        Method::TopK => "topk",
-        Method::Random => "random",
-    }
-}
-
 fn limit_json(l: Limit) -> Value {
     match l {
         Limit::Deterministic(d) => json!({ "deterministic": d }),
@@ -191,9 +172,9 @@ impl Settings {
             "seed_limit": limit_json(self.seed_limit),
             "workers": self.workers,
             "seed": self.seed,
-            "backend": backend_name(self.backend),
+            "backend": self.backend.as_str(),
             "shown": self.shown,
-            "method": method_name(self.method),
+            "method": self.method.as_str(),
             "select_seed": self.select_seed,
             "features": self.features,
         })

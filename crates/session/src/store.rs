@@ -397,34 +397,18 @@ impl Store {
     /// Every session, newest first.
     pub fn list(&self) -> Result<Vec<SessionInfo>, SessionError> {
         self.with(|conn| {
-            let mut st = conn.prepare(
-                "SELECT s.id, s.name, s.created_at, s.updated_at, s.chosen_round, s.chosen_plan,
-                        s.chosen_at,
-                        (SELECT COUNT(*) FROM rounds r WHERE r.session_id = s.id),
-                        (SELECT COUNT(*) FROM preferences p WHERE p.session_id = s.id
-                            AND p.active = 1)
-                 FROM sessions s ORDER BY s.id DESC",
-            )?;
-            let rows = st.query_map([], |r| {
-                let chosen = match (r.get::<_, Option<i64>>(4)?, r.get::<_, Option<i64>>(5)?) {
-                    (Some(round), Some(plan)) => Some(Choice {
-                        round: round as usize,
-                        plan: plan as usize,
-                        at: r.get::<_, Option<i64>>(6)?.unwrap_or(0),
-                    }),
-                    _ => None,
-                };
-                Ok(SessionInfo {
-                    id: SessionId(r.get(0)?),
-                    name: r.get(1)?,
-                    created_at: r.get(2)?,
-                    updated_at: r.get(3)?,
-                    chosen,
-                    rounds: r.get::<_, i64>(7)? as usize,
-                    active_preferences: r.get::<_, i64>(8)? as usize,
-                })
-            })?;
+            let mut st = conn.prepare(&format!("{INFO_SELECT} ORDER BY s.id DESC"))?;
+            let rows = st.query_map([], info_row)?;
             Ok(rows.collect::<Result<Vec<_>, _>>()?)
+        })
+    }
+
+    /// One session's summary, without loading it (cheap enough to poll).
+    pub fn info(&self, id: SessionId) -> Result<SessionInfo, SessionError> {
+        self.with(|conn| {
+            conn.query_row(&format!("{INFO_SELECT} WHERE s.id = ?1"), [id.0], info_row)
+                .optional()?
+                .ok_or(SessionError::UnknownSession(id))
         })
     }
 
@@ -620,4 +604,31 @@ impl Store {
             })
         })
     }
+}
+
+/// The columns of a [`SessionInfo`] ([`info_row`] reads them).
+const INFO_SELECT: &str = "SELECT s.id, s.name, s.created_at, s.updated_at, s.chosen_round,
+        s.chosen_plan, s.chosen_at,
+        (SELECT COUNT(*) FROM rounds r WHERE r.session_id = s.id),
+        (SELECT COUNT(*) FROM preferences p WHERE p.session_id = s.id AND p.active = 1)
+    FROM sessions s";
+
+fn info_row(r: &rusqlite::Row) -> rusqlite::Result<SessionInfo> {
+    let chosen = match (r.get::<_, Option<i64>>(4)?, r.get::<_, Option<i64>>(5)?) {
+        (Some(round), Some(plan)) => Some(Choice {
+            round: round as usize,
+            plan: plan as usize,
+            at: r.get::<_, Option<i64>>(6)?.unwrap_or(0),
+        }),
+        _ => None,
+    };
+    Ok(SessionInfo {
+        id: SessionId(r.get(0)?),
+        name: r.get(1)?,
+        created_at: r.get(2)?,
+        updated_at: r.get(3)?,
+        chosen,
+        rounds: r.get::<_, i64>(7)? as usize,
+        active_preferences: r.get::<_, i64>(8)? as usize,
+    })
 }

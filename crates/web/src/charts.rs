@@ -4,7 +4,7 @@
 use std::collections::BTreeSet;
 
 use prefsched_model::{Problem, Schedule};
-use prefsched_render::{scatter_svg, svg_gantt, ColorKey, ScatterSeries};
+use prefsched_render::{scatter_svg, svg_gantt_to, ColorKey, ScatterSeries};
 
 /// A quantity of a plan that the scatter can put on an axis.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -139,10 +139,13 @@ pub(crate) fn gantt(
     title: &str,
     span: i64,
 ) -> String {
-    let mut schedule = Schedule::from_starts(problem, starts);
-    // svg_gantt draws the axis to the stated makespan; the title carries the real one.
-    schedule.makespan = schedule.makespan.max(span);
-    svg_gantt(problem, &schedule, key, title)
+    svg_gantt_to(
+        problem,
+        &Schedule::from_starts(problem, starts),
+        key,
+        title,
+        span,
+    )
 }
 
 /// One plan for the scatter: its start times and penalties.

@@ -10,21 +10,8 @@ const STYLE: &str = include_str!("../assets/style.css");
 /// The one script: round progress polling and cancel (the pages work without it).
 pub(crate) const SCRIPT: &str = include_str!("../assets/app.js");
 
-/// Escape text for HTML element content and double-quoted attribute values.
-pub(crate) fn esc(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&#39;"),
-            _ => out.push(c),
-        }
-    }
-    out
-}
+/// Escape text for HTML element content and quoted attribute values.
+pub(crate) use prefsched_render::xml_escape as esc;
 
 /// A whole page: title, the top bar, an optional notice (an error or a confirmation), the body.
 pub(crate) fn page(title: &str, notice: Option<&Notice>, body: &str) -> String {

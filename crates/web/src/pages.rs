@@ -5,7 +5,6 @@
 use std::fmt::Write as _;
 
 use prefsched_model::Problem;
-use prefsched_prefs::Template;
 use prefsched_render::ColorKey;
 use prefsched_session::{Round, Session, SessionInfo, Verdict};
 
@@ -154,7 +153,8 @@ fn plan_card(
     let mut weighted = 0i64;
     for (k, p) in round.preferences.iter().enumerate() {
         let lambda = penalties.get(k).copied().unwrap_or(0);
-        let hard = p.preference.hard;
+        // As the objective counts it (a "hard" early/late/group still costs w·λ).
+        let hard = p.preference.enforced();
         let w = p.preference.weight;
         if !hard {
             weighted = weighted.saturating_add(w.saturating_mul(lambda));
@@ -269,13 +269,7 @@ fn preference_box(session: &Session, sentence: &str, running: bool, llm: bool) -
     } else {
         s.push_str(r#"<h3>In force for the next round</h3><ul id="prefs">"#);
         for e in active {
-            let can_be_hard = matches!(
-                e.preference.template,
-                Template::Precede { .. }
-                    | Template::Avoid { .. }
-                    | Template::Deadline { .. }
-                    | Template::Release { .. }
-            );
+            let can_be_hard = e.preference.template.can_be_hard();
             let _ = write!(
                 s,
                 r#"<li data-pref="{n}"><span class="tag{}">{}</span> {} <span class="muted">— “{}”</span>

@@ -417,8 +417,7 @@ async fn say(State(st): State<AppState>, Path(id): Path<String>, form: FormBody)
             let config = config
                 .map_err(|e| Failure::Bad(format!("the language model is not available: {e}")))?;
             let t = LlmTranslator::new(config);
-            let name = format!("llm:{}", t.config().model);
-            s.say(&text, &t, &name)?;
+            s.say(&text, &t, &t.config().name())?;
         } else {
             s.say(&text, &OfflineTranslator, "offline")?;
         }
@@ -549,8 +548,8 @@ async fn status(State(st): State<AppState>, Path(id): Path<String>) -> Response 
     let failure = st.jobs.peek_failure(id.0);
     let store = st.store.clone();
     let counts = blocking(move || {
-        let s = store.load(id)?;
-        Ok((s.rounds().len(), s.active().count(), s.chosen().is_some()))
+        let s = store.info(id)?;
+        Ok((s.rounds, s.active_preferences, s.chosen.is_some()))
     })
     .await;
     match counts {

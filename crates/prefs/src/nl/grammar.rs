@@ -870,10 +870,6 @@ impl Reader<'_> {
                 "both hard (\"{h}\") and soft (\"{s}\"): say one of them"
             )));
         }
-        let can_be_hard = matches!(
-            kind,
-            Kind::Precede | Kind::Avoid | Kind::Deadline | Kind::Release
-        );
         let weight = modality
             .weight
             .or(modality.strength.as_ref().map(|(w, _)| *w))
@@ -884,9 +880,9 @@ impl Reader<'_> {
         Ok(templates
             .into_iter()
             .map(|template| Preference {
+                hard: modality.hard.is_some() && template.can_be_hard(),
                 template,
                 weight,
-                hard: modality.hard.is_some() && can_be_hard,
                 origin: self.sentence.trim().to_string(),
             })
             .collect())

@@ -34,7 +34,7 @@ use std::time::Duration;
 use prefsched_model::{AgentKind, FeatureValue, Problem};
 use serde_json::{json, Map, Value};
 
-use super::{echo, preference_from_meaning, printable, TranslateError, Translation, Translator};
+use super::{preference_and_echo, printable, TranslateError, Translation, Translator};
 use crate::Preference;
 
 /// Why the LLM translator could not answer.
@@ -139,6 +139,11 @@ impl std::fmt::Debug for LlmConfig {
 const OPENAI: &str = "https://api.openai.com/v1";
 
 impl LlmConfig {
+    /// The name sessions record a translator with this configuration by: `llm:` and the model.
+    pub fn name(&self) -> String {
+        format!("llm:{}", self.model)
+    }
+
     /// A configuration with the defaults (60 s, 1 MiB, structured output).
     pub fn new(base_url: &str, model: &str, api_key: Option<String>) -> LlmConfig {
         LlmConfig {
@@ -408,11 +413,8 @@ impl Translator for LlmTranslator {
                 read_answer(problem, &sentence, &answer)
             };
             match read {
-                Ok(Answer::Preferences(preferences)) => {
-                    let echo = preferences
-                        .iter()
-                        .map(|p| echo(problem, p))
-                        .collect::<Result<Vec<_>, _>>()?;
+                Ok(Answer::Preferences(read)) => {
+                    let (preferences, echo) = read.into_iter().unzip();
                     return Ok(Translation { preferences, echo });
                 }
                 Ok(Answer::NotUnderstood(reason)) => {
@@ -441,7 +443,8 @@ impl Translator for LlmTranslator {
 
 /// A valid answer.
 enum Answer {
-    Preferences(Vec<Preference>),
+    /// Each preference with its echo.
+    Preferences(Vec<(Preference, String)>),
     NotUnderstood(String),
 }
 
@@ -603,7 +606,7 @@ fn read_answer(problem: &Problem, sentence: &str, content: &str) -> Result<Answe
                 return Err(at(format!("the script is longer than {MAX_SCRIPT} bytes")));
             }
         }
-        let p = preference_from_meaning(problem, &Value::Object(item), sentence)
+        let p = preference_and_echo(problem, &Value::Object(item), sentence)
             .map_err(|e| at(e.to_string()))?;
         out.push(p);
     }

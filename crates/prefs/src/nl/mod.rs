@@ -71,7 +71,7 @@ mod token;
 use prefsched_model::{FeatureValue, Problem};
 use serde_json::Value;
 
-use crate::{PrefError, Preference, Preferences, Selector, Template};
+use crate::{PrefError, Preference, Selector, Template};
 
 /// What a translator produced for one sentence.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -172,7 +172,8 @@ pub fn echo(problem: &Problem, p: &Preference) -> Result<String, PrefError> {
             let out = crate::script::run_script(
                 problem,
                 source,
-                crate::script::nominal_horizon(problem),
+                // Before the run's bound is known: no plan without idle time is longer.
+                problem.horizon().max(1),
                 &crate::ScriptLimits::default(),
             )?;
             let plural =
@@ -194,7 +195,7 @@ pub fn echo(problem: &Problem, p: &Preference) -> Result<String, PrefError> {
     if p.weight <= 0 {
         return Err(PrefError::BadWeight(p.weight));
     }
-    let strength = if p.hard && Preferences::can_be_hard(&p.template) {
+    let strength = if p.enforced() {
         "hard".to_string()
     } else {
         format!("weight {}", p.weight)
@@ -417,6 +418,16 @@ pub fn preference_from_meaning(
     meaning: &Value,
     origin: &str,
 ) -> Result<Preference, TranslateError> {
+    preference_and_echo(problem, meaning, origin).map(|(p, _)| p)
+}
+
+/// [`preference_from_meaning`] with the preference's [`echo`], made while checking that every
+/// selector resolves (for a script, its one run).
+pub(crate) fn preference_and_echo(
+    problem: &Problem,
+    meaning: &Value,
+    origin: &str,
+) -> Result<(Preference, String), TranslateError> {
     let bad = |reason: String| TranslateError::NotUnderstood {
         sentence: meaning.to_string(),
         reason,
@@ -518,6 +529,6 @@ pub fn preference_from_meaning(
         hard,
         origin: origin.to_string(),
     };
-    echo(problem, &p)?; // every selector resolves
-    Ok(p)
+    let echo = echo(problem, &p)?; // every selector resolves
+    Ok((p, echo))
 }
