@@ -264,7 +264,8 @@ pub fn problem_to_json(problem: &Problem) -> Value {
     root
 }
 
-fn feature_to_json(value: &FeatureValue) -> Value {
+/// A feature value as JSON: a string, a boolean or an integer.
+pub fn feature_to_json(value: &FeatureValue) -> Value {
     match value {
         FeatureValue::Str(s) => Value::from(s.as_str()),
         FeatureValue::Bool(b) => Value::from(*b),

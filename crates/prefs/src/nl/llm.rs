@@ -31,7 +31,7 @@ use std::io::ErrorKind;
 use std::sync::Arc;
 use std::time::Duration;
 
-use prefsched_model::{AgentKind, FeatureValue, Problem};
+use prefsched_model::{feature_to_json, AgentKind, FeatureValue, Problem};
 use serde_json::{json, Map, Value};
 
 use super::{preference_and_echo, printable, TranslateError, Translation, Translator};
@@ -660,19 +660,11 @@ fn features(problem: &Problem) -> Vec<(String, Vec<FeatureValue>)> {
         .collect()
 }
 
-fn value_json(v: &FeatureValue) -> Value {
-    match v {
-        FeatureValue::Str(s) => json!(s),
-        FeatureValue::Bool(b) => json!(b),
-        FeatureValue::Int(i) => json!(i),
-    }
-}
-
 /// The JSON schema of an answer about `problem`.
 pub fn answer_schema(problem: &Problem) -> Value {
     let mut props = Map::new();
     for (name, values) in features(problem) {
-        let values: Vec<Value> = values.iter().map(value_json).collect();
+        let values: Vec<Value> = values.iter().map(feature_to_json).collect();
         props.insert(name, json!({"enum": values}));
     }
     let agents: Vec<&str> = problem.agents.iter().map(|a| a.id.as_str()).collect();
@@ -741,7 +733,10 @@ pub fn system_prompt(problem: &Problem) -> String {
     out.push_str("\n\nThe problem:\n");
     out.push_str(&format!("- {} tasks.\n", problem.tasks.len()));
     for (name, values) in features(problem) {
-        let shown: Vec<String> = values.iter().map(|v| value_json(v).to_string()).collect();
+        let shown: Vec<String> = values
+            .iter()
+            .map(|v| feature_to_json(v).to_string())
+            .collect();
         out.push_str(&format!(
             "- feature {name:?}: values {}\n",
             shown.join(", ")
@@ -778,11 +773,11 @@ fn examples(problem: &Problem) -> Vec<(String, String)> {
         let (a, b) = (&values[0], &values[1]);
         out.push((
             format!("Finish {name} {a} as soon as possible."),
-            json!({"preferences": [{"kind": "early", "tasks": {name: value_json(a)}}], "not_understood": null}).to_string(),
+            json!({"preferences": [{"kind": "early", "tasks": {name: feature_to_json(a)}}], "not_understood": null}).to_string(),
         ));
         out.push((
             format!("It is very important that {a} comes before {b}."),
-            json!({"preferences": [{"kind": "precede", "before": {name: value_json(a)}, "after": {name: value_json(b)}, "weight": 5}], "not_understood": null}).to_string(),
+            json!({"preferences": [{"kind": "precede", "before": {name: feature_to_json(a)}, "after": {name: feature_to_json(b)}, "weight": 5}], "not_understood": null}).to_string(),
         ));
     }
     if let Some(human) = problem.agents.iter().find(|a| a.kind == AgentKind::Human) {

@@ -325,14 +325,9 @@ pub fn selector_to_json(selector: &Selector) -> Option<Value> {
         let (key, value) = match s {
             Selector::All(parts) => return parts.iter().all(|p| add(p, out)),
             Selector::Agent(id) => ("agent".to_string(), Value::from(id.as_str())),
-            Selector::Feature { name, value } => (
-                name.clone(),
-                match value {
-                    FeatureValue::Str(s) => Value::from(s.as_str()),
-                    FeatureValue::Bool(b) => Value::from(*b),
-                    FeatureValue::Int(i) => Value::from(*i),
-                },
-            ),
+            Selector::Feature { name, value } => {
+                (name.clone(), prefsched_model::feature_to_json(value))
+            }
         };
         match out.get(&key) {
             Some(old) => *old == value,
