@@ -9,7 +9,7 @@ use clap::{Parser, Subcommand};
 use prefsched_cp::{cpsat::CpSat, pumpkin::Pumpkin, Backend, SolveParams, Status};
 use prefsched_model::{load_problem, Problem};
 use prefsched_plan::{
-    diverse, solve_makespan, DiverseConfig, Limit, MakespanOptions, RoundStart, TieBreak,
+    diverse, solve_makespan, DiverseConfig, Limit, MakespanOptions, NoTerms, RoundStart, TieBreak,
 };
 
 mod selection;
@@ -364,7 +364,7 @@ pub(crate) fn run_diverse(
         climb_steps: s.climb_steps,
         ..DiverseConfig::default()
     };
-    Ok(diverse(problem, backend, &config, None, &mut |_| {})?)
+    Ok(diverse(problem, backend, &config, &NoTerms, &mut |_| {})?)
 }
 
 fn instances(dir: &Path) -> Result<Vec<(String, Problem)>> {

@@ -9,7 +9,7 @@ use anyhow::{Context, Result};
 use prefsched_cp::Backend;
 use prefsched_model::{FeatureValue, Problem, Schedule};
 use prefsched_plan::{DiverseConfig, Limit};
-use prefsched_prefs::{Preference, Preferences, Selector, Template};
+use prefsched_prefs::{Preference, Preferences, Selector, Template, Uncompiled};
 use prefsched_render::{scatter_svg, svg_gantt, ColorKey, ScatterSeries};
 use prefsched_select::{
     coverage, end_sum, feature_order, members, select, Cost, Linkage, Method, SelectConfig,
@@ -259,10 +259,8 @@ fn round_plans(
             return Ok((set.plans, set.bound.context("cached bound")?));
         }
     }
-    // With preferences, the bound comes from the makespan without them, and `late` needs it
-    // as its horizon: the session crate's round does exactly this.
-    let (out, _) =
-        prefsched_session::diverse_with_preferences(problem, backend, config, prefs, &mut |_| {})?;
+    // As a session's round: `diverse` decides the bound and compiles the preferences with it.
+    let out = prefsched_plan::diverse(problem, backend, config, &Uncompiled(prefs), &mut |_| {})?;
     let plans: Vec<Vec<i64>> = out.all.iter().map(|p| p.starts.clone()).collect();
     if let Some(dir) = &settings.cache {
         std::fs::create_dir_all(dir)?;

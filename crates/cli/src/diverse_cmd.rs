@@ -9,7 +9,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 use prefsched_cp::backend_for;
 use prefsched_model::metrics::{normalised_l1, stats};
 use prefsched_model::Problem;
-use prefsched_plan::{diverse, DiverseConfig, DiverseOutcome, Limit, Plan, Progress, RoundStart};
+use prefsched_plan::{
+    diverse, DiverseConfig, DiverseOutcome, Limit, Plan, PlanError, Progress, RoundStart,
+};
+use prefsched_prefs::Preferences;
 use serde_json::{json, Value};
 
 use crate::{bad, ctrl_c_token, describe, load, output, parse_seconds, SolverArgs};
@@ -53,12 +56,7 @@ pub(crate) struct DiverseArgs {
 
 pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
     let p = load(&args.instance)?;
-    if !(args.alpha.is_finite() && args.alpha >= 1.0) {
-        return Err(bad(format!(
-            "--alpha must be at least 1, got {}",
-            args.alpha
-        )));
-    }
+    crate::check_alpha(args.alpha)?;
     if args.a < 0 || args.b < 0 {
         return Err(bad("--a and --b must not be negative"));
     }
@@ -66,14 +64,6 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
     for line in crate::prefs_cmd::echo_lines(&p, &preferences) {
         eprintln!("I understood: {line}");
     }
-    // H of "as late as possible" (a constant offset of its penalty): the bound of the greedy
-    // schedule, which is at least the run's bound, so penalties stay non-negative.
-    let horizon =
-        prefsched_plan::makespan_bound(args.alpha, prefsched_plan::greedy_schedule(&p).makespan);
-    let compiled = prefsched_prefs::Preferences::compile(&p, &preferences, horizon)
-        .map_err(|e| bad(e.to_string()))?;
-    let terms: Option<&dyn prefsched_plan::ObjectiveTerms> =
-        (!preferences.is_empty()).then_some(&compiled as &dyn prefsched_plan::ObjectiveTerms);
     let (backend, note) = backend_for(args.solver.backend)?;
     if let Some(note) = note {
         eprintln!("{note}");
@@ -127,12 +117,23 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
             bar.suspend(|| println!("{line}"));
         }
     };
-    let out = diverse(&p, backend.as_ref(), &config, terms, &mut on_progress);
+    // `diverse` decides the bound and compiles the preferences with it (the horizon of "as
+    // late as possible" is the bound: the same penalties as a session's round).
+    let out = diverse(
+        &p,
+        backend.as_ref(),
+        &config,
+        &prefsched_prefs::Uncompiled(&preferences),
+        &mut on_progress,
+    );
     bar.finish_and_clear();
-    let out = out.context("diverse plan generation")?;
+    let out = match out {
+        Err(PlanError::Terms(e)) => return Err(bad(e.to_string())),
+        other => other.context("diverse plan generation")?,
+    };
     print_summary(&p, &out);
     if let Some(path) = &args.json {
-        let doc = outcome_json(&p, &out, backend.name(), args, &compiled);
+        let doc = outcome_json(&p, &out, backend.name(), args);
         output::write_atomic(path, serde_json::to_string(&doc)?.as_bytes())?;
         eprintln!("wrote {}", path.display());
     }
@@ -152,7 +153,7 @@ fn progress_bar(len: u64) -> ProgressBar {
     pb
 }
 
-fn print_summary(p: &Problem, out: &DiverseOutcome) {
+fn print_summary<T>(p: &Problem, out: &DiverseOutcome<T>) {
     let starts = |plans: &[Plan]| plans.iter().map(|x| x.starts.clone()).collect::<Vec<_>>();
     let ms = stats(out.all.iter().map(|x| x.makespan as f64));
     let (lo, hi) = out.all.iter().fold((i64::MAX, i64::MIN), |(a, b), x| {
@@ -181,13 +182,13 @@ fn print_summary(p: &Problem, out: &DiverseOutcome) {
 
 fn outcome_json(
     p: &Problem,
-    out: &DiverseOutcome,
+    out: &DiverseOutcome<Preferences>,
     backend: &str,
     args: &DiverseArgs,
-    prefs: &prefsched_prefs::Preferences,
 ) -> Value {
+    let prefs = &out.terms;
     let sched = |plan: &Plan| {
-        let mut v = serde_json::to_value(DiverseOutcome::schedule(p, plan)).unwrap_or(Value::Null);
+        let mut v = serde_json::to_value(plan.schedule(p)).unwrap_or(Value::Null);
         if let Value::Object(m) = &mut v {
             m.insert("round".into(), json!(plan.round));
             let penalties: serde_json::Map<String, Value> = prefs

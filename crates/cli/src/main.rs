@@ -20,7 +20,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use prefsched_cp::{backend_for, BackendChoice, SolveParams, StopToken};
 use prefsched_model::{load_problem, lower_bound, Problem};
-use prefsched_plan::{solve_makespan, MakespanOptions};
+use prefsched_plan::{solve_makespan, Bound, MakespanOptions, PlanError};
 use prefsched_render::{text_gantt, ColorKey, TextOptions};
 
 /// An error in what the user gave us (exit code 2).
@@ -60,6 +60,19 @@ pub(crate) struct SolverArgs {
     /// Random seed.
     #[arg(long, default_value_t = 0)]
     pub(crate) seed: u64,
+}
+
+impl SolverArgs {
+    /// The backend parameters these arguments ask for (limits, workers, seed, a stop token).
+    pub(crate) fn params(&self, stop: Option<StopToken>) -> SolveParams {
+        SolveParams {
+            time_limit: self.time_limit.map(Duration::from_secs_f64),
+            workers: self.workers as usize,
+            seed: self.seed,
+            stop,
+            ..SolveParams::default()
+        }
+    }
 }
 
 #[derive(Subcommand)]
@@ -106,6 +119,16 @@ enum Command {
         schedule: PathBuf,
         #[command(flatten)]
         prefs: prefs_cmd::PrefArgs,
+        /// The run's makespan bound ⌊α·t_opt⌋ (the horizon of "as late as possible"), e.g. the
+        /// `bound` of a `diverse --json` file. Default: the schedule file's `bound`, else
+        /// solved (optimal makespan, then ⌊α·t_opt⌋).
+        #[arg(long, value_name = "T")]
+        bound: Option<i64>,
+        /// When the bound is solved: keep the makespan within ⌊α·t_opt⌋.
+        #[arg(long, default_value_t = 1.2)]
+        alpha: f64,
+        #[command(flatten)]
+        solver: SolverArgs,
     },
     /// Only check an instance file; print every problem found.
     Validate {
@@ -179,7 +202,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
             instance,
             schedule,
             prefs,
-        } => explain(&instance, &schedule, &prefs),
+            bound,
+            alpha,
+            solver,
+        } => explain(&instance, &schedule, &prefs, bound, alpha, &solver),
     }
 }
 
@@ -258,9 +284,7 @@ fn solve(
     } = outputs;
     let p = load(instance)?;
     let feature = color_feature(&p, color_by)?;
-    if !(alpha.is_finite() && alpha >= 1.0) {
-        return Err(bad(format!("--alpha must be at least 1, got {alpha}")));
-    }
+    check_alpha(alpha)?;
     let preferences = prefs_cmd::gather(&p, prefs)?;
     for line in prefs_cmd::echo_lines(&p, &preferences) {
         eprintln!("I understood: {line}");
@@ -277,20 +301,13 @@ fn solve(
         );
     }
     let stop = ctrl_c_token();
-    let params = SolveParams {
-        time_limit: solver.time_limit.map(Duration::from_secs_f64),
-        workers: solver.workers as usize,
-        seed: solver.seed,
-        stop: Some(stop.clone()),
-        ..SolveParams::default()
-    };
-    let preference_params = params.clone();
+    let params = solver.params(Some(stop.clone()));
     let spinner = output::spinner(&format!("solving {} with {}", p.name, backend.name()));
     let out = solve_makespan(
         &p,
         backend.as_ref(),
         &MakespanOptions {
-            params,
+            params: params.clone(),
             makespan_bound: None,
         },
     );
@@ -315,59 +332,67 @@ fn solve(
     );
     let mut extra = serde_json::Map::new();
     let preferred;
-    let schedule =
-        match (&out.schedule, preferences.is_empty()) {
-            (Some(s), false) => {
-                let bound = prefsched_plan::makespan_bound(alpha, s.makespan);
-                let compiled = prefsched_prefs::Preferences::compile(&p, &preferences, bound)
-                    .map_err(|e| bad(e.to_string()))?;
-                let options = prefsched_plan::PreferredOptions {
-                    params: preference_params.clone(),
-                    alpha,
-                    t_opt: Some(s.makespan),
-                    ..Default::default()
-                };
-                let spinner = output::spinner("solving with the preferences");
-                let r = prefsched_plan::solve_preferred(&p, backend.as_ref(), &compiled, &options);
-                spinner.finish_and_clear();
-                let r = r.context("solving with the preferences")?;
-                println!(
+    let schedule = match (&out.schedule, preferences.is_empty()) {
+        (Some(_), false) => {
+            // The bound of the run: ⌊α·t_opt⌋ of the makespan just solved (plan's one rule;
+            // the preferences are compiled with it inside `solve_preferred`).
+            let bound = Bound::of(&out, alpha).expect("a schedule was found");
+            let options = prefsched_plan::PreferredOptions {
+                params: params.clone(),
+                ..Default::default()
+            };
+            let spinner = output::spinner("solving with the preferences");
+            let r = prefsched_plan::solve_preferred(
+                &p,
+                backend.as_ref(),
+                &prefsched_prefs::Uncompiled(&preferences),
+                &bound,
+                &options,
+            );
+            spinner.finish_and_clear();
+            let r = match r {
+                Err(PlanError::Terms(e)) => return Err(bad(e.to_string())),
+                other => other.context("solving with the preferences")?,
+            };
+            println!(
                 "with preferences: status {}  makespan {}  (bound {} = ⌊{alpha}·{}⌋)  time {:.3} s",
                 r.status,
-                r.schedule.as_ref().map_or("-".into(), |s| s.makespan.to_string()),
-                r.bound,
-                r.t_opt,
+                r.schedule
+                    .as_ref()
+                    .map_or("-".into(), |s| s.makespan.to_string()),
+                r.bound.bound,
+                r.bound.t_opt,
                 r.seconds
             );
-                let Some(starts) = r.starts.clone() else {
-                    eprintln!(
-                        "error: no schedule meets the preferences within the bound ({})",
-                        r.status
-                    );
-                    return Ok(ExitCode::from(1));
-                };
-                let values = compiled.values(&starts);
-                let echoes = prefs_cmd::echo_lines(&p, &preferences);
-                let mut penalties = serde_json::Map::new();
-                let mut listed = Vec::new();
-                for ((pref, v), e) in preferences.iter().zip(&values).zip(&echoes) {
-                    println!("  {e}: penalty {v}");
-                    penalties.insert(pref.origin.clone(), serde_json::json!(v));
-                    listed.push(serde_json::json!({
-                        "origin": pref.origin, "echo": e, "penalty": v,
-                        "weight": pref.weight, "hard": pref.hard,
-                    }));
-                }
-                extra.insert("penalties".into(), serde_json::Value::Object(penalties));
-                extra.insert("preferences".into(), serde_json::Value::Array(listed));
-                extra.insert("t_opt".into(), serde_json::json!(r.t_opt));
-                extra.insert("bound".into(), serde_json::json!(r.bound));
-                extra.insert("status".into(), serde_json::json!(r.status.as_str()));
-                preferred = r.schedule;
-                preferred.as_ref()
+            let Some(starts) = r.starts.clone() else {
+                eprintln!(
+                    "error: no schedule meets the preferences within the bound ({})",
+                    r.status
+                );
+                return Ok(ExitCode::from(1));
+            };
+            let values = r.terms.values(&starts);
+            let echoes = prefs_cmd::echo_lines(&p, &preferences);
+            let mut penalties = serde_json::Map::new();
+            let mut listed = Vec::new();
+            for ((pref, v), e) in preferences.iter().zip(&values).zip(&echoes) {
+                println!("  {e}: penalty {v}");
+                penalties.insert(pref.origin.clone(), serde_json::json!(v));
+                listed.push(serde_json::json!({
+                    "origin": pref.origin, "echo": e, "penalty": v,
+                    "weight": pref.weight, "hard": pref.hard,
+                }));
             }
-            (s, _) => s.as_ref(),
-        };
+            extra.insert("penalties".into(), serde_json::Value::Object(penalties));
+            extra.insert("preferences".into(), serde_json::Value::Array(listed));
+            extra.insert("t_opt".into(), serde_json::json!(r.bound.t_opt));
+            extra.insert("bound".into(), serde_json::json!(r.bound.bound));
+            extra.insert("status".into(), serde_json::json!(r.status.as_str()));
+            preferred = r.schedule;
+            preferred.as_ref()
+        }
+        (s, _) => s.as_ref(),
+    };
     let Some(schedule) = schedule else {
         eprintln!(
             "error: no schedule found ({}){}",
@@ -420,14 +445,20 @@ fn solve(
     Ok(ExitCode::SUCCESS)
 }
 
-/// `prefsched explain`: the checker's verdict and each preference's penalty on a schedule.
+/// `prefsched explain`: the checker's verdict and each preference's penalty on a schedule,
+/// with the preferences compiled for the run's bound (so the penalties are those `solve`,
+/// `diverse` and a session report for the same plan).
 fn explain(
     instance: &std::path::Path,
     schedule_path: &std::path::Path,
     prefs: &prefs_cmd::PrefArgs,
+    bound: Option<i64>,
+    alpha: f64,
+    solver: &SolverArgs,
 ) -> Result<ExitCode> {
     let p = load(instance)?;
     let doc = prefs_cmd::read_json(schedule_path)?;
+    let written_bound = doc.get("bound").and_then(serde_json::Value::as_i64);
     let schedule: prefsched_model::Schedule = serde_json::from_value(doc)
         .map_err(|e| bad(format!("{}: not a schedule: {e}", schedule_path.display())))?;
     let violations = prefsched_model::check(&p, &schedule, None);
@@ -447,7 +478,28 @@ fn explain(
         ))
     })?;
     let preferences = prefs_cmd::gather(&p, prefs)?;
-    let compiled = prefsched_prefs::Preferences::compile(&p, &preferences, schedule.makespan)
+    let (bound, source) = match (bound, written_bound) {
+        (Some(b), _) => (b, "--bound".to_string()),
+        (None, Some(b)) => (b, format!("the bound in {}", schedule_path.display())),
+        (None, None) if preferences.is_empty() => (schedule.makespan, "unused".to_string()),
+        (None, None) => {
+            check_alpha(alpha)?;
+            let (backend, _) = backend_for(solver.backend)?;
+            let spinner = output::spinner("solving for the optimal makespan (the bound)");
+            let solved =
+                prefsched_plan::solve_bound(&p, backend.as_ref(), alpha, &solver.params(None));
+            spinner.finish_and_clear();
+            let b = solved.context("solving for the bound")?.0;
+            (
+                b.bound,
+                format!("⌊{alpha}·{}⌋, t_opt {}", b.t_opt, b.t_opt_status),
+            )
+        }
+    };
+    if bound < 1 {
+        return Err(bad(format!("--bound must be positive, got {bound}")));
+    }
+    let compiled = prefsched_prefs::Preferences::compile(&p, &preferences, bound)
         .map_err(|e| bad(e.to_string()))?;
     println!(
         "{}: valid schedule of {}, makespan {}",
@@ -455,6 +507,16 @@ fn explain(
         p.name,
         schedule.makespan
     );
+    if !preferences.is_empty() {
+        println!(
+            "bound {bound} ({source}){}",
+            if schedule.makespan > bound {
+                "; this schedule is longer than the bound"
+            } else {
+                ""
+            }
+        );
+    }
     for (line, v) in prefs_cmd::echo_lines(&p, &preferences)
         .iter()
         .zip(compiled.values(&starts))
@@ -462,4 +524,13 @@ fn explain(
         println!("  {line}: penalty {v}");
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// α must be a finite number ≥ 1.
+pub(crate) fn check_alpha(alpha: f64) -> Result<()> {
+    if alpha.is_finite() && alpha >= 1.0 {
+        Ok(())
+    } else {
+        Err(bad(format!("--alpha must be at least 1, got {alpha}")))
+    }
 }

@@ -1,4 +1,4 @@
-//! The scheduling model of the paper (DESIGN.md §1, eqs. 3–8) built on [`prefsched_cp`].
+//! The scheduling model of the paper (docs/method.md, eqs. 3–8) built on [`prefsched_cp`].
 //!
 //! ```no_run
 //! use prefsched_plan::{solve_makespan, MakespanOptions};
@@ -11,14 +11,18 @@
 #![deny(missing_docs)]
 
 mod diverse;
+mod objective;
 mod preferred;
 mod schedule_model;
 
-pub use preferred::{penalty_scale, solve_preferred, PreferredOptions, PreferredOutcome};
+pub use objective::{
+    makespan_bound, penalty_scale, solve_bound, Bound, CompileTerms, NoTerms, ObjectiveTerms,
+};
+pub use preferred::{solve_preferred, PreferredOptions, PreferredOutcome};
 
 pub use diverse::{
-    diverse, justify, makespan_bound, DiverseConfig, DiverseOutcome, Limit, ObjectiveTerms, Plan,
-    Progress, RoundReport, RoundStart, SplitMix64, TieBreak,
+    diverse, justify, DiverseConfig, DiverseOutcome, Limit, Plan, Progress, RoundReport,
+    RoundStart, SplitMix64, TieBreak,
 };
 
 pub use schedule_model::{

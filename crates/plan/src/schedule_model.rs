@@ -38,6 +38,9 @@ pub enum PlanError {
         /// What is broken.
         violations: Vec<String>,
     },
+    /// The objective terms (preferences) could not be compiled for the run's bound.
+    #[error("{0}")]
+    Terms(#[source] Box<dyn std::error::Error + Send + Sync>),
     /// A solver returned a schedule the independent checker rejects (a solver or model bug).
     #[error("the {backend} backend returned an invalid schedule: {}", .violations.iter().map(|v| v.to_string()).collect::<Vec<_>>().join("; "))]
     InvalidSchedule {

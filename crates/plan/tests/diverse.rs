@@ -6,7 +6,7 @@ use std::time::Duration;
 use prefsched_cp::{cpsat::CpSat, pumpkin::Pumpkin, Backend, StopToken};
 use prefsched_model::{check, load_problem, Problem, Schedule};
 use prefsched_plan::{
-    diverse, makespan_bound, DiverseConfig, DiverseOutcome, Limit, Progress, RoundStart,
+    diverse, makespan_bound, DiverseConfig, DiverseOutcome, Limit, NoTerms, Progress, RoundStart,
 };
 
 fn problem(name: &str) -> Problem {
@@ -34,7 +34,7 @@ fn config(k: usize, start: RoundStart) -> DiverseConfig {
 }
 
 fn run(p: &Problem, b: &dyn Backend, c: &DiverseConfig) -> DiverseOutcome {
-    diverse(p, b, c, None, &mut |_| {}).unwrap()
+    diverse(p, b, c, &NoTerms, &mut |_| {}).unwrap()
 }
 
 /// Every plan valid and within the bound, Π_all without duplicates, Π_b ⊆ Π_all distinct;
@@ -143,12 +143,13 @@ fn a_stop_request_ends_the_round_and_keeps_the_plans() {
             if let Progress::RoundStarted { round: 1, .. } = ev {
                 let s = stop.clone();
                 stopper = Some(std::thread::spawn(move || {
-                    std::thread::sleep(Duration::from_millis(300));
+                    // Long enough for the round's warm start even on a loaded machine.
+                    std::thread::sleep(Duration::from_millis(1500));
                     s.stop();
                 }));
             }
         };
-        let out = diverse(&p, b, &c, None, &mut on_progress).unwrap();
+        let out = diverse(&p, b, &c, &NoTerms, &mut on_progress).unwrap();
         stopper.unwrap().join().unwrap();
         assert!(out.stopped, "{}", b.name());
         // The seed solve and round 1 ran; round 1 was interrupted and its plan kept.

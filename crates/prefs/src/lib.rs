@@ -34,7 +34,7 @@ pub use template::{Selector, Template};
 
 use prefsched_cp::LinearExpr;
 use prefsched_model::Problem;
-use prefsched_plan::{ObjectiveTerms, PlanError, ScheduleModel};
+use prefsched_plan::{CompileTerms, ObjectiveTerms, PlanError, ScheduleModel};
 
 /// Errors of resolving and compiling preferences.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -135,13 +135,16 @@ pub struct Preferences {
 }
 
 impl Preferences {
-    /// Compile `prefs` for `problem`; `horizon` is the latest end a plan may have (H of
-    /// [`Template::Late`]; use the makespan bound of the run).
+    /// Compile `prefs` for `problem` and plans of makespan ≤ `bound`, the run's makespan bound
+    /// (`prefsched_plan::Bound`, decided once per run): it is the horizon H of
+    /// [`Template::Late`] and a script's `horizon()`. A run compiles through
+    /// [`CompileTerms`] ([`Uncompiled`]); call this directly only with a bound a run decided.
     pub fn compile(
         problem: &Problem,
         prefs: &[Preference],
-        horizon: i64,
+        bound: i64,
     ) -> Result<Preferences, PrefError> {
+        let horizon = bound;
         let mut items = Vec::new();
         for p in prefs {
             if p.weight <= 0 {
@@ -166,6 +169,21 @@ impl Preferences {
             .iter()
             .map(|c| c.penalty.evaluate(&self.durations, starts))
             .collect()
+    }
+}
+
+/// Preferences before the run's bound is known: what `prefsched_plan::diverse` and
+/// `solve_preferred` take, to compile them once with the bound they decide.
+#[derive(Clone, Copy, Debug)]
+pub struct Uncompiled<'a>(pub &'a [Preference]);
+
+impl CompileTerms for Uncompiled<'_> {
+    type Terms = Preferences;
+    fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+    fn compile(&self, problem: &Problem, bound: i64) -> Result<Preferences, PlanError> {
+        Preferences::compile(problem, self.0, bound).map_err(|e| PlanError::Terms(Box::new(e)))
     }
 }
 

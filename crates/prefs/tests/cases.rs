@@ -4,10 +4,10 @@
 
 use std::time::Duration;
 
-use prefsched_cp::{cpsat::CpSat, SolveParams};
+use prefsched_cp::{cpsat::CpSat, SolveParams, Status};
 use prefsched_model::{check, load_problem, Problem};
-use prefsched_plan::{solve_preferred, PreferredOptions};
-use prefsched_prefs::{preference_from_meaning, Preferences, Template};
+use prefsched_plan::{solve_preferred, Bound, PreferredOptions};
+use prefsched_prefs::{preference_from_meaning, Template, Uncompiled};
 
 fn shared() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared")
@@ -70,16 +70,17 @@ fn every_case_reaches_its_target_on_the_case_study() {
     for case in doc["cases"].as_array().unwrap() {
         let text = case["text"].as_str().unwrap();
         let pref = preference_from_meaning(&p, &case["meaning"], text).unwrap();
-        let prefs = Preferences::compile(&p, std::slice::from_ref(&pref), 260).unwrap();
         let options = PreferredOptions {
             params: SolveParams {
                 time_limit: Some(Duration::from_secs(5)),
                 ..SolveParams::default()
             },
-            t_opt: Some(217),
             ..PreferredOptions::default()
         };
-        let out = solve_preferred(&p, &cpsat, &prefs, &options).unwrap();
+        let bound = Bound::new(1.2, 217, Status::Optimal);
+        assert_eq!(bound.bound, 260);
+        let prefs = &Uncompiled(std::slice::from_ref(&pref));
+        let out = solve_preferred(&p, &cpsat, prefs, &bound, &options).unwrap();
         let starts = out.starts.expect("a schedule");
         assert!(check(&p, out.schedule.as_ref().unwrap(), Some(260)).is_empty());
         let got = metric(&p, &pref.template, &starts);

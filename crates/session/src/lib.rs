@@ -33,6 +33,8 @@
 
 mod casestudy;
 mod export;
+mod load;
+mod records;
 mod replay;
 mod round;
 mod session;
@@ -43,16 +45,12 @@ use std::fmt;
 use std::str::FromStr;
 
 pub use casestudy::{case_study, case_study_latent, CASE_STUDY_JSON, CASE_STUDY_SENTENCES};
+pub use records::{Event, Pending, PreferenceEntry, Stated, Utterance, Verdict};
 pub use replay::{replay, ReplayReport, RoundReplay};
-pub use round::{
-    compute_round, diverse_with_preferences, plan_costs, InForce, Round, RoundEvent, Shown,
-    SolveSummary,
-};
-pub use session::{
-    Choice, Pending, PreferenceEntry, Session, SessionInfo, Stated, Utterance, Verdict,
-};
+pub use round::{compute_round, plan_costs, InForce, Round, RoundEvent, Shown, SolveSummary};
+pub use session::Session;
 pub use settings::Settings;
-pub use store::{Store, SCHEMA_VERSION};
+pub use store::{Choice, SessionInfo, Store, SCHEMA_VERSION};
 
 /// The id of a stored session.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]

@@ -4,13 +4,10 @@
 use std::collections::HashMap;
 use std::time::Instant;
 
-use prefsched_cp::{Backend, SolveParams, StopToken};
+use prefsched_cp::{Backend, StopToken};
 use prefsched_model::{Problem, Schedule};
-use prefsched_plan::{
-    diverse, makespan, makespan_bound, penalty_scale, solve_makespan, DiverseConfig,
-    DiverseOutcome, MakespanOptions, ObjectiveTerms, PlanError, Progress,
-};
-use prefsched_prefs::{meaning_of, preference_from_meaning, Preference, Preferences};
+use prefsched_plan::{diverse, makespan, penalty_scale, ObjectiveTerms, PlanError, Progress};
+use prefsched_prefs::{meaning_of, preference_from_meaning, Preference, Preferences, Uncompiled};
 use prefsched_select::{coverage, end_sum, feature_order, members, select, Cost};
 use serde_json::{json, Value};
 
@@ -371,61 +368,6 @@ impl Round {
     }
 }
 
-/// Algorithm 1 with preferences, as sessions and the bench run it. Without preferences, the
-/// paper's run. With preferences, the makespan bound comes from the optimal makespan without
-/// them, and `late` needs that bound as its horizon H before the preferences can be compiled:
-/// the makespan is solved first (with the seed limit), then the run with the compiled
-/// preferences and that makespan ([`DiverseConfig::t_opt`], so the run does not solve it again
-/// and its bound is the one the preferences were compiled with). Returns the outcome and the
-/// preferences compiled with its bound.
-pub fn diverse_with_preferences(
-    problem: &Problem,
-    backend: &dyn Backend,
-    config: &DiverseConfig,
-    prefs: &[Preference],
-    progress: &mut dyn FnMut(Progress),
-) -> Result<(DiverseOutcome, Preferences), SessionError> {
-    if prefs.is_empty() {
-        let out = diverse(problem, backend, config, None, progress)?;
-        let compiled = Preferences::compile(problem, &[], out.bound)?;
-        return Ok((out, compiled));
-    }
-    let mut params = SolveParams {
-        workers: config.workers,
-        seed: config.seed,
-        pool_size: config.pool_size,
-        stop: config.stop.clone(),
-        ..SolveParams::default()
-    };
-    config.seed_limit.apply(&mut params);
-    let mk = solve_makespan(
-        problem,
-        backend,
-        &MakespanOptions {
-            params,
-            makespan_bound: None,
-        },
-    )?;
-    let t = mk
-        .schedule
-        .map(|s| s.makespan)
-        .ok_or(PlanError::NoPlan { status: mk.status })?;
-    let compiled = Preferences::compile(problem, prefs, makespan_bound(config.alpha, t))?;
-    let config = DiverseConfig {
-        t_opt: Some(t),
-        ..config.clone()
-    };
-    let out = diverse(
-        problem,
-        backend,
-        &config,
-        Some(&compiled as &dyn ObjectiveTerms),
-        progress,
-    )?;
-    debug_assert_eq!(out.bound, makespan_bound(config.alpha, t));
-    Ok((out, compiled))
-}
-
 /// The cost of each plan, for ranking (top-k, the representative): A·makespan + W·Σ w·λ of
 /// `compiled` (the objective of Algorithm 1 without its diversity term), W = [`penalty_scale`]
 /// for `bound`; ties broken by the sum of end times.
@@ -480,8 +422,16 @@ pub fn compute_round(
             seconds: r.seconds,
         }),
     };
-    let run = diverse_with_preferences(problem, backend, &config, &prefs, &mut on_progress);
-    let (out, compiled) = match run {
+    // `diverse` decides the bound once and compiles the preferences with it (`out.terms`).
+    let run = diverse(
+        problem,
+        backend,
+        &config,
+        &Uncompiled(&prefs),
+        &mut on_progress,
+    )
+    .map_err(SessionError::from);
+    let out = match run {
         Err(SessionError::Plan(PlanError::NoPlan { .. }))
             if stop.is_some_and(StopToken::is_stopped) =>
         {
@@ -489,6 +439,7 @@ pub fn compute_round(
         }
         other => other?,
     };
+    let compiled = &out.terms;
     let solve_seconds = started.elapsed().as_secs_f64();
     // Plans by their start times (Π_all is distinct and holds Π_b; the index keeps it so).
     let mut plans: Vec<Vec<i64>> = Vec::with_capacity(out.all.len());
@@ -508,7 +459,7 @@ pub fn compute_round(
     }
     progress(RoundEvent::Selecting { plans: plans.len() });
     let t = Instant::now();
-    let costs = plan_costs(problem, &plans, settings.a, &compiled, out.bound);
+    let costs = plan_costs(problem, &plans, settings.a, compiled, out.bound);
     let selection = select(problem, &plans, &costs, &settings.select_config())?;
     let groups = selection.assignment.as_deref().map(members);
     let values: Vec<Vec<i64>> = plans.iter().map(|s| compiled.values(s)).collect();

@@ -1,253 +1,21 @@
-//! A session: what was said, what it became, the rounds, and the pick.
+//! A session: one person's elicitation loop, and every change to it (each one transaction of
+//! the store, applied here only after it committed).
 
 use std::collections::BTreeSet;
 
 use prefsched_cp::{Backend, StopToken};
 use prefsched_model::{Problem, Schedule};
-use prefsched_prefs::{echo, meaning_of, preference_from_meaning, Preference, Translator};
-use rusqlite::{params, OptionalExtension, Transaction};
+use prefsched_prefs::{echo, meaning_of, Preference, Translator};
 use serde_json::{json, Value};
 
-use crate::store::{event, read_events};
+use crate::records::{Event, Pending, PreferenceEntry, Stated, Utterance, Verdict};
+use crate::store::{Choice, PreferenceRow, RoundRow, Tx, UtteranceRow};
 use crate::{compute_round, InForce, Round, RoundEvent, SessionError, SessionId, Settings, Store};
 
 /// Longest sentence accepted, in characters.
 const MAX_SENTENCE: usize = 2000;
 /// Largest weight accepted.
 const MAX_WEIGHT: i64 = 1_000_000;
-
-/// What became of an utterance.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Verdict {
-    /// Translated, waiting for the person's yes or no.
-    Pending,
-    /// Confirmed: its preferences joined the session.
-    Accepted,
-    /// The person said no.
-    Rejected,
-    /// The translator could not read it (see [`Utterance::error`]).
-    NotUnderstood,
-}
-
-impl Verdict {
-    /// The stored name.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Verdict::Pending => "pending",
-            Verdict::Accepted => "accepted",
-            Verdict::Rejected => "rejected",
-            Verdict::NotUnderstood => "not_understood",
-        }
-    }
-
-    fn parse(s: &str) -> Option<Verdict> {
-        Some(match s {
-            "pending" => Verdict::Pending,
-            "accepted" => Verdict::Accepted,
-            "rejected" => Verdict::Rejected,
-            "not_understood" => Verdict::NotUnderstood,
-            _ => return None,
-        })
-    }
-}
-
-/// One preference a sentence stated, as understood.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Stated {
-    /// The preference (origin: the sentence).
-    pub preference: Preference,
-    /// It in the `meaning` format (weight and hard included).
-    pub meaning: Value,
-    /// Its echo in plain words.
-    pub echo: String,
-    /// How many tasks its penalty (and hard constraints) involve.
-    pub tasks: usize,
-    /// Nodes of its compiled penalty expression.
-    pub size: usize,
-    /// Hard constraints it adds (scripts).
-    pub hard_constraints: usize,
-}
-
-impl Stated {
-    fn to_json(&self) -> Value {
-        json!({
-            "meaning": self.meaning, "echo": self.echo, "tasks": self.tasks, "size": self.size,
-            "hard_constraints": self.hard_constraints,
-        })
-    }
-
-    /// "I understood: …, affects N tasks".
-    pub fn summary(&self) -> String {
-        format!(
-            "I understood: {}, affects {} task{}",
-            self.echo,
-            self.tasks,
-            if self.tasks == 1 { "" } else { "s" }
-        )
-    }
-}
-
-/// One thing the person said.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Utterance {
-    /// Its number in the session (0, 1, …).
-    pub index: usize,
-    /// The sentence.
-    pub text: String,
-    /// Who translated it (e.g. `offline`, `llm:gpt-4o`).
-    pub translator: String,
-    /// Rounds run before it was said.
-    pub before_round: usize,
-    /// What became of it.
-    pub verdict: Verdict,
-    /// The translation: the preferences it stated, as first understood (before any edit of
-    /// weight or hardness on confirming).
-    pub items: Vec<Stated>,
-    /// Why it was not understood.
-    pub error: Option<String>,
-    /// When it was said (Unix seconds).
-    pub said_at: i64,
-    /// When it was confirmed or rejected.
-    pub answered_at: Option<i64>,
-}
-
-impl Utterance {
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn from_stored(
-        problem: &Problem,
-        index: usize,
-        said_at: i64,
-        before_round: usize,
-        text: String,
-        translator: String,
-        verdict: &str,
-        translation: &Value,
-        error: Option<String>,
-        answered_at: Option<i64>,
-    ) -> Result<Utterance, String> {
-        let verdict = Verdict::parse(verdict).ok_or_else(|| format!("verdict {verdict:?}"))?;
-        let items = translation
-            .as_array()
-            .ok_or("translation is not an array")?
-            .iter()
-            .map(|it| -> Result<Stated, String> {
-                let meaning = it.get("meaning").ok_or("missing meaning")?.clone();
-                let preference =
-                    preference_from_meaning(problem, &meaning, &text).map_err(|e| e.to_string())?;
-                let n = |k: &str| it.get(k).and_then(Value::as_u64).unwrap_or(0) as usize;
-                Ok(Stated {
-                    preference,
-                    echo: it
-                        .get("echo")
-                        .and_then(Value::as_str)
-                        .unwrap_or("")
-                        .to_string(),
-                    tasks: n("tasks"),
-                    size: n("size"),
-                    hard_constraints: n("hard_constraints"),
-                    meaning,
-                })
-            })
-            .collect::<Result<_, _>>()?;
-        Ok(Utterance {
-            index,
-            text,
-            translator,
-            before_round,
-            verdict,
-            items,
-            error,
-            said_at,
-            answered_at,
-        })
-    }
-}
-
-/// A translated sentence waiting for the person's answer ([`Session::confirm`] or
-/// [`Session::reject`]); nothing is applied yet.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Pending {
-    /// The utterance's index.
-    pub utterance: usize,
-    /// The sentence.
-    pub text: String,
-    /// What it states.
-    pub items: Vec<Stated>,
-}
-
-impl Pending {
-    /// One "I understood: …, affects N tasks" line per preference.
-    pub fn summary(&self) -> String {
-        self.items
-            .iter()
-            .map(Stated::summary)
-            .collect::<Vec<_>>()
-            .join("\n")
-    }
-}
-
-/// A preference of the session (confirmed from an utterance, or added directly).
-#[derive(Clone, Debug, PartialEq)]
-pub struct PreferenceEntry {
-    /// Its number in the session (0, 1, …); stable, also after removals.
-    pub index: usize,
-    /// The utterance it came from.
-    pub utterance: Option<usize>,
-    /// The preference as in force now (weight and hardness as last edited).
-    pub preference: Preference,
-    /// Its echo.
-    pub echo: String,
-    /// Tasks it involves.
-    pub tasks: usize,
-    /// In force (false: removed).
-    pub active: bool,
-    /// Rounds run before it was added.
-    pub added_before_round: usize,
-    /// Rounds run before it was removed.
-    pub removed_before_round: Option<usize>,
-}
-
-/// The schedule the person picked: plan `plan` of round `round`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Choice {
-    /// The round.
-    pub round: usize,
-    /// Index into the round's plans.
-    pub plan: usize,
-    /// When (Unix seconds).
-    pub at: i64,
-}
-
-/// An entry of a session's history (every change, in order).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Event {
-    /// When (Unix seconds).
-    pub at: i64,
-    /// What: `created`, `said`, `confirmed`, `rejected`, `added`, `removed`, `edited`,
-    /// `settings`, `round`, `picked`.
-    pub kind: String,
-    /// The details.
-    pub detail: Value,
-}
-
-/// A session in a listing.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SessionInfo {
-    /// Its id.
-    pub id: SessionId,
-    /// Its name.
-    pub name: String,
-    /// Created (Unix seconds).
-    pub created_at: i64,
-    /// Last changed.
-    pub updated_at: i64,
-    /// Rounds run.
-    pub rounds: usize,
-    /// Preferences in force.
-    pub active_preferences: usize,
-    /// The pick, if made.
-    pub chosen: Option<Choice>,
-}
 
 /// One person's elicitation loop, loaded from a [`Store`]. Every change is written in one
 /// transaction and applied to this object only after it committed. When someone else changed
@@ -269,15 +37,6 @@ pub struct Session {
     pub(crate) rounds: Vec<Round>,
     pub(crate) chosen: Option<Choice>,
     pub(crate) history: Vec<Event>,
-}
-
-fn next_idx(tx: &Transaction, table: &str, id: SessionId) -> Result<usize, SessionError> {
-    let n: i64 = tx.query_row(
-        &format!("SELECT COALESCE(MAX(idx) + 1, 0) FROM {table} WHERE session_id = ?1"),
-        [id.0],
-        |r| r.get(0),
-    )?;
-    Ok(n as usize)
 }
 
 fn check_weight(weight: i64) -> Result<(), SessionError> {
@@ -385,7 +144,7 @@ impl Session {
     /// else wrote meanwhile, else reload.
     fn commit<T>(
         &mut self,
-        f: impl FnOnce(&Transaction) -> Result<T, SessionError>,
+        f: impl FnOnce(&Tx) -> Result<T, SessionError>,
         apply: impl FnOnce(&mut Session, &T),
     ) -> Result<T, SessionError> {
         let store = self.store.clone();
@@ -405,10 +164,8 @@ impl Session {
 
     fn load_history(&self) -> Result<Vec<Event>, SessionError> {
         // Lenient, unlike a load (a damaged detail reads as null): this runs after a commit.
-        self.store.with(|conn| {
-            read_events(conn, self.id, |d| {
-                Ok(serde_json::from_str(d).unwrap_or(Value::Null))
-            })
+        crate::load::events(self.store.read_events(self.id)?, |d| {
+            Ok(serde_json::from_str(d).unwrap_or(Value::Null))
         })
     }
 
@@ -482,31 +239,23 @@ impl Session {
         let before_round = self.rounds.len();
         let translation = json!(items.iter().map(Stated::to_json).collect::<Vec<_>>());
         let error_text = error.as_ref().map(ToString::to_string);
-        let id = self.id;
+        let row = UtteranceRow {
+            idx: 0,
+            said_at: crate::now(),
+            before_round,
+            text: text.to_string(),
+            translator: translator_name.to_string(),
+            verdict: verdict.as_str().to_string(),
+            translation: translation.to_string(),
+            error: error_text.clone(),
+            answered_at: None,
+        };
         let index = self.commit(
             |tx| {
-                let idx = next_idx(tx, "utterances", id)?;
-                tx.execute(
-                    "INSERT INTO utterances (session_id, idx, said_at, before_round, text,
-                         translator, verdict, translation, error)
-                     VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)",
-                    params![
-                        id.0,
-                        idx as i64,
-                        crate::now(),
-                        before_round as i64,
-                        text,
-                        translator_name,
-                        verdict.as_str(),
-                        translation.to_string(),
-                        error_text
-                    ],
-                )?;
-                event(
-                    tx,
-                    id,
+                let idx = tx.insert_utterance(&row)?;
+                tx.event(
                     "said",
-                    json!({"utterance": idx, "text": text, "verdict": verdict.as_str(),
+                    &json!({"utterance": idx, "text": text, "verdict": verdict.as_str(),
                            "error": error_text}),
                 )?;
                 Ok(idx)
@@ -543,20 +292,10 @@ impl Session {
 
     /// Mark utterance `index` as answered (`verdict`) in the transaction, if it is still
     /// pending there.
-    fn answer(
-        tx: &Transaction,
-        id: SessionId,
-        index: usize,
-        verdict: Verdict,
-    ) -> Result<(), SessionError> {
-        let n = tx.execute(
-            "UPDATE utterances SET verdict = ?3, answered_at = ?4
-             WHERE session_id = ?1 AND idx = ?2 AND verdict = 'pending'",
-            params![id.0, index as i64, verdict.as_str(), crate::now()],
-        )?;
-        if n == 0 {
+    fn answer(tx: &Tx, index: usize, verdict: Verdict) -> Result<(), SessionError> {
+        if !tx.answer_utterance(index, verdict.as_str())? {
             return Err(SessionError::Conflict {
-                id,
+                id: tx.id(),
                 what: format!("utterance {index} is not waiting for an answer"),
             });
         }
@@ -564,33 +303,25 @@ impl Session {
     }
 
     fn insert_preference(
-        tx: &Transaction,
-        id: SessionId,
+        tx: &Tx,
         before: usize,
         utterance: Option<usize>,
         stated: &Stated,
     ) -> Result<PreferenceEntry, SessionError> {
-        let idx = next_idx(tx, "preferences", id)?;
-        tx.execute(
-            "INSERT INTO preferences (session_id, idx, utterance, meaning, origin, echo, tasks,
-                 active, added_before_round)
-             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, 1, ?8)",
-            params![
-                id.0,
-                idx as i64,
-                utterance.map(|u| u as i64),
-                stated.meaning.to_string(),
-                stated.preference.origin,
-                stated.echo,
-                stated.tasks as i64,
-                before as i64
-            ],
-        )?;
-        event(
-            tx,
-            id,
+        let idx = tx.insert_preference(&PreferenceRow {
+            idx: 0,
+            utterance,
+            meaning: stated.meaning.to_string(),
+            origin: stated.preference.origin.clone(),
+            echo: stated.echo.clone(),
+            tasks: stated.tasks,
+            active: true,
+            added_before_round: before,
+            removed_before_round: None,
+        })?;
+        tx.event(
             "added",
-            json!({"preference": idx, "utterance": utterance, "meaning": stated.meaning,
+            &json!({"preference": idx, "utterance": utterance, "meaning": stated.meaning,
                    "echo": stated.echo}),
         )?;
         Ok(PreferenceEntry {
@@ -634,20 +365,17 @@ impl Session {
                 self.stated(p, &it.preference.origin)
             })
             .collect::<Result<_, _>>()?;
-        let id = self.id;
         let before = self.rounds.len();
         let entries = self.commit(
             |tx| {
-                Session::answer(tx, id, utterance, Verdict::Accepted)?;
+                Session::answer(tx, utterance, Verdict::Accepted)?;
                 let out = items
                     .iter()
-                    .map(|it| Session::insert_preference(tx, id, before, Some(utterance), it))
+                    .map(|it| Session::insert_preference(tx, before, Some(utterance), it))
                     .collect::<Result<Vec<_>, _>>()?;
-                event(
-                    tx,
-                    id,
+                tx.event(
                     "confirmed",
-                    json!({"utterance": utterance, "weight": weight, "hard": hard}),
+                    &json!({"utterance": utterance, "weight": weight, "hard": hard}),
                 )?;
                 Ok(out)
             },
@@ -671,11 +399,10 @@ impl Session {
                 u.verdict.as_str()
             )));
         }
-        let id = self.id;
         self.commit(
             |tx| {
-                Session::answer(tx, id, utterance, Verdict::Rejected)?;
-                event(tx, id, "rejected", json!({"utterance": utterance}))
+                Session::answer(tx, utterance, Verdict::Rejected)?;
+                tx.event("rejected", &json!({"utterance": utterance}))
             },
             |s, _| {
                 if let Some(u) = s.utterances.get_mut(utterance) {
@@ -695,9 +422,9 @@ impl Session {
     ) -> Result<usize, SessionError> {
         check_weight(preference.weight)?;
         let stated = self.stated(preference, origin)?;
-        let (id, before) = (self.id, self.rounds.len());
+        let before = self.rounds.len();
         let entry = self.commit(
-            |tx| Session::insert_preference(tx, id, before, None, &stated),
+            |tx| Session::insert_preference(tx, before, None, &stated),
             |s, e| s.preferences.push(e.clone()),
         )?;
         Ok(entry.index)
@@ -713,22 +440,16 @@ impl Session {
     /// Remove preference `index` (it stays in the record, no longer in force).
     pub fn remove_preference(&mut self, index: usize) -> Result<(), SessionError> {
         self.entry(index)?;
-        let id = self.id;
         let before = self.rounds.len();
         self.commit(
             |tx| {
-                let n = tx.execute(
-                    "UPDATE preferences SET active = 0, removed_before_round = ?3
-                     WHERE session_id = ?1 AND idx = ?2 AND active = 1",
-                    params![id.0, index as i64, before as i64],
-                )?;
-                if n == 0 {
+                if !tx.remove_preference(index, before)? {
                     return Err(SessionError::Conflict {
-                        id,
+                        id: tx.id(),
                         what: format!("preference {index} was already removed"),
                     });
                 }
-                event(tx, id, "removed", json!({"preference": index}))
+                tx.event("removed", &json!({"preference": index}))
             },
             |s, _| {
                 if let Some(p) = s.preferences.get_mut(index) {
@@ -767,25 +488,17 @@ impl Session {
         }
         let origin = p.origin.clone();
         let stated = self.stated(p, &origin)?;
-        let id = self.id;
         self.commit(
             |tx| {
-                let n = tx.execute(
-                    "UPDATE preferences SET meaning = ?3, echo = ?4
-                     WHERE session_id = ?1 AND idx = ?2 AND active = 1",
-                    params![id.0, index as i64, stated.meaning.to_string(), stated.echo],
-                )?;
-                if n == 0 {
+                if !tx.edit_preference(index, &stated.meaning.to_string(), &stated.echo)? {
                     return Err(SessionError::Conflict {
-                        id,
+                        id: tx.id(),
                         what: format!("preference {index} was removed"),
                     });
                 }
-                event(
-                    tx,
-                    id,
+                tx.event(
                     "edited",
-                    json!({"preference": index, "weight": weight, "hard": hard,
+                    &json!({"preference": index, "weight": weight, "hard": hard,
                            "echo": stated.echo}),
                 )
             },
@@ -801,15 +514,11 @@ impl Session {
     /// Change the settings of the rounds to come (each round records its own).
     pub fn set_settings(&mut self, settings: Settings) -> Result<(), SessionError> {
         let settings = settings.validate(&self.problem)?;
-        let id = self.id;
         let doc = settings.to_json();
         self.commit(
             |tx| {
-                tx.execute(
-                    "UPDATE sessions SET settings = ?2 WHERE id = ?1",
-                    params![id.0, doc.to_string()],
-                )?;
-                event(tx, id, "settings", doc.clone())
+                tx.set_settings(&doc.to_string())?;
+                tx.event("settings", &doc)
             },
             |s, _| s.settings = settings.clone(),
         )
@@ -845,10 +554,12 @@ impl Session {
 
     /// Store a computed round as the next one.
     fn store_round(&mut self, round: Round) -> Result<(), SessionError> {
-        let id = self.id;
         let index = round.index;
-        let meta = round.meta_json().to_string();
-        let plans = round.plans_json().to_string();
+        let row = RoundRow {
+            idx: index,
+            meta: round.meta_json().to_string(),
+            plans: round.plans_json().to_string(),
+        };
         let summary = json!({
             "round": index, "plans": round.plans.len(), "shown": round.shown.len(),
             "backend": round.backend, "stopped": round.stopped,
@@ -856,22 +567,14 @@ impl Session {
         });
         self.commit(
             |tx| {
-                let n: i64 = tx.query_row(
-                    "SELECT COUNT(*) FROM rounds WHERE session_id = ?1",
-                    [id.0],
-                    |r| r.get(0),
-                )?;
-                if n as usize != index {
+                if tx.round_count()? != index {
                     return Err(SessionError::Conflict {
-                        id,
+                        id: tx.id(),
                         what: format!("round {index} was stored by someone else meanwhile"),
                     });
                 }
-                tx.execute(
-                    "INSERT INTO rounds (session_id, idx, meta, plans) VALUES (?1, ?2, ?3, ?4)",
-                    params![id.0, index as i64, meta, plans],
-                )?;
-                event(tx, id, "round", summary.clone())
+                tx.insert_round(&row)?;
+                tx.event("round", &summary)
             },
             |s, _| s.rounds.push(round),
         )
@@ -891,36 +594,26 @@ impl Session {
             )));
         }
         let makespan = prefsched_plan::makespan(&self.problem, &r.plans[plan]);
-        let id = self.id;
-        let at = crate::now();
+        let choice = Choice {
+            round,
+            plan,
+            at: crate::now(),
+        };
         self.commit(
             |tx| {
-                let exists: Option<i64> = tx
-                    .query_row(
-                        "SELECT 1 FROM rounds WHERE session_id = ?1 AND idx = ?2",
-                        params![id.0, round as i64],
-                        |r| r.get(0),
-                    )
-                    .optional()?;
-                if exists.is_none() {
+                if !tx.round_exists(round)? {
                     return Err(SessionError::Conflict {
-                        id,
+                        id: tx.id(),
                         what: format!("round {round} is not stored"),
                     });
                 }
-                tx.execute(
-                    "UPDATE sessions SET chosen_round = ?2, chosen_plan = ?3, chosen_at = ?4
-                     WHERE id = ?1",
-                    params![id.0, round as i64, plan as i64, at],
-                )?;
-                event(
-                    tx,
-                    id,
+                tx.set_chosen(choice)?;
+                tx.event(
                     "picked",
-                    json!({"round": round, "plan": plan, "makespan": makespan}),
+                    &json!({"round": round, "plan": plan, "makespan": makespan}),
                 )
             },
-            |s, _| s.chosen = Some(Choice { round, plan, at }),
+            |s, _| s.chosen = Some(choice),
         )
     }
 }

@@ -1,0 +1,180 @@
+//! What a solve minimises besides the makespan, and the one decision of how far plans may
+//! stretch.
+//!
+//! **The makespan bound has one owner.** Every plan of a run keeps `t ≤ ⌊α·t_opt⌋`, where
+//! `t_opt` is the optimal makespan *without* preferences (stating a preference never loosens
+//! the bound). [`Bound`] is that pair, built only by [`Bound::new`] (from a known `t_opt`) or
+//! [`solve_bound`] (which solves for it); [`crate::diverse`] and [`crate::solve_preferred`]
+//! decide it once per run and hand it to the preferences through [`CompileTerms::compile`].
+//!
+//! **One rule for "as late as possible".** A preference's horizon H (the `H − s_i` of `late`,
+//! a script's `horizon()`) is the run's bound: the latest end any plan of the run may have.
+//! So a plan has the same penalties whichever command produced it (`solve`, `diverse`, a
+//! session round), and penalties stay non-negative. The penalty scale W ([`penalty_scale`])
+//! derives from the same bound.
+
+use prefsched_cp::{Backend, LinearExpr, SolveParams, Status};
+use prefsched_model::{lower_bound, Problem};
+
+use crate::{solve_makespan, MakespanOptions, MakespanOutcome, PlanError, ScheduleModel};
+
+/// Extra objective terms (the preference penalties Σ w·λ) added to every solve, compiled for
+/// one bound.
+pub trait ObjectiveTerms {
+    /// Add the terms' variables and constraints to `sm`; return Σ w·λ as an expression.
+    fn add_to(&self, problem: &Problem, sm: &mut ScheduleModel) -> Result<LinearExpr, PlanError>;
+    /// Σ w·λ computed directly on start times (must equal the lowered expression's value).
+    fn evaluate(&self, problem: &Problem, starts: &[i64]) -> i64;
+    /// The hard requirements that start times break, in words (none by default).
+    fn violations(&self, _problem: &Problem, _starts: &[i64]) -> Vec<String> {
+        Vec::new()
+    }
+}
+
+/// Objective terms before the bound is known: a run decides its [`Bound`], then compiles them
+/// once with it.
+pub trait CompileTerms {
+    /// The terms compiled for one bound.
+    type Terms: ObjectiveTerms;
+    /// No terms at all: a run then is the paper's (its seed solve minimises A·t alone).
+    fn is_empty(&self) -> bool;
+    /// The terms for plans with makespan ≤ `bound`; `bound` is also the horizon H of "as late
+    /// as possible" (the module's one rule).
+    fn compile(&self, problem: &Problem, bound: i64) -> Result<Self::Terms, PlanError>;
+}
+
+/// No extra terms: the paper's objective.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct NoTerms;
+
+impl ObjectiveTerms for NoTerms {
+    fn add_to(&self, _: &Problem, _: &mut ScheduleModel) -> Result<LinearExpr, PlanError> {
+        Ok(LinearExpr::default())
+    }
+    fn evaluate(&self, _: &Problem, _: &[i64]) -> i64 {
+        0
+    }
+}
+
+impl CompileTerms for NoTerms {
+    type Terms = NoTerms;
+    fn is_empty(&self) -> bool {
+        true
+    }
+    fn compile(&self, _: &Problem, _: i64) -> Result<NoTerms, PlanError> {
+        Ok(NoTerms)
+    }
+}
+
+/// How far a run's plans may stretch: `t_opt` and `⌊α·t_opt⌋`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Bound {
+    /// The makespan the bound is relative to (optimal when `t_opt_status` is).
+    pub t_opt: i64,
+    /// Status of the solve that found `t_opt`.
+    pub t_opt_status: Status,
+    /// `⌊α·t_opt⌋`: the largest makespan allowed, and H of "as late as possible".
+    pub bound: i64,
+}
+
+impl Bound {
+    /// The bound for a known `t_opt` (exact decimal arithmetic: [`makespan_bound`]).
+    pub fn new(alpha: f64, t_opt: i64, t_opt_status: Status) -> Bound {
+        Bound {
+            t_opt,
+            t_opt_status,
+            bound: makespan_bound(alpha, t_opt),
+        }
+    }
+
+    /// The bound of a makespan solve's best schedule, if it found one.
+    pub fn of(outcome: &MakespanOutcome, alpha: f64) -> Option<Bound> {
+        let t = outcome.schedule.as_ref()?.makespan;
+        Some(Bound::new(alpha, t, outcome.status))
+    }
+
+    /// The penalty scale W of this bound ([`penalty_scale`]).
+    pub fn scale(&self, problem: &Problem) -> i64 {
+        penalty_scale(problem, self.bound)
+    }
+}
+
+/// Solve for the optimal makespan without preferences under `params` and derive the bound;
+/// no schedule found is [`PlanError::NoPlan`]. Returns the bound and the solve's seconds.
+pub fn solve_bound(
+    problem: &Problem,
+    backend: &dyn Backend,
+    alpha: f64,
+    params: &SolveParams,
+) -> Result<(Bound, f64), PlanError> {
+    let out = solve_makespan(
+        problem,
+        backend,
+        &MakespanOptions {
+            params: params.clone(),
+            makespan_bound: None,
+        },
+    )?;
+    let bound = Bound::of(&out, alpha).ok_or(PlanError::NoPlan { status: out.status })?;
+    Ok((bound, out.seconds))
+}
+
+/// `⌊α·t⌋`, computed in exact decimal steps so that 1.2·217 = 260 (not 260.4 → 260 by luck).
+pub fn makespan_bound(alpha: f64, t: i64) -> i64 {
+    // α is given with at most a few decimals; round it to 1e-6 to avoid 1.2 = 1.19999…
+    let micro = (alpha * 1e6).round() as i128;
+    ((micro * t as i128).div_euclid(1_000_000)) as i64
+}
+
+/// W: one unit of weighted penalty outweighs any difference of makespans inside `bound`
+/// (`W = bound − lower_bound + 1`), so the makespan only breaks ties between plans of equal
+/// penalty and the person's weights keep their meaning relative to each other.
+pub fn penalty_scale(problem: &Problem, bound: i64) -> i64 {
+    (bound - lower_bound(problem).value()).max(0) + 1
+}
+
+/// The model of a preference solve: `t ≤ bound`, minimise `W·Σ w·λ + A·t`. Returns the model,
+/// Σ w·λ as an expression of it, and W.
+pub(crate) fn preference_model(
+    problem: &Problem,
+    terms: &dyn ObjectiveTerms,
+    bound: i64,
+    a: i64,
+) -> Result<(ScheduleModel, LinearExpr, i64), PlanError> {
+    let scale = penalty_scale(problem, bound);
+    let mut sm = ScheduleModel::new(problem, Some(bound));
+    let penalty = terms.add_to(problem, &mut sm)?;
+    sm.model
+        .minimize(penalty.clone() * scale + LinearExpr::from(sm.makespan) * a);
+    Ok((sm, penalty, scale))
+}
+
+/// A solver-reported objective must equal the one computed on its schedule.
+pub(crate) fn verify_objective(
+    backend: &dyn Backend,
+    reported: Option<i64>,
+    evaluated: i64,
+) -> Result<(), PlanError> {
+    match reported {
+        Some(r) if r != evaluated => Err(PlanError::ObjectiveMismatch {
+            backend: backend.name(),
+            reported: r,
+            evaluated,
+        }),
+        _ => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bound_is_exact() {
+        assert_eq!(makespan_bound(1.2, 217), 260);
+        assert_eq!(makespan_bound(1.2, 596), 715);
+        assert_eq!(makespan_bound(1.0, 17), 17);
+        assert_eq!(makespan_bound(1.5, 3), 4);
+        assert_eq!(Bound::new(1.2, 217, Status::Optimal).bound, 260);
+    }
+}
