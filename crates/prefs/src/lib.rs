@@ -24,6 +24,7 @@ pub mod script;
 mod template;
 
 pub use expr::Expr;
+#[cfg(feature = "llm")]
 pub use nl::llm::{LlmConfig, LlmError, LlmTranslator};
 pub use nl::{
     canonical_selector, echo, meaning_of, preference_from_meaning, selector_from_json,

@@ -3,6 +3,7 @@
 //! Ollama, llama.cpp and vLLM also speak; written for these tests, not captured from a live
 //! model): good template and script answers, repairs, answers that stay bad, hostile answers,
 //! refusals, HTTP errors, a huge body, a slow answer and a server that is down.
+#![cfg(feature = "llm")]
 
 mod common;
 use common::case_study;

@@ -8,6 +8,8 @@
 //! set spans preferences the system did not optimise. Everything is deterministic for a seed,
 //! with any number of threads.
 #![deny(missing_docs)]
+// All unsafe code is in `doc2vec::kernels` (SIMD), which allows it.
+#![deny(unsafe_code)]
 
 mod cluster;
 mod coverage;

@@ -63,8 +63,10 @@
 //! a task description ("the final inspection tasks", which would otherwise silently widen the
 //! set to all inspection tasks). Other unknown words are ignored, but listed in every error.
 
+mod cues;
 mod grammar;
 mod lexicon;
+#[cfg(feature = "llm")]
 pub mod llm;
 mod token;
 
@@ -103,6 +105,7 @@ pub enum TranslateError {
     Invalid(#[from] PrefError),
     /// The LLM translator failed: endpoint down, time-out, HTTP error, refusal, or an answer
     /// that stayed invalid after one repair.
+    #[cfg(feature = "llm")]
     #[error(transparent)]
     Llm(#[from] llm::LlmError),
 }

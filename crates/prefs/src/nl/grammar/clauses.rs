@@ -1,0 +1,229 @@
+//! Clauses: the sentence split at boundaries, orderings within a clause, and how strongly a
+//! clause is meant.
+
+use super::super::lexicon::{Cue, Dir, Item, Rel, Tag};
+
+/// Clause boundaries: punctuation and conjunctions.
+pub(super) fn is_boundary(it: &Item) -> bool {
+    it.tag == Tag::Punct || it.cue() == Some(Cue::Conj)
+}
+
+/// Whether a piece of a sentence says a kind: a kind cue, a time, or a complete ordering.
+pub(super) fn has_signal(clause: &[Item]) -> bool {
+    clause.iter().any(|it| {
+        matches!(
+            it.tag,
+            Tag::Cue(Cue::Kind(..)) | Tag::When(..) | Tag::Window(..)
+        )
+    }) || !orderings(clause).is_empty()
+}
+
+/// Split into clauses; pieces without a kind signal join their neighbour.
+pub(super) fn clauses(items: &[Item]) -> Vec<Vec<Item>> {
+    let mut pieces: Vec<Vec<Item>> = vec![Vec::new()];
+    for it in items {
+        if is_boundary(it) && pieces.last().is_some_and(|p| !p.is_empty()) {
+            pieces.push(Vec::new());
+        }
+        if let Some(p) = pieces.last_mut() {
+            p.push(it.clone());
+        }
+    }
+    let mut merged: Vec<Vec<Item>> = Vec::new();
+    let mut pending: Vec<Item> = Vec::new();
+    for piece in pieces {
+        if has_signal(&piece) {
+            let mut clause = std::mem::take(&mut pending);
+            clause.extend(piece);
+            merged.push(clause);
+        } else if let Some(last) = merged.last_mut() {
+            last.extend(piece);
+        } else {
+            pending.extend(piece);
+        }
+    }
+    if !pending.is_empty() {
+        merged.push(pending);
+    }
+    merged
+}
+
+/// One complete ordering in a clause: the mentions (indices into the clause) of the tasks
+/// that come first and of those that come second.
+pub(super) struct Ordering {
+    pub(super) first: Vec<usize>,
+    pub(super) second: Vec<usize>,
+    pub(super) word: String,
+}
+
+/// The complete orderings of a clause: an ordering word with tasks on both sides ("A before
+/// B", "B after A"), or opening the clause with its own tasks and the main clause's ("after
+/// A, B"). A negation turns them round ("don't do B before A"), except "until", which
+/// expects one ("don't start B until A is done").
+pub(super) fn orderings(clause: &[Item]) -> Vec<Ordering> {
+    let mentions: Vec<usize> = (0..clause.len())
+        .filter(|&k| clause[k].is_mention())
+        .collect();
+    let neg = clause
+        .iter()
+        .any(|it| matches!(it.cue(), Some(Cue::Neg | Cue::HardNeg)));
+    let mut out = Vec::new();
+    for (p, it) in clause.iter().enumerate() {
+        let Some(Cue::Order { dir, sub, time }) = it.cue() else {
+            continue;
+        };
+        let before: Vec<usize> = mentions.iter().copied().filter(|&m| m < p).collect();
+        let after: Vec<usize> = mentions.iter().copied().filter(|&m| m > p).collect();
+        let (left, right) = if before.is_empty() && sub {
+            let boundary = (p + 1..clause.len())
+                .find(|&k| is_boundary(&clause[k]) && after.iter().any(|&m| m > k));
+            let operand: Vec<usize> = match boundary {
+                Some(k) => after.iter().copied().filter(|&m| m < k).collect(),
+                None => first_run(clause, &after),
+            };
+            let main: Vec<usize> = after
+                .iter()
+                .copied()
+                .filter(|m| !operand.contains(m))
+                .collect();
+            (main, operand)
+        } else {
+            (before, after)
+        };
+        if left.is_empty() || right.is_empty() {
+            continue;
+        }
+        let forward = (dir == Dir::Forward) != (neg && time != Some(Rel::Until));
+        let (first, second) = if forward {
+            (left, right)
+        } else {
+            (right, left)
+        };
+        out.push(Ordering {
+            first,
+            second,
+            word: it.text.clone(),
+        });
+    }
+    out
+}
+
+/// A chain of orderings of one direction, "A then B then C" or "C after B after A": the task
+/// mentions between consecutive ordering words, each group before the next.
+pub(super) fn chain(clause: &[Item]) -> Option<Vec<Ordering>> {
+    let words: Vec<(usize, Dir, Option<Rel>)> = clause
+        .iter()
+        .enumerate()
+        .filter_map(|(p, it)| match it.cue() {
+            Some(Cue::Order { dir, time, .. }) => Some((p, dir, time)),
+            _ => None,
+        })
+        .collect();
+    let dir = words.first()?.1;
+    if words.len() < 2 || words.iter().any(|w| w.1 != dir) {
+        return None;
+    }
+    let mut bounds: Vec<usize> = vec![0];
+    bounds.extend(words.iter().map(|w| w.0));
+    bounds.push(clause.len());
+    let groups: Vec<Vec<usize>> = bounds
+        .windows(2)
+        .map(|w| (w[0]..w[1]).filter(|&k| clause[k].is_mention()).collect())
+        .collect();
+    if groups.iter().any(Vec::is_empty) {
+        return None;
+    }
+    let neg = clause
+        .iter()
+        .any(|it| matches!(it.cue(), Some(Cue::Neg | Cue::HardNeg)));
+    let until = words.iter().any(|w| w.2 == Some(Rel::Until));
+    let forward = (dir == Dir::Forward) != (neg && !until);
+    Some(
+        groups
+            .windows(2)
+            .zip(&words)
+            .map(|(g, w)| {
+                let (first, second) = if forward {
+                    (g[0].clone(), g[1].clone())
+                } else {
+                    (g[1].clone(), g[0].clone())
+                };
+                Ordering {
+                    first,
+                    second,
+                    word: clause[w.0].text.clone(),
+                }
+            })
+            .collect(),
+    )
+}
+
+/// The first noun phrase among `mentions`: mentions with only noun-phrase words between them.
+pub(super) fn first_run(clause: &[Item], mentions: &[usize]) -> Vec<usize> {
+    let mut run: Vec<usize> = Vec::new();
+    for &m in mentions {
+        if let Some(&last) = run.last() {
+            if !clause[last + 1..m]
+                .iter()
+                .all(|it| it.cue() == Some(Cue::Np))
+            {
+                break;
+            }
+        }
+        run.push(m);
+    }
+    run
+}
+
+/// How strongly a clause is meant.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Modality {
+    /// A must-word.
+    pub(super) hard: Option<String>,
+    /// A soft word that rules out a hard reading ("if possible").
+    pub(super) soft: Option<String>,
+    /// A polite soft word ("would like"): soft unless a must-word says otherwise.
+    polite: bool,
+    /// An intensity word's weight.
+    pub(super) strength: Option<(i64, String)>,
+    /// An explicit weight.
+    pub(super) weight: Option<i64>,
+}
+
+impl Modality {
+    pub(super) fn of(clause: &[Item]) -> Modality {
+        let mut m = Modality::default();
+        for it in clause {
+            match (&it.tag, it.cue()) {
+                (_, Some(Cue::Hard | Cue::HardNeg)) => {
+                    m.hard.get_or_insert_with(|| it.text.clone());
+                }
+                (_, Some(Cue::Soft(true))) => {
+                    m.soft.get_or_insert_with(|| it.text.clone());
+                }
+                (_, Some(Cue::Soft(false))) => m.polite = true,
+                (_, Some(Cue::Strength(w))) if m.strength.as_ref().is_none_or(|(s, _)| w > *s) => {
+                    m.strength = Some((w, it.text.clone()));
+                }
+                (Tag::Weight(w), _) => m.weight = Some(*w),
+                _ => {}
+            }
+        }
+        m
+    }
+
+    pub(super) fn any(&self) -> bool {
+        self.hard.is_some()
+            || self.soft.is_some()
+            || self.polite
+            || self.strength.is_some()
+            || self.weight.is_some()
+    }
+
+    /// Later clauses without strength words of their own take the latest ones said.
+    pub(super) fn absorb(&mut self, own: &Modality) {
+        if own.any() {
+            *self = own.clone();
+        }
+    }
+}

@@ -1,0 +1,119 @@
+//! The grammar: phrase rules over the lexical items, clauses, and the meaning of a clause.
+//!
+//! After the lexicon, three passes turn items into larger ones:
+//! - **values**: an integer feature's name with a number ("priority 2"), "weight 3", and a
+//!   string feature's name next to one of its values ("the green assembly") is part of it;
+//! - **times**: "between N and M", "from N to M", "N-M" are windows; a time word with a number
+//!   ("by time 150", "no later than 150", "not before 120", "from 120 on") is a time; every
+//!   number left over is an error, never dropped;
+//! - **clauses**: the sentence is split at punctuation and conjunctions ("and", "also",
+//!   "but"); a piece without a kind signal (no kind cue, no time, no complete ordering) joins
+//!   the clause before it (or the next, at the start), so "…; more parts arrive later" or
+//!   "…, the parts come then" stay with their clause while "finish red first and delay the
+//!   low-stock tasks" gives two preferences. A clause with a kind but no tasks of its own
+//!   ("…, in one go") is about the tasks of the clause before.
+//!
+//! The meaning of a clause: its kind comes from its cues, its time words, or an ordering word
+//! with tasks on both sides; a time word is read with the clause's negation ("before 150" is a
+//! deadline, "not before 120" or "busy until 120" a release time, "not after 150" a deadline),
+//! a window needs a negation or an unavailability ("not available between 100 and 120"). Two
+//! kinds in one clause, a kind without tasks, tasks without a kind, two values of one feature
+//! or several sets joined by "and" are errors that say what was recognised.
+
+use super::lexicon::{describe_selector, Cue, Item, Lexicon, Rel, Tag};
+use super::token::tokenise;
+use super::TranslateError;
+use crate::{Preference, Selector, Template};
+
+mod clauses;
+mod phrases;
+mod reader;
+
+use clauses::{clauses, Modality};
+use phrases::{attach_times, attach_values};
+use reader::Reader;
+
+/// Translate one sentence (selectors are checked against the problem by the caller).
+pub(crate) fn translate(
+    lexicon: &Lexicon,
+    sentence: &str,
+) -> Result<Vec<Preference>, TranslateError> {
+    let items = lexicon.lex(&tokenise(sentence));
+    let items = attach_times(attach_values(items, lexicon));
+    let reader = Reader {
+        sentence,
+        lexicon,
+        recognised: items.iter().filter_map(recognised).collect(),
+        unknown: unknown_words(&items),
+    };
+    reader.check_leftovers(&items)?;
+    let mut out: Vec<Preference> = Vec::new();
+    let mut previous_set: Option<Selector> = None;
+    let mut carried = Modality::default();
+    for clause in clauses(&items) {
+        let own = Modality::of(&clause);
+        let modality = if own.any() {
+            own.clone()
+        } else {
+            carried.clone()
+        };
+        carried.absorb(&own);
+        for p in reader.clause(&clause, previous_set.as_ref(), &modality)? {
+            previous_set = match &p.template {
+                Template::Early(s) | Template::Late(s) | Template::Group(s) => Some(s.clone()),
+                Template::Avoid { tasks, .. }
+                | Template::Deadline { tasks, .. }
+                | Template::Release { tasks, .. } => Some(tasks.clone()),
+                Template::Precede { .. } | Template::Script { .. } => None,
+            };
+            if !out.contains(&p) {
+                out.push(p);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The nouns that name tasks, as stems.
+const TASK_NOUNS: &[&str] = &[
+    "task", "job", "one", "work", "part", "item", "step", "operat", "activity",
+];
+
+/// What a recognised item contributes to an error message.
+fn recognised(it: &Item) -> Option<String> {
+    let q = &it.text;
+    Some(match (&it.tag, it.cue()) {
+        (Tag::Task(s), _) => describe_selector(s),
+        (Tag::FeatureName(f), _) => format!("feature name {f} (\"{q}\")"),
+        (Tag::Ambiguous(_), _) => format!("ambiguous \"{q}\""),
+        (Tag::Number(n), _) => format!("number {n}"),
+        (Tag::When(Rel::Deadline, t), _) => format!("a deadline {t} (\"{q}\")"),
+        (Tag::When(Rel::NotBefore, t), _) => format!("a release time {t} (\"{q}\")"),
+        (Tag::When(_, t), _) => format!("time {t} (\"{q}\")"),
+        (Tag::Window(a, b), _) => format!("a window [{a}, {b})"),
+        (Tag::Weight(w), _) => format!("weight {w}"),
+        (_, Some(Cue::Kind(k, _))) => format!("{k} (\"{q}\")"),
+        (_, Some(Cue::Order { .. })) => format!("ordering \"{q}\""),
+        (_, Some(Cue::Neg)) => format!("negation \"{q}\""),
+        (_, Some(Cue::HardNeg)) => format!("hard negation \"{q}\""),
+        (_, Some(Cue::Unavail)) => format!("unavailable (\"{q}\")"),
+        (_, Some(Cue::Hard)) => format!("hard (\"{q}\")"),
+        (_, Some(Cue::Soft(_))) => format!("soft (\"{q}\")"),
+        (_, Some(Cue::Strength(w))) => format!("weight {w} (\"{q}\")"),
+        (_, Some(Cue::Speaker)) => format!("the speaker (\"{q}\")"),
+        (_, Some(Cue::Everything)) => format!("every task (\"{q}\")"),
+        (_, Some(Cue::Hours)) => format!("hours (\"{q}\")"),
+        _ => return None,
+    })
+}
+
+/// The words of the sentence that are in no table.
+fn unknown_words(items: &[Item]) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for it in items.iter().filter(|it| it.tag == Tag::Unknown) {
+        if !out.contains(&it.text) {
+            out.push(it.text.clone());
+        }
+    }
+    out
+}
