@@ -79,11 +79,17 @@ pub struct VarInfo {
 }
 
 /// A fixed-size interval `[start, start + size)` for [`Constraint::NoOverlap`].
+///
+/// A zero-size interval is empty: it overlaps nothing, so [`Constraint::NoOverlap`] does not
+/// constrain it (it may sit anywhere, even inside another interval). Both backends lower it
+/// that way by leaving it out: CP-SAT's own `NoOverlap` and Pumpkin's `disjunctive_strict`
+/// would both keep it out of other intervals' interiors ("intervals of size zero do matter",
+/// cp_model.proto; MiniZinc's `disjunctive_strict`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Interval {
     /// Start variable.
     pub start: IntVar,
-    /// Fixed, positive length.
+    /// Fixed length, ≥ 0 (0: empty, unconstrained by no-overlap).
     pub size: i64,
 }
 
@@ -124,7 +130,7 @@ pub enum Constraint {
         /// The expression.
         expr: LinearExpr,
     },
-    /// No two intervals overlap.
+    /// No two intervals overlap (zero-size intervals are empty and overlap nothing).
     NoOverlap(Vec<Interval>),
 }
 
@@ -248,7 +254,7 @@ impl Model {
         });
     }
 
-    /// No two of `intervals` overlap.
+    /// No two of `intervals` overlap (a zero-size interval overlaps nothing: see [`Interval`]).
     pub fn add_no_overlap(&mut self, intervals: Vec<Interval>) {
         self.constraints.push(Constraint::NoOverlap(intervals));
     }
@@ -358,6 +364,7 @@ impl Model {
                 Constraint::NoOverlap(ivs) => {
                     let mut spans: Vec<(i64, i64)> = ivs
                         .iter()
+                        .filter(|i| i.size > 0)
                         .map(|i| (values[i.start.index()], i.size))
                         .collect();
                     spans.sort_unstable();
@@ -429,7 +436,7 @@ impl Model {
                     !exprs.is_empty() && var_ok(*target) && exprs.iter().all(expr_ok)
                 }
                 Constraint::Abs { target, expr } => var_ok(*target) && expr_ok(expr),
-                Constraint::NoOverlap(ivs) => ivs.iter().all(|i| var_ok(i.start) && i.size > 0),
+                Constraint::NoOverlap(ivs) => ivs.iter().all(|i| var_ok(i.start) && i.size >= 0),
             };
             if !ok {
                 return invalid(format!("malformed constraint {c:?}"));

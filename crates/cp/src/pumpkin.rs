@@ -404,15 +404,21 @@ impl Built {
                     self.solver.add_constraint(c).post();
                 }
                 Constraint::NoOverlap(ivs) => {
+                    // Zero-size intervals are left out: empty, they overlap nothing (see
+                    // `Interval`), while `disjunctive_strict` would keep them out of other
+                    // tasks' interiors (MiniZinc's strict semantics).
                     let tasks: Vec<ArgDisjunctiveTask<DomainId>> = ivs
                         .iter()
+                        .filter(|iv| iv.size > 0)
                         .map(|iv| ArgDisjunctiveTask {
                             start_time: self.doms[iv.start.index()],
                             processing_time: iv.size as i32,
                         })
                         .collect();
-                    let c = pumpkin_constraints::disjunctive_strict(tasks, self.tag);
-                    self.solver.add_constraint(c).post();
+                    if tasks.len() > 1 {
+                        let c = pumpkin_constraints::disjunctive_strict(tasks, self.tag);
+                        self.solver.add_constraint(c).post();
+                    }
                 }
             }
         }

@@ -165,7 +165,11 @@ impl fmt::Display for Violation {
 /// [`Violation::DuplicateTask`] and only its first entry is checked further; entries of
 /// unknown tasks are only reported, but count for the makespan. Intervals are taken as
 /// listed, [start, end), and precedences as [`Problem::precedences`] (their transitive
-/// reduction, which suffices when durations are right).
+/// reduction, which suffices when durations are right, 0 included).
+///
+/// An empty interval (a task of duration 0, a milestone) never overlaps: it does not occupy
+/// its agent and may sit anywhere, even inside another task of that agent — the semantics the
+/// scheduling model gives both backends (see [`crate::Task::duration`]).
 pub fn check(problem: &Problem, schedule: &Schedule, bound: Option<i64>) -> Vec<Violation> {
     let mut violations = Vec::new();
 
@@ -575,7 +579,8 @@ mod tests {
 
     fn instance() -> impl Strategy<Value = Instance> {
         (1usize..4, 1usize..10).prop_flat_map(|(agents, n)| {
-            let tasks = prop::collection::vec((0..agents, 1i64..7), n);
+            // Duration 0 (a milestone) about one task in seven.
+            let tasks = prop::collection::vec((0..agents, 0i64..7), n);
             let edges = prop::collection::vec((0..n, 0..n), 0..2 * n)
                 .prop_map(|pairs| pairs.into_iter().filter(|(a, b)| a < b).collect::<Vec<_>>());
             (Just(agents), tasks, edges).prop_map(|(agents, tasks, edges)| Instance {
@@ -627,6 +632,9 @@ mod tests {
             && (0..n).all(|i| {
                 (i + 1..n).all(|j| {
                     instance.tasks[i].0 != instance.tasks[j].0
+                        // a milestone does not occupy its agent
+                        || instance.tasks[i].1 == 0
+                        || instance.tasks[j].1 == 0
                         || end(i) <= starts[j]
                         || end(j) <= starts[i]
                 })

@@ -77,7 +77,10 @@ pub struct Task {
     pub id: String,
     /// Index into [`Problem::agents`] of the agent that does it.
     pub agent: usize,
-    /// Processing time, > 0.
+    /// Processing time, ≥ 0. A task of duration 0 is a milestone: it happens at an instant,
+    /// takes part in precedences (its end is its start) and does not occupy its agent, so it
+    /// may sit anywhere on the agent's lane, even inside another of its tasks (the no-overlap
+    /// of eq. 6 is over the tasks of positive duration; the checker and both backends agree).
     pub duration: i64,
     /// Named features (for preferences and selection).
     pub features: BTreeMap<String, FeatureValue>,
@@ -139,7 +142,7 @@ impl HtnNode {
 /// A validated scheduling problem.
 ///
 /// Invariants (guaranteed by [`crate::parse_problem`]): ids are unique, indices are in range,
-/// durations are positive and the precedences are acyclic.
+/// durations are non-negative and the precedences are acyclic.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Problem {
     /// Instance name.

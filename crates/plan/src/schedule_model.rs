@@ -115,9 +115,12 @@ impl ScheduleModel {
             model.add_max(makespan, ends);
         }
         for agent in 0..problem.agents.len() {
+            // Milestones (duration 0) do not occupy the agent (the cp model's zero-size
+            // intervals overlap nothing either; leaving them out keeps the model small).
             let intervals: Vec<Interval> = problem
                 .tasks_of_agent(agent)
                 .into_iter()
+                .filter(|&i| durations[i] > 0)
                 .map(|i| Interval {
                     start: starts[i],
                     size: durations[i],
@@ -254,9 +257,17 @@ pub fn list_schedule(
             .expect("non-empty");
         ready.swap_remove(pos);
         let task = &problem.tasks[i];
-        let s = ready_at[i].max(agent_free[task.agent]);
+        // A milestone (duration 0) does not occupy its agent: it neither waits for it nor
+        // keeps it busy.
+        let s = if task.duration == 0 {
+            ready_at[i]
+        } else {
+            ready_at[i].max(agent_free[task.agent])
+        };
         starts[i] = s;
-        agent_free[task.agent] = s + task.duration;
+        if task.duration > 0 {
+            agent_free[task.agent] = s + task.duration;
+        }
         for &j in &succ[i] {
             ready_at[j] = ready_at[j].max(s + task.duration);
             preds_left[j] -= 1;

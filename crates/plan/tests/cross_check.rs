@@ -14,7 +14,9 @@ type Spec = (usize, Vec<(i64, usize)>, Vec<(usize, usize)>);
 
 fn instance() -> impl Strategy<Value = Spec> {
     (1usize..=3, 2usize..=7).prop_flat_map(|(agents, n)| {
-        let tasks = proptest::collection::vec((1i64..=20, 0..agents), n);
+        // Duration 0 (a milestone) about one task in seven.
+        let duration = prop_oneof![1 => Just(0i64), 6 => 1i64..=20];
+        let tasks = proptest::collection::vec((duration, 0..agents), n);
         let pairs = proptest::collection::vec((0..n, 0..n), 0..=n);
         (Just(agents), tasks, pairs).prop_map(|(a, t, p)| {
             let p = p.into_iter().filter(|(x, y)| x < y).collect();
@@ -39,7 +41,15 @@ fn to_problem(agents: usize, tasks: &[(i64, usize)], pairs: &[(usize, usize)]) -
 /// Optimal makespan by enumerating every order of tasks on every agent (semi-active schedules
 /// contain an optimal one).
 fn brute_force(p: &Problem) -> i64 {
-    let per_agent: Vec<Vec<usize>> = (0..p.agents.len()).map(|a| p.tasks_of_agent(a)).collect();
+    // Milestones (duration 0) do not occupy their agent: only the other tasks are ordered.
+    let per_agent: Vec<Vec<usize>> = (0..p.agents.len())
+        .map(|a| {
+            p.tasks_of_agent(a)
+                .into_iter()
+                .filter(|&i| p.tasks[i].duration > 0)
+                .collect()
+        })
+        .collect();
     let mut best = i64::MAX;
     let mut orders: Vec<Vec<usize>> = per_agent.clone();
     fn permutations(v: &[usize]) -> Vec<Vec<usize>> {

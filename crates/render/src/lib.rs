@@ -117,7 +117,8 @@ impl Default for TextOptions {
 }
 
 /// A text Gantt chart: a row per agent, each task a labelled bar `[id--]` (coloured
-/// backgrounds with `color`), a time axis, and the colour legend.
+/// backgrounds with `color`), a milestone (a task of duration 0) a `◆` drawn over the bars, a
+/// time axis, and the colour legend.
 pub fn text_gantt(
     problem: &Problem,
     schedule: &Schedule,
@@ -136,8 +137,9 @@ pub fn text_gantt(
         .max(5);
     let mut out = String::new();
     for agent in &problem.agents {
-        // (first column, last column exclusive, label, colour entry)
-        let mut bars: Vec<(usize, usize, String, usize)> = schedule
+        // (milestone, first column, last column exclusive, label, colour entry); milestones
+        // sort last, so they are drawn over the bars they sit in.
+        let mut bars: Vec<(bool, usize, usize, String, usize)> = schedule
             .tasks
             .iter()
             .filter(|t| t.agent == agent.id)
@@ -147,14 +149,16 @@ pub fn text_gantt(
                 let e = problem
                     .task_index(&t.id)
                     .map_or(0, |i| key.entry_of_task(problem, i));
-                (a, b, t.id.clone(), e)
+                (t.end <= t.start, a, b, t.id.clone(), e)
             })
             .collect();
         bars.sort();
         let mut cells: Vec<(char, Option<usize>)> = vec![('·', None); width];
-        for (a, b, label, e) in &bars {
+        for (milestone, a, b, label, e) in &bars {
             let w = b - a;
-            let text: Vec<char> = if opts.color {
+            let text: Vec<char> = if *milestone {
+                vec![MILESTONE]
+            } else if opts.color {
                 let mut s: Vec<char> = label.chars().take(w).collect();
                 s.resize(w, ' ');
                 s
@@ -222,6 +226,9 @@ pub fn text_gantt(
     }
     out
 }
+
+/// The text chart's mark of a milestone (a task of duration 0).
+pub const MILESTONE: char = '◆';
 
 /// A round step (1, 2 or 5 × 10^k) giving about `ticks` ticks over `span`.
 fn nice_step(span: i64, ticks: usize) -> i64 {
@@ -302,7 +309,10 @@ pub fn svg_gantt_to(
             xml_escape(&agent.id)
         );
     }
-    for t in &schedule.tasks {
+    // Bars first, then milestones (duration 0) as diamonds on top of the bars they sit in.
+    let bars = schedule.tasks.iter().filter(|t| t.end > t.start);
+    let milestones = schedule.tasks.iter().filter(|t| t.end <= t.start);
+    for t in bars.chain(milestones) {
         let Some(ai) = problem.agent_index(&t.agent) else {
             continue;
         };
@@ -320,19 +330,37 @@ pub fn svg_gantt_to(
                     .join(", ")
             })
             .unwrap_or_default();
-        let _ = writeln!(
+        let _ = write!(
             s,
-            r##"<g><title>{} ({}): {}–{}{}{}</title><rect x="{x0:.2}" y="{y}" width="{:.2}" height="{}" fill="{}" stroke="#333" stroke-width="0.6"/>"##,
+            "<g><title>{} ({}): {}–{}{}{}</title>",
             xml_escape(&t.id),
             xml_escape(&t.agent),
             t.start,
             t.end,
             if features.is_empty() { "" } else { "; " },
             xml_escape(&features),
-            (x1 - x0).max(0.5),
-            lane_h - 8.0,
-            key.entries[e].1
         );
+        let h = lane_h - 8.0;
+        if t.end <= t.start {
+            // A milestone: a diamond centred on its instant, as tall as a bar.
+            let _ = writeln!(
+                s,
+                r##"<path class="milestone" d="M{x0:.2} {y} L{:.2} {:.2} L{x0:.2} {:.2} L{:.2} {:.2} Z" fill="{}" stroke="#333" stroke-width="0.8"/>"##,
+                x0 + 6.0,
+                y + h / 2.0,
+                y + h,
+                x0 - 6.0,
+                y + h / 2.0,
+                key.entries[e].1
+            );
+        } else {
+            let _ = writeln!(
+                s,
+                r##"<rect x="{x0:.2}" y="{y}" width="{:.2}" height="{h}" fill="{}" stroke="#333" stroke-width="0.6"/>"##,
+                (x1 - x0).max(0.5),
+                key.entries[e].1
+            );
+        }
         // Label inside the bar when it fits (about 6 px per character).
         if x1 - x0 > 6.5 * t.id.len() as f64 {
             let _ = write!(

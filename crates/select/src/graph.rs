@@ -8,8 +8,15 @@
 //! feature groups changes many labelled edges — while a small time shift that keeps the order
 //! keeps the edges; the precedences keep the HTN's structure in every graph, so the schedules
 //! differ only where the schedule decides. Durations and absolute times are left out on
-//! purpose: the person compares orders ("red first"), not minutes. Every edge goes from an
-//! earlier start to a strictly later start (durations are positive), so the graph is acyclic.
+//! purpose: the person compares orders ("red first"), not minutes.
+//!
+//! **Milestones.** A task of duration 0 ends where it starts, so the tasks starting at or after
+//! its end include itself and the other milestones at the same instant: those are left out (a
+//! milestone's successors are the tasks of positive duration starting at that instant, else
+//! every task starting first after it). Milestones at one instant are thus unordered, whatever
+//! their index, and every timeline edge goes from an earlier start to a later one, or at one
+//! instant from a milestone to a task of positive duration: the graph is acyclic (precedences
+//! are acyclic and never go back in time) and depends on the start times only.
 
 use prefsched_model::Problem;
 
@@ -86,9 +93,24 @@ pub fn schedule_graph(problem: &Problem, labels: &[String], starts: &[i64]) -> S
     order.sort_by_key(|&i| (starts[i], i));
     let sorted_starts: Vec<i64> = order.iter().map(|&i| starts[i]).collect();
     let mut succ: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let duration = |i: usize| problem.tasks[i].duration;
     for i in 0..n {
-        let end = starts[i] + problem.tasks[i].duration;
-        let from = sorted_starts.partition_point(|&s| s < end);
+        let end = starts[i] + duration(i);
+        let mut from = sorted_starts.partition_point(|&s| s < end);
+        if duration(i) == 0 {
+            // Not itself, nor the other milestones at its instant.
+            let to = sorted_starts.partition_point(|&s| s <= end);
+            let positive: Vec<usize> = order[from..to]
+                .iter()
+                .copied()
+                .filter(|&j| duration(j) > 0)
+                .collect();
+            if !positive.is_empty() {
+                succ[i].extend(positive);
+                continue;
+            }
+            from = to;
+        }
         if let Some(&first) = sorted_starts.get(from) {
             let to = sorted_starts.partition_point(|&s| s <= first);
             succ[i].extend(order[from..to].iter().copied());

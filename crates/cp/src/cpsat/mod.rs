@@ -275,7 +275,9 @@ fn to_proto(model: &Model) -> proto::CpModelProto {
             )),
             Constraint::NoOverlap(intervals) => {
                 let mut ids = Vec::with_capacity(intervals.len());
-                for iv in intervals {
+                // Zero-size intervals are left out: empty, they overlap nothing (see
+                // `Interval`), while CP-SAT would keep them out of other intervals' interiors.
+                for iv in intervals.iter().filter(|iv| iv.size > 0) {
                     ids.push(cons.len() as i32);
                     cons.push(constraint(
                         C::Interval(proto::IntervalConstraintProto {

@@ -269,10 +269,8 @@ fn unknown_agent_lists_known_agents() {
 }
 
 #[test]
-fn duration_must_be_a_positive_integer() {
+fn duration_must_be_a_non_negative_integer() {
     let cases = [
-        (json!(0), "number 0"),
-        (json!(-3), "number -3"),
         (json!(2.5), "number 2.5"),
         (json!(2.0), "number 2.0"),
         (json!("5"), "string \"5\""),
@@ -283,7 +281,7 @@ fn duration_must_be_a_positive_integer() {
         assert_single(
             &v,
             "tasks[0].duration",
-            &format!("expected a positive integer duration, found {found}"),
+            &format!("expected a non-negative integer duration, found {found}"),
         );
     }
     let v = with(|v| {
@@ -413,10 +411,25 @@ fn htn_with_bad_type() {
 }
 
 #[test]
+fn zero_duration_is_a_milestone_and_negative_durations_are_refused() {
+    let v = with(|v| v["tasks"][0]["duration"] = json!(0));
+    let p = parse(&v).expect("duration 0 is accepted");
+    assert_eq!(p.tasks[0].duration, 0);
+    for d in [-1, -3, i64::MIN] {
+        let v = with(|v| v["tasks"][0]["duration"] = json!(d));
+        assert_single(
+            &v,
+            "tasks[0].duration",
+            &format!("duration {d} is negative (a duration is 0 or more)"),
+        );
+    }
+}
+
+#[test]
 fn all_errors_are_reported_at_once() {
     let v = with(|v| {
         v["agents"][1]["kind"] = json!(1);
-        v["tasks"][0]["duration"] = json!(0);
+        v["tasks"][0]["duration"] = json!(-1);
         v["tasks"][1]["agent"] = json!("robot9");
         v["tasks"][2]["features"] = json!({"x": 0.5});
         v["precedences"] = json!([["t0", "t9"], ["t1", "t1"]]);
@@ -441,15 +454,15 @@ fn all_errors_are_reported_at_once() {
 #[test]
 fn invalid_error_display_lists_every_diagnostic() {
     let v = with(|v| {
-        v["tasks"][0]["duration"] = json!(0);
+        v["tasks"][0]["duration"] = json!(-2);
         v["tasks"][1]["duration"] = json!(-1);
     });
     let err = parse(&v).unwrap_err();
     assert_eq!(
         err.to_string(),
         "test.json: invalid instance:\n  \
-         tasks[0].duration: expected a positive integer duration, found number 0\n  \
-         tasks[1].duration: expected a positive integer duration, found number -1"
+         tasks[0].duration: duration -2 is negative (a duration is 0 or more)\n  \
+         tasks[1].duration: duration -1 is negative (a duration is 0 or more)"
     );
 }
 

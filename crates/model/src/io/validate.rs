@@ -348,7 +348,16 @@ impl Validator {
         let value = self.required(task, path, "duration")?;
         let path = field(path, "duration");
         match value.as_i64() {
-            Some(d) if (1..=MAX_DURATION).contains(&d) => Some(d),
+            // 0 is a milestone (JSPLIB, PSPLIB's dummy activities): it takes no time and does
+            // not occupy its agent (see `Task::duration`).
+            Some(d) if (0..=MAX_DURATION).contains(&d) => Some(d),
+            Some(d) if d < 0 => {
+                self.error(
+                    path,
+                    format!("duration {d} is negative (a duration is 0 or more)"),
+                );
+                None
+            }
             Some(d) if d > MAX_DURATION => {
                 self.error(
                     path,
@@ -357,7 +366,7 @@ impl Validator {
                 None
             }
             _ => {
-                self.expected(&path, "a positive integer duration", value);
+                self.expected(&path, "a non-negative integer duration", value);
                 None
             }
         }
