@@ -79,7 +79,7 @@
 //!
 //! # The sandbox
 //!
-//! [`Engine::new_raw`] with only the arithmetic, logic, string, array, map, iterator and
+//! [`Engine::new_raw`](rhai::Engine::new_raw) with only the arithmetic, logic, string, array, map, iterator and
 //! function-pointer packages: no clock (`timestamp`), no `sleep`, no files, no modules
 //! (`import`), `eval` disabled, `print`/`debug` dropped. Limits ([`ScriptLimits`]) on
 //! operations, wall time, call depth, expression depth, string, array and map sizes, and on
