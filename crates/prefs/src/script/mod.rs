@@ -79,9 +79,9 @@
 //!
 //! # The sandbox
 //!
-//! [`Engine::new_raw`](rhai::Engine::new_raw) with only the arithmetic, logic, string, array, map, iterator and
-//! function-pointer packages: no clock (`timestamp`), no `sleep`, no files, no modules
-//! (`import`), `eval` disabled, `print`/`debug` dropped. Limits ([`ScriptLimits`]) on
+//! [`Engine::new_raw`](rhai::Engine::new_raw) with only the arithmetic, logic, string, array,
+//! map, iterator and function-pointer packages: no clock (`timestamp`), no `sleep`, no files,
+//! no modules (`import`), `eval` disabled, `print`/`debug` dropped. Limits ([`ScriptLimits`]) on
 //! operations, wall time, call depth, expression depth, string, array and map sizes, and on
 //! the size of the penalty expressions built. Every failure is a [`ScriptError`] with the line
 //! and column where it happened.
