@@ -1,20 +1,16 @@
 //! `prefsched select` end to end: plans from `prefsched diverse`, chosen plans valid, distinct,
 //! the same for the same seed; bad input is exit code 2 with nothing written.
 
-use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use prefsched_model::{check, load_problem, Schedule};
+use prefsched_testkit::case_study_path as case_study;
 
 fn run(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_prefsched"))
         .args(args)
         .output()
         .expect("runs")
-}
-
-fn case_study() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/bench/case-study.json")
 }
 
 #[test]

@@ -15,16 +15,16 @@ fn sessions_survive_kill_9_and_continue() {
     let srv = Serve::start(&db, &QUICK);
     let a = srv.create_case_study();
     srv.wait_rounds(a, 1);
-    let (code, _) = srv.post(
+    let r = srv.post(
         &format!("/sessions/{a}/say"),
         &[("sentence", "Finish assembly red as soon as possible.")],
     );
-    assert_eq!(code, 303);
-    let (code, _) = srv.post(
+    assert_eq!(r.status, 303);
+    let r = srv.post(
         &format!("/sessions/{a}/answer"),
         &[("utterance", "0"), ("action", "confirm"), ("weight", "4")],
     );
-    assert_eq!(code, 303);
+    assert_eq!(r.status, 303);
     srv.post(
         &format!("/sessions/{a}/say"),
         &[("sentence", "Let me do all my inspections in one go")],
@@ -33,15 +33,16 @@ fn sessions_survive_kill_9_and_continue() {
 
     // Run 2, with long rounds: the session is there; a new session is killed mid-round.
     let srv = Serve::start(&db, &["--k", "100", "--round-dtime", "0.5"]);
-    let (code, index) = srv.get("/");
-    assert_eq!(code, 200);
+    let index = srv.get("/");
+    assert_eq!(index.status, 200);
+    let index = index.body;
     assert!(index.contains(&format!("/sessions/{a}\"")), "{index}");
     let s = srv.status(a);
     assert_eq!(
         (s["rounds"].as_u64(), s["preferences"].as_u64()),
         (Some(1), Some(1))
     );
-    let (_, page) = srv.get(&format!("/sessions/{a}"));
+    let page = srv.get(&format!("/sessions/{a}")).body;
     assert!(
         page.contains(">weight 4</span>"),
         "the confirmed preference"
@@ -67,19 +68,18 @@ fn sessions_survive_kill_9_and_continue() {
     let s = srv.status(b);
     assert_eq!(s["rounds"], 0, "{s}");
     assert_eq!(s["running"], false);
-    let (code, page) = srv.get(&format!("/sessions/{b}"));
-    assert_eq!(code, 200);
-    assert!(page.contains("No round has run yet"));
-    let (code, _) = srv.post(
+    let page = srv.get(&format!("/sessions/{b}"));
+    assert_eq!(page.status, 200);
+    assert!(page.body.contains("No round has run yet"));
+    let r = srv.post(
         &format!("/sessions/{a}/answer"),
         &[("utterance", "1"), ("action", "confirm")],
     );
-    assert_eq!(code, 303);
-    let (code, _) = srv.post(&format!("/sessions/{a}/rounds"), &[]);
-    assert_eq!(code, 303);
+    assert_eq!(r.status, 303);
+    let r = srv.post(&format!("/sessions/{a}/rounds"), &[]);
+    assert_eq!(r.status, 303);
     srv.wait_rounds(a, 2);
-    let (_, export) = srv.get(&format!("/sessions/{a}/export.json"));
-    let export: serde_json::Value = serde_json::from_str(&export).unwrap();
+    let export = srv.get(&format!("/sessions/{a}/export.json")).json();
     let rounds = export["rounds"].as_array().unwrap();
     assert_eq!(rounds.len(), 2);
     let in_force = rounds[1]["preferences"].as_array().unwrap();

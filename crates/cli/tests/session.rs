@@ -8,8 +8,8 @@ use std::process::{Command, Output, Stdio};
 use prefsched_session::{SessionId, Store, Verdict};
 
 /// A small instance: a human and two robots, colours a/b, a `check` flag on the human's tasks;
-/// two chains in parallel (shared with the session crate's tests).
-const TINY: &str = include_str!("../../session/tests/data/tiny.json");
+/// two chains in parallel (`data/tiny.json`, as in the session crate's tests).
+const TINY: &str = prefsched_testkit::TINY_JSON;
 
 /// Fast, reproducible rounds on the tiny instance.
 const ROUND: [&str; 10] = [
@@ -133,7 +133,7 @@ quit
         (chosen.round, chosen.plan),
         (1, s.rounds()[1].shown[0].plan)
     );
-    // the files: the picked schedule in DESIGN.md §4 format, and the whole session
+    // the files: the picked schedule (format: docs/formats.md), and the whole session
     let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("chosen.json")).unwrap())
             .unwrap();
@@ -273,7 +273,7 @@ fn bad_session_input_is_exit_code_2_with_a_clear_message() {
 #[test]
 fn the_demo_tells_the_case_study_story_and_writes_a_self_contained_report() {
     let dir = tempfile::tempdir().unwrap();
-    // a folder with no ../shared: the demo uses the case study built into the binary
+    // a folder with no instance in sight: the demo uses the case study built into the binary
     let cwd = dir.path().join("a/b");
     std::fs::create_dir_all(&cwd).unwrap();
     let out = run_in(

@@ -1,4 +1,4 @@
-//! The benchmark instances of `shared/bench`: they load, their precedences are reduced
+//! The benchmark instances of `data/`: they load, their precedences are reduced
 //! correctly, the lower bound is sound, they round-trip, and the reference plans pass the checker.
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -12,17 +12,13 @@ use prefsched_model::{
 const CASE_STUDY_OPTIMUM: i64 = 217;
 
 fn bench_dir() -> PathBuf {
-    Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/bench"
-    ))
-    .to_path_buf()
+    prefsched_testkit::data_dir()
 }
 
 /// Every instance file: the Table I grid and the case study.
 fn instance_files() -> Vec<PathBuf> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(bench_dir().join("instances"))
-        .expect("shared/bench/instances is readable")
+        .expect("data/instances is readable")
         .map(|entry| entry.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "json"))
         .collect();

@@ -1,12 +1,13 @@
-//! Property test: on random small instances both backends prove the same optimal makespan,
-//! which equals a brute-force optimum over all agent sequences, and every schedule passes the
+//! Property test: on random small instances each backend proves the optimal makespan that a
+//! brute force over all agent sequences finds (so both agree), and every schedule passes the
 //! independent checker.
 
 use std::time::Duration;
 
-use prefsched_cp::{cpsat::CpSat, pumpkin::Pumpkin, Backend, SolveParams, Status};
+use prefsched_cp::{SolveParams, Status};
 use prefsched_model::{check, parse_problem, Problem};
 use prefsched_plan::{greedy_schedule, solve_makespan, MakespanOptions};
+use prefsched_testkit::per_backend;
 use proptest::prelude::*;
 
 /// Agents, (duration, agent) of each task, forward precedence pairs.
@@ -117,19 +118,22 @@ fn semi_active(p: &Problem, orders: &[Vec<usize>]) -> Option<i64> {
     })
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+/// 96 random instances per test and backend.
+fn config() -> ProptestConfig {
+    ProptestConfig {
+        cases: 96,
+        ..ProptestConfig::default()
+    }
+}
 
-    #[test]
-    fn backends_agree_with_brute_force((agents, tasks, pairs) in instance()) {
-        let p = to_problem(agents, &tasks, &pairs);
-        let expected = brute_force(&p);
-        let greedy = greedy_schedule(&p);
-        prop_assert!(check(&p, &greedy, None).is_empty());
-        prop_assert!(greedy.makespan >= expected);
-        let cpsat = CpSat::load().unwrap_or_else(|e| panic!("{e}"));
-        let backends: [&dyn Backend; 2] = [&cpsat, &Pumpkin];
-        for b in backends {
+per_backend! {
+    fn optimum_equals_brute_force(b) {
+        proptest!(config(), |((agents, tasks, pairs) in instance())| {
+            let p = to_problem(agents, &tasks, &pairs);
+            let expected = brute_force(&p);
+            let greedy = greedy_schedule(&p);
+            prop_assert!(check(&p, &greedy, None).is_empty());
+            prop_assert!(greedy.makespan >= expected);
             let opts = MakespanOptions {
                 params: SolveParams { time_limit: Some(Duration::from_secs(10)), ..SolveParams::default() },
                 makespan_bound: None,
@@ -140,22 +144,19 @@ proptest! {
             prop_assert!(check(&p, &s, None).is_empty());
             prop_assert_eq!(s.makespan, expected, "{}", b.name());
             prop_assert!(out.lower_bound.value() <= expected);
-        }
+        });
     }
 
-    #[test]
-    fn a_bound_below_the_optimum_is_infeasible((agents, tasks, pairs) in instance()) {
-        let p = to_problem(agents, &tasks, &pairs);
-        let expected = brute_force(&p);
-        let cpsat = CpSat::load().unwrap_or_else(|e| panic!("{e}"));
-        let backends: [&dyn Backend; 2] = [&cpsat, &Pumpkin];
-        for b in backends {
+    fn a_bound_below_the_optimum_is_infeasible(b) {
+        proptest!(config(), |((agents, tasks, pairs) in instance())| {
+            let p = to_problem(agents, &tasks, &pairs);
+            let expected = brute_force(&p);
             let at = MakespanOptions { params: SolveParams::default(), makespan_bound: Some(expected) };
             let below = MakespanOptions { params: SolveParams::default(), makespan_bound: Some(expected - 1) };
             let ok = solve_makespan(&p, b, &at).unwrap();
             prop_assert_eq!(ok.schedule.map(|s| s.makespan), Some(expected));
             let none = solve_makespan(&p, b, &below).unwrap();
             prop_assert_eq!(none.status, Status::Infeasible, "{}", b.name());
-        }
+        });
     }
 }

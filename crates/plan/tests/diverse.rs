@@ -3,25 +3,12 @@
 
 use std::time::Duration;
 
-use prefsched_cp::{cpsat::CpSat, pumpkin::Pumpkin, Backend, StopToken};
-use prefsched_model::{check, load_problem, Problem, Schedule};
+use prefsched_cp::{Backend, StopToken};
+use prefsched_model::{check, Problem, Schedule};
 use prefsched_plan::{
     diverse, makespan_bound, DiverseConfig, DiverseOutcome, Limit, Progress, RoundStart,
 };
-
-fn problem(name: &str) -> Problem {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/bench");
-    let path = if name == "case-study" {
-        dir.join("case-study.json")
-    } else {
-        dir.join(format!("instances/{name}.json"))
-    };
-    load_problem(&path).unwrap()
-}
-
-fn cpsat() -> CpSat {
-    CpSat::load().unwrap_or_else(|e| panic!("{e}"))
-}
+use prefsched_testkit::{instance as problem, per_backend};
 
 fn config(k: usize, start: RoundStart) -> DiverseConfig {
     DiverseConfig {
@@ -67,20 +54,17 @@ fn assert_valid(p: &Problem, out: &DiverseOutcome, k: usize, every_round: bool, 
     }
 }
 
-#[test]
-fn every_plan_is_valid_within_the_bound() {
-    let cpsat = cpsat();
-    let backends: [&dyn Backend; 2] = [&cpsat, &Pumpkin];
-    for (name, starts) in [
-        (
-            "case-study",
-            &[RoundStart::FarHint, RoundStart::HintLast, RoundStart::Paper][..],
-        ),
-        ("t50-low-s1", &[RoundStart::FarHint][..]),
-        ("t50-high-s2", &[RoundStart::FarHint][..]),
-    ] {
-        let p = problem(name);
-        for b in backends {
+per_backend! {
+    fn every_plan_is_valid_within_the_bound(b) {
+        for (name, starts) in [
+            (
+                "case-study",
+                &[RoundStart::FarHint, RoundStart::HintLast, RoundStart::Paper][..],
+            ),
+            ("t50-low-s1", &[RoundStart::FarHint][..]),
+            ("t50-high-s2", &[RoundStart::FarHint][..]),
+        ] {
+            let p = problem(name);
             for &start in starts {
                 let t = std::time::Instant::now();
                 let out = run(&p, b, &config(3, start));
@@ -106,14 +90,9 @@ fn every_plan_is_valid_within_the_bound() {
             }
         }
     }
-}
 
-#[test]
-fn same_seed_and_deterministic_limits_give_the_same_plans() {
-    let cpsat = cpsat();
-    let backends: [&dyn Backend; 2] = [&cpsat, &Pumpkin];
-    let p = problem("t50-low-s2");
-    for b in backends {
+    fn same_seed_and_deterministic_limits_give_the_same_plans(b) {
+        let p = problem("t50-low-s2");
         let c = config(3, RoundStart::FarHint);
         let first = run(&p, b, &c);
         let second = run(&p, b, &c);
@@ -122,14 +101,9 @@ fn same_seed_and_deterministic_limits_give_the_same_plans() {
         let other_seed = run(&p, b, &DiverseConfig { seed: 7, ..c });
         assert_valid(&p, &other_seed, 3, true, b.name());
     }
-}
 
-#[test]
-fn a_stop_request_ends_the_round_and_keeps_the_plans() {
-    let cpsat = cpsat();
-    let backends: [&dyn Backend; 2] = [&cpsat, &Pumpkin];
-    let p = problem("t100-low-s1");
-    for b in backends {
+    fn a_stop_request_ends_the_round_and_keeps_the_plans(b) {
+        let p = problem("t100-low-s1");
         // Stop during round 1, whose wall limit (60 s) would otherwise hold the test.
         let stop = StopToken::new();
         let c = DiverseConfig {

@@ -2,26 +2,16 @@
 
 use std::time::Duration;
 
-use prefsched_cp::{cpsat::CpSat, pumpkin::Pumpkin, Backend, SolveParams, Status};
-use prefsched_model::{check, load_problem, Problem};
+use prefsched_cp::{Backend, SolveParams, Status};
+use prefsched_model::{check, Problem};
 use prefsched_plan::{solve_makespan, MakespanOptions};
-
-fn bench_dir() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/bench")
-}
+use prefsched_testkit::{case_study, instance, per_backend, read_json};
 
 fn known_optima() -> serde_json::Map<String, serde_json::Value> {
-    let text = std::fs::read_to_string(bench_dir().join("optimal-makespans.json")).unwrap();
-    serde_json::from_str(&text).unwrap()
-}
-
-/// CP-SAT must be available in tests: a missing library fails the run, never skips it.
-fn cpsat() -> CpSat {
-    CpSat::load().unwrap_or_else(|e| panic!("{e}"))
-}
-
-fn backends() -> Vec<Box<dyn Backend>> {
-    vec![Box::new(cpsat()), Box::new(Pumpkin)]
+    read_json("optimal-makespans.json")
+        .as_object()
+        .unwrap()
+        .clone()
 }
 
 fn prove(problem: &Problem, backend: &dyn Backend, limit: Duration) -> (Status, Option<i64>) {
@@ -40,40 +30,29 @@ fn prove(problem: &Problem, backend: &dyn Backend, limit: Duration) -> (Status, 
     (out.status, out.schedule.map(|s| s.makespan))
 }
 
-#[test]
-fn case_study_optimum_is_217_on_both_backends() {
-    let p = load_problem(&bench_dir().join("case-study.json")).unwrap();
-    for b in backends() {
+per_backend! {
+    fn case_study_optimum_is_217(backend) {
+        let p = case_study();
         assert_eq!(
-            prove(&p, b.as_ref(), Duration::from_secs(30)),
-            (Status::Optimal, Some(217)),
-            "{}",
-            b.name()
+            prove(&p, backend, Duration::from_secs(30)),
+            (Status::Optimal, Some(217))
         );
     }
-}
 
-#[test]
-fn benchmark_optima_agree_with_reference() {
-    // Instances whose proof takes well under a second on both backends (the benchmark
-    // harness covers all 27); the 150-task low-density ones take seconds and are left to it.
-    let optima = known_optima();
-    let mut checked = 0;
-    for (name, opt) in &optima {
-        if name.starts_with("t150-low") || name.starts_with("t100-low") {
-            continue;
+    fn benchmark_optima_agree_with_reference(backend) {
+        // Instances whose proof takes well under a second on both backends (the benchmark
+        // harness covers all 27); the 150-task low-density ones take seconds and are left to it.
+        let optima = known_optima();
+        let mut checked = 0;
+        for (name, opt) in &optima {
+            if name.starts_with("t150-low") || name.starts_with("t100-low") {
+                continue;
+            }
+            let p = instance(name);
+            let got = prove(&p, backend, Duration::from_secs(20));
+            assert_eq!(got, (Status::Optimal, opt.as_i64()), "{name}");
+            checked += 1;
         }
-        let p = load_problem(&bench_dir().join(format!("instances/{name}.json"))).unwrap();
-        for b in backends() {
-            let got = prove(&p, b.as_ref(), Duration::from_secs(20));
-            assert_eq!(
-                got,
-                (Status::Optimal, opt.as_i64()),
-                "{name} on {}",
-                b.name()
-            );
-        }
-        checked += 1;
+        assert!(checked >= 18, "only {checked} instances checked");
     }
-    assert!(checked >= 18, "only {checked} instances checked");
 }

@@ -1,17 +1,14 @@
-//! The 12 sentences of shared/prefs/cases.json: solving the case study with each meaning
+//! The 12 sentences of data/prefs/cases.json: solving the case study with each meaning
 //! (makespan ≤ ⌊1.2·217⌋ = 260) brings the kind's metric, computed here on the output schedule
 //! itself, to within 10% of the gap between "without the preference" and "best within bound".
 
 use std::time::Duration;
 
-use prefsched_cp::{cpsat::CpSat, SolveParams};
-use prefsched_model::{check, load_problem, Problem};
+use prefsched_cp::SolveParams;
+use prefsched_model::{check, Problem};
 use prefsched_plan::{solve_preferred, PreferredOptions};
 use prefsched_prefs::{preference_from_meaning, Preferences, Template};
-
-fn shared() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared")
-}
+use prefsched_testkit::{case_study, cpsat, read_json};
 
 /// The metric of cases.json's `about` (lower is better), on start times.
 fn metric(p: &Problem, t: &Template, starts: &[i64]) -> f64 {
@@ -61,11 +58,9 @@ fn metric(p: &Problem, t: &Template, starts: &[i64]) -> f64 {
 
 #[test]
 fn every_case_reaches_its_target_on_the_case_study() {
-    let doc: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(shared().join("prefs/cases.json")).unwrap())
-            .unwrap();
-    let p = load_problem(&shared().join("bench/case-study.json")).unwrap();
-    let cpsat = CpSat::load().unwrap_or_else(|e| panic!("{e}"));
+    let doc = read_json("prefs/cases.json");
+    let p = case_study();
+    let cpsat = cpsat();
     let mut failures = Vec::new();
     for case in doc["cases"].as_array().unwrap() {
         let text = case["text"].as_str().unwrap();

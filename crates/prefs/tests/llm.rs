@@ -1,5 +1,5 @@
 //! The LLM translator against a real HTTP server on 127.0.0.1 that replays answers from
-//! `tests/llm_recordings/` (chat-completions response bodies in the OpenAI format, which
+//! `data/llm-recordings/` (chat-completions response bodies in the OpenAI format, which
 //! Ollama, llama.cpp and vLLM also speak; written for these tests, not captured from a live
 //! model): good template and script answers, repairs, answers that stay bad, hostile answers,
 //! refusals, HTTP errors, a huge body, a slow answer and a server that is down.
@@ -7,9 +7,7 @@
 mod common;
 use common::case_study;
 
-use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpListener;
-use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use prefsched_plan::{list_schedule, SplitMix64};
@@ -17,97 +15,8 @@ use prefsched_prefs::{
     preference_from_meaning, LlmConfig, LlmError, LlmTranslator, Preference, Preferences,
     ScriptErrorKind, Template, TranslateError, Translator,
 };
+use prefsched_testkit::llm::{llm_recording as recording, serve, Received, Reply};
 use serde_json::{json, Value};
-
-fn recording(name: &str) -> String {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/llm_recordings")
-        .join(name);
-    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
-
-/// What the server does with one connection.
-enum Reply {
-    /// Status and body.
-    Send(u16, String),
-    /// The body, after a pause.
-    Slow(Duration, String),
-}
-
-/// A request as the server received it.
-#[derive(Debug)]
-struct Received {
-    request_line: String,
-    headers: Vec<(String, String)>,
-    body: Value,
-}
-
-impl Received {
-    fn header(&self, name: &str) -> Option<&str> {
-        self.headers
-            .iter()
-            .find(|(k, _)| k.eq_ignore_ascii_case(name))
-            .map(|(_, v)| v.as_str())
-    }
-}
-
-/// A server on a free port that answers one connection per reply, in order; the base URL and
-/// the requests it received.
-fn serve(replies: Vec<Reply>) -> (String, Arc<Mutex<Vec<Received>>>) {
-    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
-    let base = format!("http://{}/v1", listener.local_addr().unwrap());
-    let received = Arc::new(Mutex::new(Vec::new()));
-    let log = received.clone();
-    std::thread::spawn(move || {
-        for reply in replies {
-            let Ok((stream, _)) = listener.accept() else {
-                return;
-            };
-            let mut reader = BufReader::new(stream.try_clone().unwrap());
-            let mut request_line = String::new();
-            reader.read_line(&mut request_line).unwrap();
-            let mut headers = Vec::new();
-            loop {
-                let mut line = String::new();
-                reader.read_line(&mut line).unwrap();
-                let line = line.trim_end();
-                if line.is_empty() {
-                    break;
-                }
-                let (k, v) = line.split_once(':').unwrap();
-                headers.push((k.trim().to_string(), v.trim().to_string()));
-            }
-            let length: usize = headers
-                .iter()
-                .find(|(k, _)| k.eq_ignore_ascii_case("content-length"))
-                .map_or(0, |(_, v)| v.parse().unwrap());
-            let mut body = vec![0; length];
-            reader.read_exact(&mut body).unwrap();
-            log.lock().unwrap().push(Received {
-                request_line: request_line.trim_end().to_string(),
-                headers,
-                body: serde_json::from_slice(&body).unwrap_or(Value::Null),
-            });
-            let (status, body) = match reply {
-                Reply::Send(status, body) => (status, body),
-                Reply::Slow(pause, body) => {
-                    std::thread::sleep(pause);
-                    (200, body)
-                }
-            };
-            let mut stream = stream;
-            let head = format!(
-                "HTTP/1.1 {status} X\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
-                body.len()
-            );
-            // The client may have gone (time-out, size limit): ignore write errors.
-            let _ = stream
-                .write_all(head.as_bytes())
-                .and_then(|_| stream.write_all(body.as_bytes()));
-        }
-    });
-    (base, received)
-}
 
 fn ok(name: &str) -> Reply {
     Reply::Send(200, recording(name))

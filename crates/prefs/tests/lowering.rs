@@ -6,10 +6,11 @@ use common::case_study;
 
 use std::time::Duration;
 
-use prefsched_cp::{cpsat::CpSat, pumpkin::Pumpkin, Backend, LinearExpr, SolveParams};
+use prefsched_cp::{Backend, LinearExpr, SolveParams};
 use prefsched_model::FeatureValue;
 use prefsched_plan::{list_schedule, ObjectiveTerms, ScheduleModel, SplitMix64};
 use prefsched_prefs::{Preference, Preferences, Selector, Template};
+use prefsched_testkit::{cpsat, per_backend};
 
 fn feature(name: &str, value: FeatureValue) -> Selector {
     Selector::Feature {
@@ -53,31 +54,27 @@ fn soft(t: Template) -> Preference {
     }
 }
 
-#[test]
-fn lowering_equals_evaluation_on_fixed_schedules() {
-    let p = case_study();
-    let mut rng = SplitMix64(11);
-    let prefs: Vec<Preference> = templates().into_iter().map(soft).collect();
-    for round in 0..6 {
-        let keys: Vec<u64> = (0..p.tasks.len()).map(|_| rng.next_u64()).collect();
-        let starts = list_schedule(&p, &keys, round % 2 == 1, None);
-        let bound = starts
-            .iter()
-            .zip(&p.tasks)
-            .map(|(s, t)| s + t.duration)
-            .max()
-            .unwrap();
-        for pref in &prefs {
-            let compiled = Preferences::compile(&p, std::slice::from_ref(pref), bound).unwrap();
-            let mut sm = ScheduleModel::new(&p, Some(bound));
-            let lambda: LinearExpr = compiled.add_to(&p, &mut sm).unwrap();
-            for (v, s) in sm.starts.clone().into_iter().zip(&starts) {
-                sm.model.add_linear(v, *s, *s);
-            }
-            for b in [
-                &Pumpkin as &dyn Backend,
-                &CpSat::load().unwrap_or_else(|e| panic!("{e}")),
-            ] {
+per_backend! {
+    fn lowering_equals_evaluation_on_fixed_schedules(b) {
+        let p = case_study();
+        let mut rng = SplitMix64(11);
+        let prefs: Vec<Preference> = templates().into_iter().map(soft).collect();
+        for round in 0..6 {
+            let keys: Vec<u64> = (0..p.tasks.len()).map(|_| rng.next_u64()).collect();
+            let starts = list_schedule(&p, &keys, round % 2 == 1, None);
+            let bound = starts
+                .iter()
+                .zip(&p.tasks)
+                .map(|(s, t)| s + t.duration)
+                .max()
+                .unwrap();
+            for pref in &prefs {
+                let compiled = Preferences::compile(&p, std::slice::from_ref(pref), bound).unwrap();
+                let mut sm = ScheduleModel::new(&p, Some(bound));
+                let lambda: LinearExpr = compiled.add_to(&p, &mut sm).unwrap();
+                for (v, s) in sm.starts.clone().into_iter().zip(&starts) {
+                    sm.model.add_linear(v, *s, *s);
+                }
                 let r = b.solve(&sm.model, &SolveParams::default()).unwrap();
                 assert!(r.status.has_solution(), "{:?} {}", pref.template, b.name());
                 assert_eq!(
@@ -90,15 +87,11 @@ fn lowering_equals_evaluation_on_fixed_schedules() {
             }
         }
     }
-}
 
-#[test]
-fn solver_reported_penalty_equals_evaluated_when_optimising() {
-    let p = case_study();
-    let cpsat = CpSat::load().unwrap_or_else(|e| panic!("{e}"));
-    for t in templates() {
-        let compiled = Preferences::compile(&p, &[soft(t.clone())], 260).unwrap();
-        for b in [&cpsat as &dyn Backend, &Pumpkin] {
+    fn solver_reported_penalty_equals_evaluated_when_optimising(b) {
+        let p = case_study();
+        for t in templates() {
+            let compiled = Preferences::compile(&p, &[soft(t.clone())], 260).unwrap();
             let (starts, reported) =
                 common::solve_checked(&p, &compiled, b, Duration::from_secs(2));
             assert_eq!(
@@ -114,7 +107,7 @@ fn solver_reported_penalty_equals_evaluated_when_optimising() {
 #[test]
 fn hard_preferences_are_met() {
     let p = case_study();
-    let cpsat = CpSat::load().unwrap_or_else(|e| panic!("{e}"));
+    let cpsat = cpsat();
     let deadline = Template::Deadline {
         tasks: feature("assembly", FeatureValue::Str("orange".into())),
         time: 150,

@@ -1,24 +1,15 @@
-//! The offline natural-language translator: the 12 sentences of shared/prefs/cases.json,
+//! The offline natural-language translator: the 12 sentences of data/prefs/cases.json,
 //! paraphrases of every kind, a different instance with other features and agents, the
 //! sentences it must refuse, and the echo.
 
-use prefsched_model::{load_problem, parse_problem, FeatureValue, Problem};
+use prefsched_model::{parse_problem, FeatureValue, Problem};
 use prefsched_prefs::{
     canonical_selector, echo, meaning_of, preference_from_meaning, selector_from_json,
     selector_to_json, OfflineTranslator, PrefError, Preference, Selector, Template, TranslateError,
     Translator,
 };
+use prefsched_testkit::{case_study, read_json};
 use serde_json::{json, Value};
-
-fn shared(path: &str) -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared")
-        .join(path)
-}
-
-fn case_study() -> Problem {
-    load_problem(&shared("bench/case-study.json")).unwrap()
-}
 
 /// A small instance unlike the case study: stations A/B, a `fragile` flag, an integer
 /// `priority`, the human called "operator" and two robot arms.
@@ -118,9 +109,7 @@ fn check_all(p: &Problem, table: &[(&str, Template, bool)]) {
 #[test]
 fn the_twelve_sentences_of_cases_json_translate_to_their_meaning() {
     let p = case_study();
-    let doc: Value =
-        serde_json::from_str(&std::fs::read_to_string(shared("prefs/cases.json")).unwrap())
-            .unwrap();
+    let doc: Value = read_json("prefs/cases.json");
     let cases = doc["cases"].as_array().unwrap();
     assert_eq!(cases.len(), 12);
     for case in cases {
@@ -801,9 +790,7 @@ fn meanings_round_trip() {
         hard,
         origin: "x".into(),
     };
-    let doc: Value =
-        serde_json::from_str(&std::fs::read_to_string(shared("prefs/cases.json")).unwrap())
-            .unwrap();
+    let doc: Value = read_json("prefs/cases.json");
     let mut prefs: Vec<Preference> = doc["cases"]
         .as_array()
         .unwrap()

@@ -7,7 +7,7 @@ use common::case_study;
 
 use std::time::Duration;
 
-use prefsched_cp::{cpsat::CpSat, pumpkin::Pumpkin, Backend, SolveParams};
+use prefsched_cp::{Backend, SolveParams};
 use prefsched_model::{FeatureValue, Problem};
 use prefsched_plan::{list_schedule, ObjectiveTerms, ScheduleModel, SplitMix64};
 use prefsched_prefs::script::{run_script, ScriptLimits};
@@ -15,6 +15,7 @@ use prefsched_prefs::{
     echo, preference_from_meaning, PrefError, Preference, Preferences, ScriptErrorKind, Selector,
     Template, TranslateError,
 };
+use prefsched_testkit::{cpsat, per_backend};
 
 /// The paper's Fig. 3 for feature "inspection": every ordered pair of inspection tasks gets
 /// |s_j − e_i| through two slack variables, summed by `apply_constraint`.
@@ -123,13 +124,11 @@ fn fig3_script_equals_the_group_template_on_random_schedules() {
     );
 }
 
-#[test]
-fn fig3_script_solver_reported_penalty_equals_evaluated() {
-    let p = case_study();
-    let cpsat = CpSat::load().unwrap_or_else(|e| panic!("{e}"));
-    let compiled = Preferences::compile(&p, &[script(FIG3)], 260).unwrap();
-    let group = Preferences::compile(&p, &[soft(group_inspection())], 260).unwrap();
-    for b in [&cpsat as &dyn Backend, &Pumpkin] {
+per_backend! {
+    fn fig3_script_solver_reported_penalty_equals_evaluated(b) {
+        let p = case_study();
+        let compiled = Preferences::compile(&p, &[script(FIG3)], 260).unwrap();
+        let group = Preferences::compile(&p, &[soft(group_inspection())], 260).unwrap();
         let (starts, reported) =
             common::solve_checked(&p, &compiled, b, Duration::from_millis(700));
         assert_eq!(reported, compiled.evaluate(&p, &starts), "{}", b.name());
@@ -162,7 +161,7 @@ fn every_primitive_lowers_to_its_evaluated_value() {
         "{hard:?}"
     );
     assert!(hard[1].origin.starts_with("line 11"), "{hard:?}");
-    let cpsat = CpSat::load().unwrap_or_else(|e| panic!("{e}"));
+    let cpsat = cpsat();
     for starts in random_schedules(&p, 4) {
         let bound = (0..p.tasks.len())
             .map(|i| starts[i] + p.tasks[i].duration)
@@ -196,7 +195,7 @@ fn hard_script_constraints_hold_in_solves_and_are_reported_when_broken() {
     "#;
     let compiled = Preferences::compile(&p, &[script(source)], 260).unwrap();
     assert_eq!(compiled.items[0].hard.len(), 11);
-    let cpsat = CpSat::load().unwrap_or_else(|e| panic!("{e}"));
+    let cpsat = cpsat();
     let mut sm = ScheduleModel::new(&p, Some(260));
     let _ = compiled.add_to(&p, &mut sm).unwrap();
     sm.model.minimize(sm.makespan);

@@ -1,40 +1,28 @@
 //! graph2vec against its reference: karateclub's WL tokens and gensim's PV-DBOW embedding of
-//! the same schedule graphs (crates/select/tests/data/graph2vec-oracle.json, made by
+//! the same schedule graphs (data/graph2vec-oracle.json, made by
 //! scripts/graph2vec_oracle.py).
 
 use std::io::Read;
-use std::path::PathBuf;
 
 use md5::{Digest, Md5};
-use prefsched_model::{load_problem, parse_plans, Problem};
+use prefsched_model::{parse_plans, Problem};
 use prefsched_select::{
     distance, node_labels, pv_dbow, pv_dbow_ids, schedule_graph, wl_document, Doc2VecConfig,
     WlTokens,
 };
+use prefsched_testkit::{data, instance, read_json};
 use serde_json::Value;
 
-fn shared(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared")
-        .join(rel)
-}
-
 fn setup(limit: usize) -> (Problem, Vec<Vec<i64>>, Value) {
-    let p = load_problem(&shared("bench/instances/t150-low-s1.json")).unwrap();
-    let bytes = std::fs::read(shared("bench/plans-t150-low-s1.json.gz")).unwrap();
+    let p = instance("t150-low-s1");
+    let bytes = std::fs::read(data("plans-t150-low-s1.json.gz")).unwrap();
     let mut text = String::new();
     flate2::read::GzDecoder::new(&bytes[..])
         .read_to_string(&mut text)
         .unwrap();
     let mut plans = parse_plans(&p, &text, "plans").unwrap().plans;
     plans.truncate(limit);
-    let oracle: Value = serde_json::from_str(
-        &std::fs::read_to_string(
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/graph2vec-oracle.json"),
-        )
-        .unwrap(),
-    )
-    .unwrap();
+    let oracle = read_json("graph2vec-oracle.json");
     (p, plans, oracle)
 }
 

@@ -4,9 +4,10 @@
 use prefsched_model::{parse_problem, FeatureValue, Problem};
 use prefsched_prefs::{Preference, Selector, Template};
 
-/// The case-study instance (`shared/bench/case-study.json`: 4 robots, 1 human, 44 tasks),
-/// bundled so that the demo and the web UI work anywhere.
-pub const CASE_STUDY_JSON: &str = include_str!("../data/case-study.json");
+/// The case-study instance (`data/case-study.json` at the workspace root: 4 robots, 1 human,
+/// 44 tasks), bundled so that the demo and the web UI work anywhere. The tests read the same
+/// file, so there is one copy.
+pub const CASE_STUDY_JSON: &str = include_str!("../../../data/case-study.json");
 
 /// The sentences of the case study's story: P1 and P2 (said together before round 1), then P3
 /// (before round 2).
@@ -18,7 +19,7 @@ pub const CASE_STUDY_SENTENCES: [&str; 3] = [
 
 /// The bundled case study as a problem.
 pub fn case_study() -> Problem {
-    // A test checks that the bundled file is valid and equal to shared/bench's.
+    // A test checks that the bundled file is valid and its sentences state P1–P3.
     parse_problem(CASE_STUDY_JSON, "case-study.json").expect("the bundled case study is valid")
 }
 

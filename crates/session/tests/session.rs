@@ -9,17 +9,10 @@ use prefsched_plan::Limit;
 use prefsched_prefs::{OfflineTranslator, Preference, Selector, Template};
 use prefsched_session::{
     case_study, replay, RoundEvent, SessionError, SessionId, Settings, Store, Verdict,
-    CASE_STUDY_JSON, SCHEMA_VERSION,
+    SCHEMA_VERSION,
 };
-use serde_json::{json, Value};
-
-/// A small instance: a human and two robots, colours a/b, a `check` flag on the human's tasks;
-/// two chains in parallel.
-const TINY: &str = include_str!("data/tiny.json");
-
-fn tiny() -> Problem {
-    prefsched_model::parse_problem(TINY, "tiny.json").unwrap()
-}
+use prefsched_testkit::tiny;
+use serde_json::json;
 
 fn settings() -> Settings {
     Settings {
@@ -120,7 +113,7 @@ fn a_session_survives_a_reopen_and_continues() {
             "picked"
         ]
     );
-    // the export: the chosen schedule in DESIGN.md §4's format, every round and utterance
+    // the export: the chosen schedule (format: docs/formats.md), every round and utterance
     let doc = s.export_json();
     assert_eq!(doc["format"], "prefsched-session");
     assert_eq!(doc["rounds"].as_array().unwrap().len(), 2);
@@ -552,14 +545,11 @@ fn damaged_rows_are_reported_not_panicked_on() {
 }
 
 #[test]
-fn the_bundled_case_study_is_shared_bench_s() {
-    let shared =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/bench/case-study.json");
-    let a: Value = serde_json::from_str(CASE_STUDY_JSON).unwrap();
-    let b: Value = serde_json::from_str(&std::fs::read_to_string(shared).unwrap()).unwrap();
-    assert_eq!(a, b);
+fn the_bundled_case_study_s_sentences_state_its_latent_preferences() {
+    // One copy: the bundled instance is data/case-study.json, the file the other tests read.
     let p = case_study();
     assert_eq!(p.tasks.len(), 44);
+    assert_eq!(p, prefsched_testkit::case_study());
     // the story's sentences say the latent preferences
     let latent = prefsched_session::case_study_latent();
     for (sentence, want) in prefsched_session::CASE_STUDY_SENTENCES.iter().zip(&latent) {

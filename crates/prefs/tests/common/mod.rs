@@ -4,16 +4,11 @@
 use std::time::Duration;
 
 use prefsched_cp::{Backend, LinearExpr, SolveParams};
-use prefsched_model::{check, load_problem, Problem, Schedule};
+use prefsched_model::{check, Problem, Schedule};
 use prefsched_plan::{ObjectiveTerms, ScheduleModel};
 use prefsched_prefs::Preferences;
 
-/// The case study of `shared/bench`.
-pub fn case_study() -> Problem {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/bench/case-study.json");
-    load_problem(&p).unwrap()
-}
+pub use prefsched_testkit::case_study;
 
 /// Solve `p` within makespan 260 minimising 10·λ + t, λ the penalties of `compiled`, on
 /// `backend` for at most `limit`; the schedule must exist and pass the checker. Returns its
