@@ -1,14 +1,14 @@
 #!/usr/bin/env python3
 """Test oracle for prefsched's graph2vec (crates/select): karateclub's WL hashing and gensim's
 PV-DBOW on the same schedule graphs. Used only to (re)generate
-crates/select/tests/data/graph2vec-oracle.json; never at run time.
+data/graph2vec-oracle.json; never at run time.
 
     python3 -m venv /tmp/g2v && /tmp/g2v/bin/pip install gensim networkx scikit-learn \
         tqdm pandas python-louvain pygsp six && /tmp/g2v/bin/pip install --no-deps karateclub==1.3.3
     cargo run --release -p prefsched-bench -- export-graphs \
-        ../shared/bench/plans-t150-low-s1.json.gz --instance ../shared/bench/instances/t150-low-s1.json \
+        data/plans-t150-low-s1.json.gz --instance data/instances/t150-low-s1.json \
         --limit 200 --out /tmp/graphs.json
-    /tmp/g2v/bin/python scripts/graph2vec_oracle.py /tmp/graphs.json crates/select/tests/data/graph2vec-oracle.json
+    /tmp/g2v/bin/python scripts/graph2vec_oracle.py /tmp/graphs.json data/graph2vec-oracle.json
 
 Graphs are directed (task -> tasks that come next); karateclub's Graph2Vec.fit insists on
 undirected graphs, so this calls its WeisfeilerLehmanHashing directly on a networkx DiGraph
@@ -71,7 +71,7 @@ def main():
         "about": "karateclub 1.3.3 WeisfeilerLehmanHashing (2 iterations, DiGraph) + gensim "
                  "Doc2Vec(dm=0, 128 dims, 10 epochs, min_count 5, sample 1e-4, alpha 0.025, "
                  "one worker) on the graphs of the first plans of "
-                 "shared/bench/plans-t150-low-s1.json.gz; made by scripts/graph2vec_oracle.py",
+                 "data/plans-t150-low-s1.json.gz; made by scripts/graph2vec_oracle.py",
         "graphs": len(graphs),
         "token_digests": [hashlib.md5(" ".join(d).encode()).hexdigest() for d in docs],
         "first_tokens": docs[0][:9],

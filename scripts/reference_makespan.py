@@ -4,7 +4,7 @@
 Run it on the same machine, right after the Rust benchmark, to get a same-machine ratio:
 
     python3 -m venv /tmp/venv && /tmp/venv/bin/pip install ortools==9.15.6755
-    /tmp/venv/bin/python scripts/reference_makespan.py ../shared/bench/instances
+    /tmp/venv/bin/python scripts/reference_makespan.py data/instances
 
 Model (as the reference figures describe it): an interval per task, s_j >= e_i for every
 precedence pair (explicit and HTN-derived), NoOverlap per agent, t = max e_i, minimise t; one

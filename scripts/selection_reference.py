@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
 """Same-machine baseline for `prefsched-bench selection`: the paper's selection with karateclub's
-Graph2Vec pieces + scipy on the same plans, one core, stage by stage (as in
-../shared/bench/README.md). Not used at run time.
+Graph2Vec pieces + scipy on the same plans, one core, stage by stage (the
+reference figure of data/README.md). Not used at run time.
 
     /tmp/g2v/bin/python scripts/selection_reference.py \
-        ../shared/bench/plans-t150-low-s1.json.gz ../shared/bench/instances/t150-low-s1.json
+        data/plans-t150-low-s1.json.gz data/instances/t150-low-s1.json
 
 Graphs: each task -> the tasks starting first at or after its end, plus the precedences (the
 instance's pairs as given); node labels assembly/low_stock/inspection; WL 2 iterations on the

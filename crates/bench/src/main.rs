@@ -62,7 +62,7 @@ enum Command {
         out: Option<PathBuf>,
     },
     /// Algorithm 1 at the reference's settings (5 rounds × 2 s, α = 1.2, one worker) against
-    /// shared/bench/reference-python-cpsat.md: round-best diversity, unique plans, empty rounds.
+    /// data/reference-python-cpsat.md: round-best diversity, unique plans, empty rounds.
     Reference {
         /// Folder of instance JSON files.
         dir: PathBuf,

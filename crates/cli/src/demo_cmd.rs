@@ -4,7 +4,7 @@
 //! round's summary and writes a self-contained HTML report (inline SVG, no scripts, no CDN).
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -25,8 +25,8 @@ use crate::{bad, describe, load, output};
 /// Arguments of `prefsched demo`.
 #[derive(clap::Args)]
 pub(crate) struct DemoArgs {
-    /// The case-study instance [default: ../shared/bench/case-study.json when it exists, else
-    /// the copy built into prefsched].
+    /// The case-study instance [default: the copy built into prefsched, the same file as
+    /// data/case-study.json].
     instance: Option<PathBuf>,
     /// Write the HTML report here.
     #[arg(long, value_name = "FILE", default_value = "report.html")]
@@ -60,10 +60,6 @@ struct Facts {
 fn instance(args: &DemoArgs) -> Result<(Problem, String)> {
     if let Some(p) = &args.instance {
         return Ok((load(p)?, p.display().to_string()));
-    }
-    let shared = Path::new("../shared/bench/case-study.json");
-    if shared.is_file() {
-        return Ok((load(shared)?, shared.display().to_string()));
     }
     Ok((
         case_study(),

@@ -66,7 +66,7 @@ pub(crate) struct SolverArgs {
 enum Command {
     /// Find a schedule of minimum makespan, print it as a Gantt chart, optionally write JSON/SVG.
     Solve {
-        /// Instance JSON file (format: shared/bench/README.md).
+        /// Instance JSON file (format: docs/formats.md).
         instance: PathBuf,
         #[command(flatten)]
         solver: SolverArgs,

@@ -1,6 +1,6 @@
 //! Preferences from the command line: `--prefer "TEXT"` sentences (offline or LLM
 //! translator), `--prefs FILE.json` (typed templates and scripts in the `meaning` format of
-//! shared/prefs/cases.json) and `--script FILE.rhai` (sandboxed preference scripts).
+//! data/prefs/cases.json) and `--script FILE.rhai` (sandboxed preference scripts).
 
 use std::path::{Path, PathBuf};
 
@@ -46,7 +46,7 @@ pub(crate) struct PrefArgs {
     #[arg(long, value_name = "TEXT")]
     pub(crate) prefer: Vec<String>,
     /// Preferences as typed templates or scripts: a JSON list in the `meaning` format of
-    /// shared/prefs/cases.json, e.g. [{"kind": "late", "tasks": {"low_stock": true}}] or
+    /// data/prefs/cases.json, e.g. [{"kind": "late", "tasks": {"low_stock": true}}] or
     /// [{"script": "…", "description": "…"}].
     #[arg(long, value_name = "FILE")]
     pub(crate) prefs: Option<PathBuf>,

@@ -1,7 +1,7 @@
 //! The prefsched domain model: agents, tasks, features, the HTN and its decomposition into
 //! precedences, instance validation, schedules and the independent schedule checker.
 //!
-//! Instances are read with [`load_problem`] / [`parse_problem`] (format: `shared/bench/README.md`),
+//! Instances are read with [`load_problem`] / [`parse_problem`] (format: `docs/formats.md`),
 //! which report every problem found as a [`Diagnostic`]. Schedules are checked with [`check`].
 #![deny(missing_docs)]
 

@@ -8,7 +8,7 @@
 //!
 //! Preferences come from
 //! - typed [`Template`]s, written directly or read from the `meaning` JSON of
-//!   `shared/prefs/cases.json` ([`preference_from_meaning`]);
+//!   `data/prefs/cases.json` ([`preference_from_meaning`]);
 //! - [`script`]s ([`Template::Script`]): rhai programs over the paper's primitives
 //!   (`initialize`, `get_task_variables`, `create_slack_variable`, `apply_constraint`) that
 //!   build penalty expressions in a sandbox, for what the templates cannot say;

@@ -42,7 +42,7 @@
 //!
 //! ```
 //! # use prefsched_prefs::script::{run_script, ScriptLimits};
-//! # let p = prefsched_model::load_problem(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/bench/case-study.json"))).unwrap();
+//! # let p = prefsched_model::load_problem(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/case-study.json"))).unwrap();
 //! let source = r#"
 //!     let task_sets = initialize("inspection");
 //!     let indicator_variables = #{};

@@ -81,7 +81,7 @@ impl fmt::Display for Selector {
     }
 }
 
-/// The kinds of preference of `shared/prefs/cases.json`, each with its penalty (lower is
+/// The kinds of preference of `data/prefs/cases.json`, each with its penalty (lower is
 /// better, 0 when fully met for the constraint-like kinds).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Template {

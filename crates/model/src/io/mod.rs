@@ -1,4 +1,4 @@
-//! The wire formats of `shared/bench`: instance JSON in and out, schedules in and out.
+//! The wire formats (docs/formats.md): instance JSON in and out, schedules in and out.
 //!
 //! Domain types stay plain data; everything that knows about JSON lives here.
 

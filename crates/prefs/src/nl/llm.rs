@@ -2,7 +2,7 @@
 //! endpoint (OpenAI, Ollama, llama.cpp server, vLLM), as in the paper's Section VI-B.
 //!
 //! The prompt gives the problem (its features with their values, its agents), the typed
-//! templates in the `meaning` JSON format of `shared/prefs/cases.json`, the script primitives
+//! templates in the `meaning` JSON format of `data/prefs/cases.json`, the script primitives
 //! ([`crate::script`]) for what the templates cannot say, and a few examples built from the
 //! problem's own features. The answer is asked for as JSON with a schema made for the problem
 //! (`response_format: json_schema`; feature values and agents are enumerated, so a server that

@@ -1,6 +1,6 @@
 //! Natural-language preferences: translators from an English sentence to [`Preference`]s, the
 //! plain-words [`echo`] shown back to the person, and the reading of the `meaning` objects of
-//! `shared/prefs/cases.json` ([`preference_from_meaning`]).
+//! `data/prefs/cases.json` ([`preference_from_meaning`]).
 //!
 //! # The offline translator
 //!
