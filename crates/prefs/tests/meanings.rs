@@ -1,21 +1,14 @@
-//! The `meaning` objects of shared/prefs/cases.json: preferences to meanings and back, and
+//! The `meaning` objects of data/prefs/cases.json: preferences to meanings and back, and
 //! meanings read from JSON (split from tests/nl.rs).
 
-mod common;
-use common::case_study;
 
 use prefsched_model::{parse_problem, FeatureValue, Problem};
 use prefsched_prefs::{
     meaning_of, preference_from_meaning, selector_from_json, selector_to_json, PrefError,
     Preference, Selector, Template, TranslateError,
 };
+use prefsched_testkit::{case_study, read_json};
 use serde_json::{json, Value};
-
-fn shared(path: &str) -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared")
-        .join(path)
-}
 
 /// A small instance unlike the case study: stations A/B, a `fragile` flag, an integer
 /// `priority`, the human called "operator" and two robot arms.
@@ -72,9 +65,7 @@ fn meanings_round_trip() {
         hard,
         origin: "x".into(),
     };
-    let doc: Value =
-        serde_json::from_str(&std::fs::read_to_string(shared("prefs/cases.json")).unwrap())
-            .unwrap();
+    let doc: Value = read_json("prefs/cases.json");
     let mut prefs: Vec<Preference> = doc["cases"]
         .as_array()
         .unwrap()
