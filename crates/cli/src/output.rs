@@ -33,7 +33,7 @@ pub fn terminal_width() -> usize {
         .unwrap_or(100)
 }
 
-/// The schedule document of DESIGN.md §4 with the solve's facts added.
+/// The schedule document of docs/formats.md with the solve's facts added.
 pub fn schedule_json(problem: &Problem, schedule: &Schedule, out: &MakespanOutcome) -> Value {
     let mut doc = serde_json::to_value(schedule).unwrap_or(Value::Null);
     if let Value::Object(map) = &mut doc {

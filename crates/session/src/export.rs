@@ -1,4 +1,4 @@
-//! A session as one JSON document, and the chosen schedule in DESIGN.md §4's format.
+//! A session as one JSON document, and the chosen schedule in docs/formats.md's format.
 
 use prefsched_prefs::meaning_of;
 use serde_json::{json, Map, Value};
@@ -6,7 +6,7 @@ use serde_json::{json, Map, Value};
 use crate::{Round, Session};
 
 /// `{"makespan", "tasks": [{"id", "agent", "start", "end"}], "penalties": {origin: λ},
-/// "preferences": [{origin, echo, penalty, weight, hard}]}` of a plan of a round (DESIGN.md
+/// "preferences": [{origin, echo, penalty, weight, hard}]}` of a plan of a round (docs/formats.md
 /// §4), or `None` for a plan out of range.
 pub(crate) fn schedule_doc(session: &Session, round: &Round, plan: usize) -> Option<Value> {
     let problem = session.problem();
@@ -44,13 +44,13 @@ pub(crate) fn schedule_doc(session: &Session, round: &Round, plan: usize) -> Opt
 }
 
 impl Session {
-    /// A plan of a round as a schedule document (DESIGN.md §4, with its penalties), or `None`
+    /// A plan of a round as a schedule document (docs/formats.md, with its penalties), or `None`
     /// for a round or plan out of range.
     pub fn schedule_json(&self, round: usize, plan: usize) -> Option<Value> {
         schedule_doc(self, self.rounds().get(round)?, plan)
     }
 
-    /// The picked schedule as a schedule document (DESIGN.md §4), with the session's id.
+    /// The picked schedule as a schedule document (docs/formats.md), with the session's id.
     pub fn chosen_json(&self) -> Option<Value> {
         let c = self.chosen()?;
         let mut doc = self.schedule_json(c.round, c.plan)?;

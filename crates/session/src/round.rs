@@ -142,7 +142,7 @@ pub struct Round {
 }
 
 impl Round {
-    /// A plan as a schedule (DESIGN.md §4), or `None` for an index out of range.
+    /// A plan as a schedule (docs/formats.md), or `None` for an index out of range.
     pub fn schedule(&self, problem: &Problem, plan: usize) -> Option<Schedule> {
         let s = self.plans.get(plan)?;
         (s.len() == problem.tasks.len()).then(|| Schedule::from_starts(problem, s))

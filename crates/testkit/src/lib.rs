@@ -93,17 +93,20 @@ pub fn pumpkin() -> Pumpkin {
 
 /// One `#[test]` per backend. Each
 ///
-/// ```ignore
+/// ```no_run
+/// use prefsched_testkit::per_backend;
+///
 /// per_backend! {
-///     /// Doc comments and attributes (`#[ignore]`) go on each generated test.
-///     fn case_study_optimum(backend) {
-///         assert_eq!(solve(&p, backend).makespan, 217);
+///     /// Doc comments and attributes go on each generated test.
+///     fn names_itself(backend) {
+///         assert!(["cpsat", "pumpkin"].contains(&backend.name()));
 ///     }
 /// }
+/// # fn main() {}
 /// ```
 ///
-/// becomes a module `case_study_optimum` with the tests `cpsat` and `pumpkin`, so a failure
-/// names its backend (`optimal::case_study_optimum::cpsat`). In the body `backend` is a
+/// becomes a module `names_itself` with the tests `cpsat` and `pumpkin`, so a failure
+/// names its backend (e.g. `optimal::case_study_optimum_is_217::cpsat`). In the body `backend` is a
 /// `&dyn Backend` (its methods, such as `name()`, are in scope) and everything of the test
 /// file is visible. The CP-SAT test fails when the library is missing.
 #[macro_export]
