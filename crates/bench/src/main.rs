@@ -1,4 +1,5 @@
 //! `prefsched-bench`: harnesses that reproduce the paper's measurements and write tables.
+#![forbid(unsafe_code)]
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

@@ -16,13 +16,13 @@ use prefsched_select::{
 };
 
 /// Read plans from a JSON file, gzip-compressed if its name ends in `.gz`.
-pub fn read_plans(problem: &Problem, path: &Path) -> Result<Vec<Vec<i64>>> {
+pub(crate) fn read_plans(problem: &Problem, path: &Path) -> Result<Vec<Vec<i64>>> {
     Ok(prefsched_model::load_plans(problem, path)?.plans)
 }
 
 /// Stage timings of selecting `n` of `plans`, per method and thread count, with a check that
 /// every thread count picks the same plans.
-pub fn timing_table(
+pub(crate) fn timing_table(
     problem: &Problem,
     plans: &[Vec<i64>],
     features: &[String],
@@ -111,7 +111,7 @@ fn pref(template: Template, origin: &str) -> Preference {
 /// Latent preferences the system never saw: for every feature value and every agent that
 /// selects a proper subset of at least two tasks, early, late and grouped; and for every
 /// ordered pair of values of a string feature, precede.
-pub fn generated_latent(problem: &Problem) -> Vec<Preference> {
+pub(crate) fn generated_latent(problem: &Problem) -> Vec<Preference> {
     let n = problem.tasks.len();
     let mut sets: Vec<(Selector, String)> = Vec::new();
     let mut values: Vec<(String, FeatureValue)> = Vec::new();
@@ -157,7 +157,10 @@ pub fn generated_latent(problem: &Problem) -> Vec<Preference> {
 
 /// Coverage of selection variants: linkage × clusters cut × representative, mean over three
 /// embedding seeds.
-#[allow(clippy::too_many_arguments)]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "one table row's inputs, used once"
+)]
 fn variant_table(
     md: &mut String,
     problem: &Problem,
@@ -277,7 +280,7 @@ fn round_plans(
 }
 
 /// Settings of the case study.
-pub struct CaseStudy {
+pub(crate) struct CaseStudy {
     /// Rounds of Algorithm 1 per elicitation round.
     pub k: usize,
     /// Deterministic time per round.
@@ -297,7 +300,7 @@ pub struct CaseStudy {
 
 /// Run the case study: three elicitation rounds, each a diverse run and selections; returns the
 /// report (Markdown) and writes SVGs into `out_dir`.
-pub fn case_study(
+pub(crate) fn case_study(
     problem: &Problem,
     backend: &dyn Backend,
     settings: &CaseStudy,

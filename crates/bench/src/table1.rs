@@ -44,7 +44,7 @@ fn empty_rounds(out: &DiverseOutcome) -> usize {
 }
 
 /// The paper's Table I columns for rounds 1, 5 and 10 (or k), per instance and backend.
-pub fn table1(
+pub(crate) fn table1(
     insts: &[(String, Problem)],
     backends: &[Box<dyn Backend>],
     start: RoundStart,
@@ -165,7 +165,7 @@ fn read_reference(path: &Path) -> Result<std::collections::HashMap<String, RefRo
 }
 
 /// Algorithm 1 at the reference's settings against the reference's figures.
-pub fn versus_reference(
+pub(crate) fn versus_reference(
     insts: &[(String, Problem)],
     reference: &Path,
     backend: &dyn Backend,

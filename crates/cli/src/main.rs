@@ -2,6 +2,7 @@
 //!
 //! Exit codes: 0 success; 1 failure (no schedule found, solver unavailable, I/O);
 //! 2 bad input (invalid instance, bad arguments).
+#![forbid(unsafe_code)]
 
 mod demo_cmd;
 mod diverse_cmd;

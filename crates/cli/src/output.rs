@@ -11,7 +11,7 @@ use prefsched_plan::MakespanOutcome;
 use serde_json::{json, Value};
 
 /// A spinner on stderr while the solver runs (hidden when stderr is not a terminal).
-pub fn spinner(msg: &str) -> ProgressBar {
+pub(crate) fn spinner(msg: &str) -> ProgressBar {
     if !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
     }
@@ -26,7 +26,7 @@ pub fn spinner(msg: &str) -> ProgressBar {
 }
 
 /// Columns of the terminal (COLUMNS, else 100).
-pub fn terminal_width() -> usize {
+pub(crate) fn terminal_width() -> usize {
     std::env::var("COLUMNS")
         .ok()
         .and_then(|c| c.parse().ok())
@@ -34,7 +34,11 @@ pub fn terminal_width() -> usize {
 }
 
 /// The schedule document of docs/formats.md with the solve's facts added.
-pub fn schedule_json(problem: &Problem, schedule: &Schedule, out: &MakespanOutcome) -> Value {
+pub(crate) fn schedule_json(
+    problem: &Problem,
+    schedule: &Schedule,
+    out: &MakespanOutcome,
+) -> Value {
     let mut doc = serde_json::to_value(schedule).unwrap_or(Value::Null);
     if let Value::Object(map) = &mut doc {
         map.insert("instance".into(), json!(problem.name));
@@ -50,7 +54,7 @@ pub fn schedule_json(problem: &Problem, schedule: &Schedule, out: &MakespanOutco
 
 /// Write a file all at once: to a temporary file beside it, then renamed over it, so a
 /// failure never leaves a half-written file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = path
         .parent()
         .filter(|d| !d.as_os_str().is_empty())

@@ -20,8 +20,13 @@
 //! loaded at run time) and [`pumpkin::Pumpkin`] (pure Rust, always available). A backend that
 //! cannot express something returns [`CpError::Unsupported`]; it never drops a constraint.
 #![deny(missing_docs)]
+#![deny(unsafe_code)]
 
 mod backend;
+#[allow(
+    unsafe_code,
+    reason = "the CP-SAT C API: every unsafe block of the crate is in this module"
+)]
 pub mod cpsat;
 mod error;
 mod expr;

@@ -4,6 +4,7 @@
 //! Instances are read with [`load_problem`] / [`parse_problem`] (format: `docs/formats.md`),
 //! which report every problem found as a [`Diagnostic`]. Schedules are checked with [`check`].
 #![deny(missing_docs)]
+#![forbid(unsafe_code)]
 
 mod check;
 pub mod graph;

@@ -9,6 +9,7 @@
 //! println!("{} {:?}", out.status, out.schedule.map(|s| s.makespan));
 //! ```
 #![deny(missing_docs)]
+#![forbid(unsafe_code)]
 
 mod diverse;
 mod objective;

@@ -17,6 +17,7 @@
 //!   [`LlmTranslator`], a language model behind an OpenAI-compatible chat-completions endpoint
 //!   (see [`nl::llm`]), whose answers are checked like any untrusted input.
 #![deny(missing_docs)]
+#![forbid(unsafe_code)]
 
 mod expr;
 pub mod nl;

@@ -1,7 +1,6 @@
 //! The `meaning` objects of data/prefs/cases.json: preferences to meanings and back, and
 //! meanings read from JSON (split from tests/nl.rs).
 
-
 use prefsched_model::{parse_problem, FeatureValue, Problem};
 use prefsched_prefs::{
     meaning_of, preference_from_meaning, selector_from_json, selector_to_json, PrefError,

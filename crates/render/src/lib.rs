@@ -4,6 +4,7 @@
 //! of one feature. Colours are assigned to the sorted feature values, so the same problem and
 //! feature always give the same colours.
 #![deny(missing_docs)]
+#![forbid(unsafe_code)]
 
 use std::collections::BTreeSet;
 use std::fmt::Write as _;

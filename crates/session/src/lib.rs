@@ -30,6 +30,7 @@
 //!   round is, without storage (the bench and [`replay`] use it too).
 //! - [`replay`]: re-run every stored round and compare the plans.
 #![deny(missing_docs)]
+#![forbid(unsafe_code)]
 
 mod casestudy;
 mod export;

@@ -8,10 +8,15 @@ use serde_json::Value;
 /// A response: status, the headers the tests look at, body.
 #[derive(Debug)]
 pub struct Reply {
+    /// The HTTP status.
     pub status: u16,
+    /// The `Location` header (redirects are not followed).
     pub location: Option<String>,
+    /// The `Content-Type` header.
     pub content_type: String,
+    /// The `Content-Disposition` header (downloads).
     pub disposition: Option<String>,
+    /// The body as text.
     pub body: String,
 }
 
@@ -25,6 +30,7 @@ impl Reply {
 /// A client for the server at `base` (`http://127.0.0.1:PORT`).
 #[derive(Clone, Debug)]
 pub struct Client {
+    /// `http://127.0.0.1:PORT`.
     pub base: String,
 }
 
@@ -59,14 +65,17 @@ fn reply(mut r: ureq::http::Response<ureq::Body>) -> Reply {
 }
 
 impl Client {
+    /// A client for `base`.
     pub fn new(base: impl Into<String>) -> Client {
         Client { base: base.into() }
     }
 
+    /// The full address of `path`.
     pub fn url(&self, path: &str) -> String {
         format!("{}{path}", self.base)
     }
 
+    /// GET `path`.
     pub fn get(&self, path: &str) -> Reply {
         reply(agent().get(&self.url(path)).call().unwrap())
     }

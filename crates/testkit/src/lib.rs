@@ -8,6 +8,7 @@
 //! - [`per_backend!`]: one `#[test]` per backend, so a failure names its backend;
 //! - [`http`]: a small blocking HTTP client for the web UI's tests;
 //! - [`llm`]: a fake chat-completions endpoint replaying `data/llm-recordings/`.
+#![forbid(unsafe_code)]
 
 pub mod http;
 pub mod llm;

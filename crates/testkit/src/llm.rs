@@ -16,6 +16,7 @@ pub fn llm_recording(name: &str) -> String {
 }
 
 /// What the server does with one connection.
+#[derive(Debug)]
 pub enum Reply {
     /// Status and body.
     Send(u16, String),
@@ -28,6 +29,7 @@ pub enum Reply {
 pub struct Received {
     /// `POST /v1/chat/completions HTTP/1.1`.
     pub request_line: String,
+    /// The headers, as received.
     pub headers: Vec<(String, String)>,
     /// The request body as JSON (null when it is not JSON).
     pub body: Value,

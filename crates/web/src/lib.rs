@@ -20,6 +20,7 @@
 //! progress (`/sessions/{id}/status`) and can cancel it (a `StopToken`; the plans found so
 //! far are kept). See `routes` for the pages and forms.
 #![deny(missing_docs)]
+#![forbid(unsafe_code)]
 
 mod charts;
 mod html;
@@ -102,6 +103,15 @@ pub struct Server {
     listener: tokio::net::TcpListener,
     state: AppState,
     addr: SocketAddr,
+}
+
+impl std::fmt::Debug for Server {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Server")
+            .field("addr", &self.addr)
+            .field("store", &self.state.store)
+            .finish_non_exhaustive()
+    }
 }
 
 impl Server {

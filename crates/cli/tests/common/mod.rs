@@ -1,22 +1,22 @@
 //! What the `prefsched` binary's tests share: running it and reading what it printed.
-#![allow(dead_code)]
+#![allow(dead_code, reason = "each test binary uses a part of the helpers")]
 
 use std::process::{Command, Output};
 
-pub fn bin() -> Command {
+pub(crate) fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_prefsched"))
 }
 
-pub fn run(args: &[&str]) -> Output {
+pub(crate) fn run(args: &[&str]) -> Output {
     bin().args(args).output().expect("runs")
 }
 
-pub fn text(b: &[u8]) -> String {
+pub(crate) fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
 
 /// Run and expect exit code 2 (bad input) with every `needle` on stderr.
-pub fn assert_bad_input(args: &[&str], needles: &[&str]) {
+pub(crate) fn assert_bad_input(args: &[&str], needles: &[&str]) {
     let out = run(args);
     let err = text(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");

@@ -1,6 +1,6 @@
 //! `prefsched serve` as a child process on a temporary database; the HTTP client for it is
 //! `prefsched_testkit::http`'s (a `Serve` derefs to it).
-#![allow(dead_code)]
+#![allow(dead_code, reason = "each test binary uses a part of the helpers")]
 
 use std::io::{BufRead, BufReader};
 use std::path::Path;
@@ -8,20 +8,20 @@ use std::process::{Child, Command, Stdio};
 use std::sync::mpsc;
 use std::time::Duration;
 
-pub use prefsched_testkit::http::Client;
+pub(crate) use prefsched_testkit::http::Client;
 
 /// Small deterministic limits: a round of the case study takes about a second.
-pub const QUICK: [&str; 6] = ["--k", "2", "--round-dtime", "0.03", "--shown", "4"];
+pub(crate) const QUICK: [&str; 6] = ["--k", "2", "--round-dtime", "0.03", "--shown", "4"];
 
 /// A running `prefsched serve`; killed (SIGKILL) when dropped.
-pub struct Serve {
+pub(crate) struct Serve {
     child: Child,
     pub http: Client,
 }
 
 impl Serve {
     /// Start on `db` with `extra` arguments; waits for the "serving http://…" line.
-    pub fn start(db: &Path, extra: &[&str]) -> Serve {
+    pub(crate) fn start(db: &Path, extra: &[&str]) -> Serve {
         let mut child = Command::new(env!("CARGO_BIN_EXE_prefsched"))
             .args(["serve", "--port", "0", "--db"])
             .arg(db)
@@ -52,7 +52,7 @@ impl Serve {
     }
 
     /// kill -9: no chance to clean up.
-    pub fn kill9(mut self) {
+    pub(crate) fn kill9(mut self) {
         self.child.kill().unwrap();
         self.child.wait().unwrap();
     }

@@ -191,7 +191,7 @@ pub(crate) struct Item {
 
 impl Item {
     /// The fixed-table meaning, if any.
-    pub fn cue(&self) -> Option<Cue> {
+    pub(super) fn cue(&self) -> Option<Cue> {
         match self.tag {
             Tag::Cue(c) => Some(c),
             _ => None,
@@ -199,7 +199,7 @@ impl Item {
     }
 
     /// Whether this item names tasks (or tries to).
-    pub fn is_mention(&self) -> bool {
+    pub(super) fn is_mention(&self) -> bool {
         matches!(
             self.tag,
             Tag::Task(_)
@@ -276,21 +276,21 @@ pub(crate) struct FeatureInfo {
 
 impl FeatureInfo {
     /// Whether some value is an integer.
-    pub fn has_int(&self) -> bool {
+    pub(super) fn has_int(&self) -> bool {
         self.values
             .iter()
             .any(|v| matches!(v, FeatureValue::Int(_)))
     }
 
     /// Whether some value is a string.
-    pub fn has_str(&self) -> bool {
+    pub(super) fn has_str(&self) -> bool {
         self.values
             .iter()
             .any(|v| matches!(v, FeatureValue::Str(_)))
     }
 
     /// The values as a list for messages.
-    pub fn value_list(&self) -> String {
+    pub(super) fn value_list(&self) -> String {
         let v: Vec<String> = self.values.iter().map(ToString::to_string).collect();
         v.join(", ")
     }
@@ -381,7 +381,7 @@ pub(crate) fn describe_selector(s: &Selector) -> String {
 
 impl Lexicon {
     /// The lexicon for `problem`.
-    pub fn new(problem: &Problem) -> Lexicon {
+    pub(super) fn new(problem: &Problem) -> Lexicon {
         let mut features: Vec<FeatureInfo> = Vec::new();
         for name in problem.feature_names() {
             let mut values = Vec::new();
@@ -567,12 +567,12 @@ impl Lexicon {
     }
 
     /// A feature by name.
-    pub fn feature(&self, name: &str) -> Option<&FeatureInfo> {
+    pub(super) fn feature(&self, name: &str) -> Option<&FeatureInfo> {
         self.features.iter().find(|f| f.name == name)
     }
 
     /// What the tasks can be selected by, for messages.
-    pub fn selectable(&self) -> String {
+    pub(super) fn selectable(&self) -> String {
         let mut parts: Vec<String> = self
             .features
             .iter()
@@ -590,7 +590,7 @@ impl Lexicon {
 
     /// Split tokens into items: the longest phrase at each position (problem phrases first on
     /// a tie), else a number, else one unknown word.
-    pub fn lex(&self, tokens: &[Token]) -> Vec<Item> {
+    pub(super) fn lex(&self, tokens: &[Token]) -> Vec<Item> {
         let mut items = Vec::new();
         let mut i = 0;
         while i < tokens.len() {

@@ -130,7 +130,10 @@ pub(super) fn engine(ctx: &Rc<Ctx>, limits: &ScriptLimits) -> Engine {
     let max_value = limits.max_value_size;
     let max_map = limits.max_map_size;
     // `on_var` is marked volatile, not deprecated (see its documentation).
-    #[allow(deprecated)]
+    #[allow(
+        deprecated,
+        reason = "the replacement API is not in the pinned version"
+    )]
     engine.on_var(move |name, _, context| {
         reads.set(reads.get().wrapping_add(1));
         if reads.get().is_multiple_of(1024) {

@@ -1,5 +1,5 @@
 //! Helpers shared by the prefs integration tests.
-#![allow(dead_code)]
+#![allow(dead_code, reason = "each test binary uses a part of the helpers")]
 
 use std::time::Duration;
 
@@ -8,12 +8,12 @@ use prefsched_model::{check, Problem, Schedule};
 use prefsched_plan::{ObjectiveTerms, ScheduleModel};
 use prefsched_prefs::Preferences;
 
-pub use prefsched_testkit::case_study;
+pub(crate) use prefsched_testkit::case_study;
 
 /// Solve `p` within makespan 260 minimising 10·λ + t, λ the penalties of `compiled`, on
 /// `backend` for at most `limit`; the schedule must exist and pass the checker. Returns its
 /// start times and the λ the solver reports for it.
-pub fn solve_checked(
+pub(crate) fn solve_checked(
     p: &Problem,
     compiled: &Preferences,
     backend: &dyn Backend,

@@ -29,7 +29,10 @@ use std::collections::HashMap;
 
 use crate::SelectError;
 
-#[allow(unsafe_code)]
+#[allow(
+    unsafe_code,
+    reason = "the SIMD kernels: every unsafe block of the crate is in this module"
+)]
 mod kernels;
 #[cfg(test)]
 mod tests;

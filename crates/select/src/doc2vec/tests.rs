@@ -80,7 +80,7 @@ fn every_kernel_gives_the_bits_of_the_plain_algorithm() {
     // somewhere (a smaller corpus let an unfused multiply-add through), and with rows
     // repeated within a token (a skewed vocabulary).
     let docs = corpus(200, 300);
-    #[allow(unused_mut)]
+    #[allow(unused_mut, reason = "mutated only on CPUs with AVX2")]
     let mut kernels = vec![Kernel::Portable];
     #[cfg(target_arch = "x86_64")]
     kernels.extend([Kernel::Avx2, Kernel::Avx512]);

@@ -231,7 +231,10 @@ impl Trainer<'_> {
     /// (`work += g·row`, `row += g·dv`), for [`Trainer::train_with`]. Not a closure, so that it
     /// is inlined into the kernels' builds.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the hot loop takes its buffers separately"
+    )]
     fn batch(
         &self,
         alpha: f32,
@@ -312,7 +315,10 @@ impl Trainer<'_> {
     /// One pass of PV-DBOW over document `d`: its own random stream (seed, epoch, document)
     /// and the learning rate decayed linearly over all epochs.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the hot loop takes its buffers separately"
+    )]
     pub(super) fn train_with(
         &self,
         epoch: usize,

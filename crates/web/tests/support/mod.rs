@@ -1,17 +1,17 @@
 //! A server on a temporary database and a loopback port; the HTTP client for it is
 //! `prefsched_testkit::http`'s (a `TestServer` derefs to it).
-#![allow(dead_code)]
+#![allow(dead_code, reason = "each test binary uses a part of the helpers")]
 
 use std::time::Duration;
 
 use prefsched_plan::Limit;
 use prefsched_session::Settings;
-#[allow(unused_imports)]
-pub use prefsched_testkit::http::{count, session_of, Client, Reply};
+#[allow(unused_imports, reason = "each test binary uses a part of the helpers")]
+pub(crate) use prefsched_testkit::http::{count, session_of, Client, Reply};
 use prefsched_web::{Server, WebConfig};
 
 /// Small deterministic settings: a round of the case study takes well under a second.
-pub fn quick_settings() -> Settings {
+pub(crate) fn quick_settings() -> Settings {
     Settings {
         k: 2,
         round_limit: Limit::Deterministic(0.03),
@@ -22,7 +22,7 @@ pub fn quick_settings() -> Settings {
 }
 
 /// A running server; stops when dropped.
-pub struct TestServer {
+pub(crate) struct TestServer {
     pub http: Client,
     pub dir: tempfile::TempDir,
     runtime: Option<tokio::runtime::Runtime>,
@@ -38,7 +38,7 @@ impl Drop for TestServer {
 
 /// Start a server with `settings` for new sessions and `workers` solves at once; `tweak`
 /// changes the rest of the configuration.
-pub fn start_with(
+pub(crate) fn start_with(
     settings: Settings,
     workers: usize,
     tweak: impl FnOnce(&mut WebConfig),
@@ -64,7 +64,7 @@ pub fn start_with(
     }
 }
 
-pub fn start() -> TestServer {
+pub(crate) fn start() -> TestServer {
     start_with(quick_settings(), 2, |_| {})
 }
 

@@ -263,7 +263,10 @@ impl LlmTranslator {
     pub fn new(config: LlmConfig) -> LlmTranslator {
         // ring: rustls marks it deprecated for lacking post-quantum key exchange, but it is a
         // small C build; aws-lc-rs, which has it, is a much heavier one.
-        #[allow(deprecated)]
+        #[allow(
+            deprecated,
+            reason = "the replacement API is not in the pinned version"
+        )]
         let tls = ureq::tls::TlsConfig::builder()
             .provider(ureq::tls::TlsProvider::Rustls)
             .unversioned_rustls_crypto_provider(Arc::new(rustls::crypto::ring::default_provider()))
