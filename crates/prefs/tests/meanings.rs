@@ -1,59 +1,15 @@
 //! The `meaning` objects of data/prefs/cases.json: preferences to meanings and back, and
 //! meanings read from JSON (split from tests/nl.rs).
 
-use prefsched_model::{parse_problem, FeatureValue, Problem};
 use prefsched_prefs::{
     meaning_of, preference_from_meaning, selector_from_json, selector_to_json, PrefError,
     Preference, Selector, Template, TranslateError,
 };
+mod common;
+use common::{agent, b, cell, feature, s};
+use prefsched_model::FeatureValue;
 use prefsched_testkit::{case_study, read_json};
 use serde_json::{json, Value};
-
-/// A small instance unlike the case study: stations A/B, a `fragile` flag, an integer
-/// `priority`, the human called "operator" and two robot arms.
-fn cell() -> Problem {
-    let tasks: Vec<Value> = [
-        ("a0", "arm1", "A", false, 1),
-        ("a1", "arm2", "A", true, 2),
-        ("a2", "operator", "A", true, 1),
-        ("b0", "arm1", "B", false, 2),
-        ("b1", "arm2", "B", false, 1),
-        ("b2", "operator", "B", true, 3),
-        ("b3", "operator", "B", false, 1),
-    ]
-    .iter()
-    .map(|(id, agent, station, fragile, priority)| {
-        json!({"id": id, "agent": agent, "duration": 5,
-               "features": {"station": station, "fragile": fragile, "priority": priority}})
-    })
-    .collect();
-    let doc = json!({
-        "name": "cell",
-        "agents": [{"id": "operator", "kind": "human"}, {"id": "arm1", "kind": "robot"},
-                   {"id": "arm2", "kind": "robot"}],
-        "tasks": tasks,
-    });
-    parse_problem(&doc.to_string(), "cell.json").unwrap()
-}
-
-fn feature(name: &str, value: FeatureValue) -> Selector {
-    Selector::Feature {
-        name: name.into(),
-        value,
-    }
-}
-
-fn s(name: &str, v: &str) -> Selector {
-    feature(name, FeatureValue::Str(v.into()))
-}
-
-fn b(name: &str, v: bool) -> Selector {
-    feature(name, FeatureValue::Bool(v))
-}
-
-fn agent(id: &str) -> Selector {
-    Selector::Agent(id.into())
-}
 
 #[test]
 fn meanings_round_trip() {

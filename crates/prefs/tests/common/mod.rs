@@ -1,12 +1,18 @@
 //! Helpers shared by the prefs integration tests.
-#![allow(dead_code, reason = "each test binary uses a part of the helpers")]
+#![allow(
+    dead_code,
+    unused_imports,
+    reason = "each test binary uses a part of the helpers"
+)]
 
 use std::time::Duration;
 
 use prefsched_cp::{Backend, LinearExpr, SolveParams};
-use prefsched_model::{check, Problem, Schedule};
+use prefsched_model::{check, parse_problem, FeatureValue, Problem, Schedule};
 use prefsched_plan::{ObjectiveTerms, ScheduleModel};
 use prefsched_prefs::Preferences;
+use prefsched_prefs::Selector;
+use serde_json::{json, Value};
 
 pub(crate) use prefsched_testkit::case_study;
 
@@ -32,4 +38,50 @@ pub(crate) fn solve_checked(
     let starts = sm.starts_of(&r.values);
     assert!(check(p, &Schedule::from_starts(p, &starts), Some(260)).is_empty());
     (starts, prefsched_cp::eval(&lambda, &r.values))
+}
+
+/// A small instance unlike the case study: stations A/B, a `fragile` flag, an integer
+/// `priority`, the human called "operator" and two robot arms.
+pub(crate) fn cell() -> Problem {
+    let tasks: Vec<Value> = [
+        ("a0", "arm1", "A", false, 1),
+        ("a1", "arm2", "A", true, 2),
+        ("a2", "operator", "A", true, 1),
+        ("b0", "arm1", "B", false, 2),
+        ("b1", "arm2", "B", false, 1),
+        ("b2", "operator", "B", true, 3),
+        ("b3", "operator", "B", false, 1),
+    ]
+    .iter()
+    .map(|(id, agent, station, fragile, priority)| {
+        json!({"id": id, "agent": agent, "duration": 5,
+               "features": {"station": station, "fragile": fragile, "priority": priority}})
+    })
+    .collect();
+    let doc = json!({
+        "name": "cell",
+        "agents": [{"id": "operator", "kind": "human"}, {"id": "arm1", "kind": "robot"},
+                   {"id": "arm2", "kind": "robot"}],
+        "tasks": tasks,
+    });
+    parse_problem(&doc.to_string(), "cell.json").unwrap()
+}
+
+pub(crate) fn feature(name: &str, value: FeatureValue) -> Selector {
+    Selector::Feature {
+        name: name.into(),
+        value,
+    }
+}
+
+pub(crate) fn s(name: &str, v: &str) -> Selector {
+    feature(name, FeatureValue::Str(v.into()))
+}
+
+pub(crate) fn b(name: &str, v: bool) -> Selector {
+    feature(name, FeatureValue::Bool(v))
+}
+
+pub(crate) fn agent(id: &str) -> Selector {
+    Selector::Agent(id.into())
 }
