@@ -221,14 +221,16 @@ fn duplicate_task_and_agent_ids() {
 }
 
 #[test]
-fn durations_must_be_positive_integers() {
-    assert_rejected(
-        &with(|v| v["tasks"][0]["duration"] = 0.into()),
-        &["tasks[0].duration"],
-    );
+fn durations_must_be_non_negative_integers() {
+    // 0 is a milestone: valid, and solved.
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("milestone.json");
+    std::fs::write(&file, with(|v| v["tasks"][0]["duration"] = 0.into())).unwrap();
+    let out = run(&["solve", file.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
     assert_rejected(
         &with(|v| v["tasks"][0]["duration"] = (-4).into()),
-        &["tasks[0].duration"],
+        &["tasks[0].duration", "negative"],
     );
     assert_rejected(
         &with(|v| v["tasks"][0]["duration"] = 2.5.into()),
@@ -289,7 +291,7 @@ fn unsupported_feature_value() {
 #[test]
 fn all_problems_are_reported_at_once() {
     let content = with(|v| {
-        v["tasks"][0]["duration"] = 0.into();
+        v["tasks"][0]["duration"] = (-1).into();
         v["tasks"][1]["agent"] = "nobody".into();
         v["precedences"][0][0] = "ghost".into();
     });

@@ -213,7 +213,7 @@ fn bad_input_gives_a_clear_message_and_never_costs_the_session() {
     );
     let r = srv.upload(
         "bad.json",
-        r#"{"agents": [{"id": "h", "kind": "human"}], "tasks": [{"id": "a", "agent": "nobody", "duration": 0}]}"#,
+        r#"{"agents": [{"id": "h", "kind": "human"}], "tasks": [{"id": "a", "agent": "nobody", "duration": -1}]}"#,
     );
     assert_eq!(r.status, 422);
     assert!(
