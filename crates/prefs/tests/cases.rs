@@ -2,8 +2,6 @@
 //! (makespan ≤ ⌊1.2·217⌋ = 260) brings the kind's metric, computed here on the output schedule
 //! itself, to within 10% of the gap between "without the preference" and "best within bound".
 
-use std::time::Duration;
-
 use prefsched_cp::{SolveParams, Status};
 use prefsched_model::{check, Problem};
 use prefsched_plan::{solve_preferred, Bound, PreferredOptions};
@@ -67,7 +65,7 @@ fn every_case_reaches_its_target_on_the_case_study() {
         let pref = preference_from_meaning(&p, &case["meaning"], text).unwrap();
         let options = PreferredOptions {
             params: SolveParams {
-                time_limit: Some(Duration::from_secs(5)),
+                deterministic_limit: Some(2.0),
                 ..SolveParams::default()
             },
             ..PreferredOptions::default()
