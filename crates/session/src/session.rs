@@ -179,6 +179,9 @@ impl Session {
             ))
         })?;
         let echo = echo(&self.problem, &p)?;
+        // Only to count the tasks involved and the penalty's size for the record (no penalty
+        // value is kept): the last round's bound, or before any round the sum of durations.
+        // The penalties a plan is shown with are compiled by each round with its own bound.
         let horizon = self
             .rounds
             .last()
