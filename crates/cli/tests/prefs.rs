@@ -365,3 +365,23 @@ for i in set {
         &["close.rhai", "line 2, column"],
     );
 }
+
+#[test]
+fn text_with_no_preference_is_bad_input_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("out.json");
+    for text in [")", "\u{200b}", "..."] {
+        assert_bad_input(
+            &[
+                "solve",
+                case_study().to_str().unwrap(),
+                "--prefer",
+                text,
+                "--json",
+                json.to_str().unwrap(),
+            ],
+            &["--prefer"],
+        );
+        assert!(!json.exists(), "{text:?}: nothing written");
+    }
+}

@@ -735,3 +735,38 @@ fn echo_names_the_set_its_size_and_the_strength() {
         ["tasks with assembly = orange (11 tasks): every task ends by 150, hard"]
     );
 }
+
+#[test]
+fn text_with_no_preference_in_it_is_refused() {
+    let p = case_study();
+    // Punctuation only, invisible format characters, whitespace around them: nothing stated.
+    for text in [
+        ")",
+        "(",
+        "?!",
+        "\u{200b}",
+        "\u{feff}\u{200d}",
+        " ) \u{2060} ",
+    ] {
+        let e = refused(&p, text);
+        assert!(
+            matches!(
+                e,
+                TranslateError::NoPreference { .. } | TranslateError::NotUnderstood { .. }
+            ),
+            "{text:?}: {e:?}"
+        );
+        assert!(
+            e.to_string().contains("no preference found")
+                || e.to_string().contains("could not understand"),
+            "{text:?}: {e}"
+        );
+    }
+    let e = refused(&p, ")");
+    assert_eq!(e.to_string(), "no preference found in \")\"");
+    // A real sentence around punctuation still reads.
+    assert_eq!(
+        translate(&p, "(Finish assembly red as soon as possible.)").len(),
+        1
+    );
+}

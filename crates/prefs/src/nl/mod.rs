@@ -100,6 +100,13 @@ pub enum TranslateError {
         /// What was recognised, e.g. `feature assembly = red`, `a time ("by 150")`.
         recognised: Vec<String>,
     },
+    /// Text with no preference in it: only punctuation, invisible characters or nothing a
+    /// preference is made of. Refused rather than read as "no preference".
+    #[error("no preference found in {sentence:?}")]
+    NoPreference {
+        /// The text.
+        sentence: String,
+    },
     /// The preference does not fit the problem (a task set that is empty, say).
     #[error(transparent)]
     Invalid(#[from] PrefError),
@@ -133,6 +140,11 @@ impl Translator for OfflineTranslator {
     fn translate(&self, problem: &Problem, sentence: &str) -> Result<Translation, TranslateError> {
         let lexicon = lexicon::Lexicon::new(problem);
         let preferences = grammar::translate(&lexicon, sentence)?;
+        if preferences.is_empty() {
+            return Err(TranslateError::NoPreference {
+                sentence: sentence.to_string(),
+            });
+        }
         let echo = preferences
             .iter()
             .map(|p| echo(problem, p))
