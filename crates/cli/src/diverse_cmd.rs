@@ -4,14 +4,12 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 use prefsched_cp::backend_for;
 use prefsched_model::metrics::{normalised_l1, stats};
 use prefsched_model::Problem;
-use prefsched_plan::{
-    diverse, DiverseConfig, DiverseOutcome, Limit, Plan, PlanError, Progress, RoundStart,
-};
+use prefsched_plan::{diverse, DiverseConfig, DiverseOutcome, Limit, Plan, Progress, RoundStart};
 use prefsched_prefs::Preferences;
 use serde_json::{json, Value};
 
@@ -127,10 +125,7 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
         &mut on_progress,
     );
     bar.finish_and_clear();
-    let out = match out {
-        Err(PlanError::Terms(e)) => return Err(bad(e.to_string())),
-        other => other.context("diverse plan generation")?,
-    };
+    let out = crate::planned(out, "diverse plan generation")?;
     print_summary(&p, &out);
     if let Some(path) = &args.json {
         let doc = outcome_json(&p, &out, backend.name(), args);

@@ -351,10 +351,7 @@ fn solve(
                 &options,
             );
             spinner.finish_and_clear();
-            let r = match r {
-                Err(PlanError::Terms(e)) => return Err(bad(e.to_string())),
-                other => other.context("solving with the preferences")?,
-            };
+            let r = planned(r, "solving with the preferences")?;
             println!(
                 "with preferences: status {}  makespan {}  (bound {} = ⌊{alpha}·{}⌋)  time {:.3} s",
                 r.status,
@@ -490,7 +487,7 @@ fn explain(
             let solved =
                 prefsched_plan::solve_bound(&p, backend.as_ref(), alpha, &solver.params(None));
             spinner.finish_and_clear();
-            let b = solved.context("solving for the bound")?.0;
+            let b = solved.context("solving for the bound")?;
             (
                 b.bound,
                 format!("⌊{alpha}·{}⌋, t_opt {}", b.t_opt, b.t_opt_status),
@@ -525,6 +522,15 @@ fn explain(
         println!("  {line}: penalty {v}");
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The result of a run of `plan`: preferences that do not compile for the run's bound are bad
+/// input (exit 2); any other failure is the run's, under `what`.
+pub(crate) fn planned<T>(r: Result<T, PlanError>, what: &'static str) -> Result<T> {
+    match r {
+        Err(PlanError::Terms(e)) => Err(bad(e.to_string())),
+        other => other.context(what),
+    }
 }
 
 /// α must be a finite number ≥ 1.

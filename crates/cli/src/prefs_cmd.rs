@@ -92,11 +92,6 @@ pub(crate) fn gather(problem: &Problem, args: &PrefArgs) -> Result<Vec<Preferenc
             spinner.finish_and_clear();
         }
         let t = t.map_err(|e| bad(format!("--prefer {s:?}: {e}")))?;
-        // Whatever the translator: a sentence that states nothing is refused, never read as
-        // "no preference".
-        if t.preferences.is_empty() {
-            return Err(bad(format!("--prefer {s:?}: no preference found in {s:?}")));
-        }
         out.extend(t.preferences);
     }
     Ok(out)

@@ -100,13 +100,13 @@ impl Bound {
 }
 
 /// Solve for the optimal makespan without preferences under `params` and derive the bound;
-/// no schedule found is [`PlanError::NoPlan`]. Returns the bound and the solve's seconds.
+/// no schedule found is [`PlanError::NoPlan`].
 pub fn solve_bound(
     problem: &Problem,
     backend: &dyn Backend,
     alpha: f64,
     params: &SolveParams,
-) -> Result<(Bound, f64), PlanError> {
+) -> Result<Bound, PlanError> {
     let out = solve_makespan(
         problem,
         backend,
@@ -115,8 +115,7 @@ pub fn solve_bound(
             makespan_bound: None,
         },
     )?;
-    let bound = Bound::of(&out, alpha).ok_or(PlanError::NoPlan { status: out.status })?;
-    Ok((bound, out.seconds))
+    Bound::of(&out, alpha).ok_or(PlanError::NoPlan { status: out.status })
 }
 
 /// `⌊α·t⌋`, computed in exact decimal steps so that 1.2·217 = 260 (not 260.4 → 260 by luck).

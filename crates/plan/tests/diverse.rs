@@ -31,7 +31,7 @@ fn assert_valid(p: &Problem, out: &DiverseOutcome, k: usize, every_round: bool, 
     assert_eq!(out.rounds.len(), k + 1, "{who}");
     let mut seen = std::collections::HashSet::new();
     for plan in out.all.iter().chain(&out.best) {
-        let s: Schedule = DiverseOutcome::schedule(p, plan);
+        let s: Schedule = plan.schedule(p);
         let v = check(p, &s, Some(out.bound));
         assert!(v.is_empty(), "{who}: {v:?}");
         assert_eq!(s.makespan, plan.makespan);
@@ -131,7 +131,7 @@ per_backend! {
         assert!(out.rounds[1].stopped, "{}", b.name());
         assert_eq!(out.best.len(), 2, "{}", b.name());
         for plan in &out.all {
-            assert!(check(&p, &DiverseOutcome::schedule(&p, plan), Some(out.bound)).is_empty());
+            assert!(check(&p, &plan.schedule(&p), Some(out.bound)).is_empty());
         }
     }
 }

@@ -146,13 +146,12 @@ impl Preferences {
         prefs: &[Preference],
         bound: i64,
     ) -> Result<Preferences, PrefError> {
-        let horizon = bound;
         let mut items = Vec::new();
         for p in prefs {
             if p.weight <= 0 {
                 return Err(PrefError::BadWeight(p.weight));
             }
-            let (penalty, hard) = p.template.compile(problem, horizon)?;
+            let (penalty, hard) = p.template.compile(problem, bound)?;
             items.push(Compiled {
                 preference: p.clone(),
                 penalty,

@@ -57,7 +57,8 @@ pub fn diverse<C: CompileTerms + ?Sized>(
         of: config.k,
     });
     let seed_params = config.params(config.seed_limit, 0);
-    let (bound, compiled, sm, raw) = if terms.is_empty() {
+    // (t_opt, compiled terms, W, the seed solve's model and result).
+    let (bound, compiled, scale, sm, raw) = if terms.is_empty() {
         let mut sm = ScheduleModel::new(problem, None);
         sm.use_start_time_strategy();
         sm.model.minimize(LinearExpr::from(sm.makespan) * config.a);
@@ -67,24 +68,18 @@ pub fn diverse<C: CompileTerms + ?Sized>(
         }
         let t = sm.makespan_of(&sm.starts_of(&raw.values));
         let bound = Bound::new(config.alpha, t, raw.status);
-        (bound, terms.compile(problem, bound.bound)?, sm, raw)
+        (bound, terms.compile(problem, bound.bound)?, 1, sm, raw)
     } else {
-        let (bound, _) =
-            crate::objective::solve_bound(problem, backend, config.alpha, &seed_params)?;
+        let bound = crate::objective::solve_bound(problem, backend, config.alpha, &seed_params)?;
         let compiled = terms.compile(problem, bound.bound)?;
-        let (mut sm, _, _) = preference_model(problem, &compiled, bound.bound, config.a)?;
+        let (mut sm, _, scale) = preference_model(problem, &compiled, bound.bound, config.a)?;
         sm.use_start_time_strategy();
         let raw = backend.solve(&sm.model, &seed_params)?;
-        if !raw.status.has_solution() {
-            return Err(PlanError::NoPlan { status: raw.status });
-        }
-        (bound, compiled, sm, raw)
+        (bound, compiled, scale, sm, raw)
     };
-    let scale = if terms.is_empty() {
-        1
-    } else {
-        bound.scale(problem)
-    };
+    if !raw.status.has_solution() {
+        return Err(PlanError::NoPlan { status: raw.status });
+    }
     let run = Run {
         problem,
         backend,

@@ -60,13 +60,6 @@ pub struct DiverseOutcome<T = NoTerms> {
     pub terms: T,
 }
 
-impl DiverseOutcome {
-    /// A plan as a [`Schedule`] (kept for callers of the untyped outcome; see [`Plan::schedule`]).
-    pub fn schedule(problem: &Problem, plan: &Plan) -> Schedule {
-        plan.schedule(problem)
-    }
-}
-
 impl Plan {
     /// The plan as a [`Schedule`].
     pub fn schedule(&self, problem: &Problem) -> Schedule {

@@ -127,7 +127,10 @@ fn list_or_nothing(items: &[String]) -> String {
 
 /// Turns one sentence about a problem into preferences.
 pub trait Translator {
-    /// The preferences `sentence` states about `problem`, each with its echo.
+    /// The preferences `sentence` states about `problem`, each with its echo. A translation
+    /// holds at least one preference: text that states none is an error
+    /// ([`TranslateError::NoPreference`] offline; the LLM translator refuses an empty answer),
+    /// never an empty success.
     fn translate(&self, problem: &Problem, sentence: &str) -> Result<Translation, TranslateError>;
 }
 
