@@ -263,7 +263,13 @@ fn round_plans(
         }
     }
     // As a session's round: `diverse` decides the bound and compiles the preferences with it.
-    let out = prefsched_plan::diverse(problem, backend, config, &Uncompiled(prefs), &mut |_| {})?;
+    let out = prefsched_plan::diverse(
+        problem,
+        backend,
+        config,
+        &Uncompiled::new(prefs),
+        &mut |_| {},
+    )?;
     let plans: Vec<Vec<i64>> = out.all.iter().map(|p| p.starts.clone()).collect();
     if let Some(dir) = &settings.cache {
         std::fs::create_dir_all(dir)?;

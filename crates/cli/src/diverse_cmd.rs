@@ -121,7 +121,7 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
         &p,
         backend.as_ref(),
         &config,
-        &prefsched_prefs::Uncompiled(&preferences),
+        &prefsched_prefs::Uncompiled::new(&preferences).weighted(args.prefs.weighting),
         &mut on_progress,
     );
     bar.finish_and_clear();

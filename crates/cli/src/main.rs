@@ -21,7 +21,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use prefsched_cp::{backend_for, BackendChoice, SolveParams, StopToken};
 use prefsched_model::{load_problem, lower_bound, Problem};
-use prefsched_plan::{solve_makespan, Bound, MakespanOptions, PlanError};
+use prefsched_plan::{solve_makespan, Baseline, MakespanOptions, PlanError};
 use prefsched_render::{text_gantt, ColorKey, TextOptions};
 
 /// An error in what the user gave us (exit code 2).
@@ -335,19 +335,21 @@ fn solve(
     let preferred;
     let schedule = match (&out.schedule, preferences.is_empty()) {
         (Some(_), false) => {
-            // The bound of the run: ⌊α·t_opt⌋ of the makespan just solved (plan's one rule;
-            // the preferences are compiled with it inside `solve_preferred`).
-            let bound = Bound::of(&out, alpha).expect("a schedule was found");
+            // The run's bound and preference-free plan: ⌊α·t_opt⌋ of the makespan just
+            // solved (plan's one rule; the preferences are compiled and, scale-free, probed
+            // against it inside `solve_preferred`).
+            let baseline = Baseline::of(&out, &p, alpha).context("the schedule found")?;
             let options = prefsched_plan::PreferredOptions {
                 params: params.clone(),
+                hint: Some(baseline.starts.clone()),
                 ..Default::default()
             };
             let spinner = output::spinner("solving with the preferences");
             let r = prefsched_plan::solve_preferred(
                 &p,
                 backend.as_ref(),
-                &prefsched_prefs::Uncompiled(&preferences),
-                &bound,
+                &prefsched_prefs::Uncompiled::new(&preferences).weighted(prefs.weighting),
+                &baseline,
                 &options,
             );
             spinner.finish_and_clear();
@@ -369,20 +371,28 @@ fn solve(
                 );
                 return Ok(ExitCode::from(1));
             };
-            let values = r.terms.values(&starts);
             let echoes = prefs_cmd::echo_lines(&p, &preferences);
-            let mut penalties = serde_json::Map::new();
-            let mut listed = Vec::new();
-            for ((pref, v), e) in preferences.iter().zip(&values).zip(&echoes) {
-                println!("  {e}: penalty {v}");
-                penalties.insert(pref.origin.clone(), serde_json::json!(v));
-                listed.push(serde_json::json!({
-                    "origin": pref.origin, "echo": e, "penalty": v,
-                    "weight": pref.weight, "hard": pref.hard,
-                }));
+            println!(
+                "satisfaction (100 % = its best within the bound, 0 % = as without preferences):"
+            );
+            for line in prefs_cmd::satisfaction_lines(&echoes, &r.terms, &starts, prefs.details) {
+                println!("  {line}");
             }
+            let values = r.terms.values(&starts);
+            let penalties: serde_json::Map<String, serde_json::Value> = preferences
+                .iter()
+                .zip(&values)
+                .map(|(pref, v)| (pref.origin.clone(), serde_json::json!(v)))
+                .collect();
             extra.insert("penalties".into(), serde_json::Value::Object(penalties));
-            extra.insert("preferences".into(), serde_json::Value::Array(listed));
+            extra.insert(
+                "preferences".into(),
+                prefs_cmd::preferences_json(&echoes, &r.terms, &starts),
+            );
+            extra.insert(
+                "weighting".into(),
+                serde_json::json!(prefs.weighting.as_str()),
+            );
             extra.insert("t_opt".into(), serde_json::json!(r.bound.t_opt));
             extra.insert("bound".into(), serde_json::json!(r.bound.bound));
             extra.insert("status".into(), serde_json::json!(r.status.as_str()));
@@ -476,50 +486,97 @@ fn explain(
         ))
     })?;
     let preferences = prefs_cmd::gather(&p, prefs)?;
-    let (bound, source) = match (bound, written_bound) {
-        (Some(b), _) => (b, "--bound".to_string()),
-        (None, Some(b)) => (b, format!("the bound in {}", schedule_path.display())),
-        (None, None) if preferences.is_empty() => (schedule.makespan, "unused".to_string()),
-        (None, None) => {
-            check_alpha(alpha)?;
-            let (backend, _) = backend_for(solver.backend)?;
-            let spinner = output::spinner("solving for the optimal makespan (the bound)");
-            let solved =
-                prefsched_plan::solve_bound(&p, backend.as_ref(), alpha, &solver.params(None));
-            spinner.finish_and_clear();
-            let b = solved.context("solving for the bound")?;
-            (
-                b.bound,
-                format!("⌊{alpha}·{}⌋, t_opt {}", b.t_opt, b.t_opt_status),
-            )
-        }
-    };
-    if bound < 1 {
-        return Err(bad(format!("--bound must be positive, got {bound}")));
-    }
-    let compiled = prefsched_prefs::Preferences::compile(&p, &preferences, bound)
-        .map_err(|e| bad(e.to_string()))?;
     println!(
         "{}: valid schedule of {}, makespan {}",
         schedule_path.display(),
         p.name,
         schedule.makespan
     );
-    if !preferences.is_empty() {
-        println!(
-            "bound {bound} ({source}){}",
-            if schedule.makespan > bound {
-                "; this schedule is longer than the bound"
-            } else {
-                ""
-            }
-        );
+    if preferences.is_empty() {
+        return Ok(ExitCode::SUCCESS);
     }
-    for (line, v) in prefs_cmd::echo_lines(&p, &preferences)
-        .iter()
-        .zip(compiled.values(&starts))
-    {
-        println!("  {line}: penalty {v}");
+    check_alpha(alpha)?;
+    if bound.is_some_and(|b| b < 1) {
+        return Err(bad(format!(
+            "--bound must be positive, got {}",
+            bound.unwrap_or(0)
+        )));
+    }
+    // The bound and the preference-free plan the satisfactions are measured against: the
+    // bound given (flag, else the file's) with a preference-free plan within it, else solved.
+    let (backend, _) = backend_for(solver.backend)?;
+    let params = solver.params(Some(ctrl_c_token()));
+    let spinner = output::spinner("solving the preference-free plan (the baseline)");
+    let (baseline, source) = match (bound, written_bound) {
+        (Some(b), _) => (
+            Baseline::within(&p, backend.as_ref(), b, &params),
+            "--bound".to_string(),
+        ),
+        (None, Some(b)) => (
+            Baseline::within(&p, backend.as_ref(), b, &params),
+            format!("the bound in {}", schedule_path.display()),
+        ),
+        (None, None) => {
+            let b = prefsched_plan::solve_baseline(&p, backend.as_ref(), alpha, &params);
+            let source = b.as_ref().map_or(String::new(), |b| {
+                format!(
+                    "⌊{alpha}·{}⌋, t_opt {}",
+                    b.bound.t_opt, b.bound.t_opt_status
+                )
+            });
+            (b, source)
+        }
+    };
+    spinner.finish_and_clear();
+    let baseline = match baseline {
+        Err(PlanError::NoPlan { status }) => {
+            eprintln!("error: no plan within the bound ({status})");
+            return Ok(ExitCode::from(1));
+        }
+        other => other.context("solving the baseline")?,
+    };
+    let bound = baseline.bound.bound;
+    println!(
+        "bound {bound} ({source}){}",
+        if schedule.makespan > bound {
+            "; this schedule is longer than the bound"
+        } else {
+            ""
+        }
+    );
+    let probe = prefsched_plan::probe_params(&params);
+    let spinner = output::spinner("measuring each preference's best within the bound");
+    let compiled = prefsched_plan::CompileTerms::compile(
+        &prefsched_prefs::Uncompiled::new(&preferences).weighted(prefs.weighting),
+        &p,
+        &baseline.context(backend.as_ref(), &probe),
+    );
+    spinner.finish_and_clear();
+    let compiled = planned(compiled, "measuring the preferences")?;
+    let echoes = prefs_cmd::echo_lines(&p, &preferences);
+    println!("satisfaction (100 % = its best within the bound, 0 % = as without preferences):");
+    for line in prefs_cmd::satisfaction_lines(&echoes, &compiled, &starts, prefs.details) {
+        println!("  {line}");
+    }
+    let spinner = output::spinner("re-solving without each preference");
+    let whatif = prefsched_prefs::whatif::without_each(
+        &p,
+        backend.as_ref(),
+        &preferences,
+        &compiled,
+        &baseline,
+        &params,
+        Some(&starts),
+    );
+    spinner.finish_and_clear();
+    let whatif = planned(whatif, "re-solving without each preference")?;
+    println!("what each preference costs (best plan found without it, same bound):");
+    let now = compiled.satisfaction(&starts);
+    for w in &whatif {
+        println!(
+            "  {}",
+            prefsched_prefs::whatif::describe_without(w, &echoes, &now, schedule.makespan)
+        );
     }
     Ok(ExitCode::SUCCESS)
 }

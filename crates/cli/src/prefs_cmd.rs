@@ -8,7 +8,7 @@ use anyhow::Result;
 use prefsched_model::Problem;
 use prefsched_prefs::{
     echo, preference_from_meaning, LlmConfig, LlmTranslator, OfflineTranslator, Preference,
-    Template, Translator,
+    Preferences, ScaleSource, Template, Translator, Weighting,
 };
 
 use crate::{bad, output};
@@ -56,6 +56,102 @@ pub(crate) struct PrefArgs {
     /// Who reads --prefer sentences.
     #[arg(long, value_enum, default_value_t = TranslatorChoice::Offline)]
     pub(crate) translator: TranslatorChoice,
+    /// How preferences weigh against each other: scale-free (weight = importance: each
+    /// preference counts by its achievable range within the bound) or raw (the paper's Σ w·λ).
+    #[arg(long, default_value = "scale-free", value_parser = parse_weighting)]
+    pub(crate) weighting: Weighting,
+    /// Also print the solver's arithmetic: each penalty λ, its best and baseline values and
+    /// its coefficient in the objective.
+    #[arg(long)]
+    pub(crate) details: bool,
+}
+
+fn parse_weighting(s: &str) -> Result<Weighting, String> {
+    s.parse()
+}
+
+/// Each preference's line in the person's terms: its satisfaction first ("82 %  finish …"),
+/// the solver's arithmetic only with `details`.
+pub(crate) fn satisfaction_lines(
+    echoes: &[String],
+    compiled: &Preferences,
+    starts: &[i64],
+    details: bool,
+) -> Vec<String> {
+    let values = compiled.values(starts);
+    compiled
+        .items
+        .iter()
+        .zip(&values)
+        .zip(&compiled.scales)
+        .zip(&compiled.coefficients)
+        .zip(echoes)
+        .map(|((((c, &v), scale), &coef), echo)| {
+            let head = match scale {
+                _ if c.preference.enforced() => {
+                    if v == 0 {
+                        "  met".to_string()
+                    } else {
+                        "MISSED".to_string()
+                    }
+                }
+                Some(s) => percent(s.satisfaction(v)),
+                None => format!("λ {v}"),
+            };
+            let mut line = format!("{head:>6}  {echo}");
+            if details {
+                line.push_str(&format!("   [λ {v}"));
+                if let Some(s) = scale {
+                    line.push_str(&format!(
+                        "; best {} ({}), without preferences {}, span {}",
+                        s.best,
+                        s.source.as_str(),
+                        s.baseline,
+                        s.span()
+                    ));
+                }
+                line.push_str(&format!("; coefficient {coef}]"));
+            } else if scale.is_some_and(|s| s.source == ScaleSource::Estimated) {
+                line.push_str("  (scale estimated: its probe found no plan in time)");
+            }
+            line
+        })
+        .collect()
+}
+
+/// A satisfaction as a whole percentage ("82 %", "-15 %").
+pub(crate) fn percent(x: f64) -> String {
+    format!("{:.0} %", x * 100.0)
+}
+
+/// Each preference as JSON: its words, satisfaction and the raw numbers behind it.
+pub(crate) fn preferences_json(
+    echoes: &[String],
+    compiled: &Preferences,
+    starts: &[i64],
+) -> serde_json::Value {
+    let values = compiled.values(starts);
+    serde_json::Value::Array(
+        compiled
+            .items
+            .iter()
+            .zip(&values)
+            .zip(&compiled.scales)
+            .zip(&compiled.coefficients)
+            .zip(echoes)
+            .map(|((((c, &v), scale), &coef), e)| {
+                let p = &c.preference;
+                serde_json::json!({
+                    "origin": p.origin, "echo": e, "penalty": v,
+                    "weight": p.weight, "hard": p.hard, "coefficient": coef,
+                    "satisfaction": scale.map(|s| s.satisfaction(v)),
+                    "best": scale.map(|s| s.best),
+                    "baseline": scale.map(|s| s.baseline),
+                    "scale_source": scale.map(|s| s.source.as_str()),
+                })
+            })
+            .collect(),
+    )
 }
 
 /// Every preference given, in order: the file's, the scripts', then the sentences'.

@@ -17,7 +17,8 @@ mod preferred;
 mod schedule_model;
 
 pub use objective::{
-    makespan_bound, penalty_scale, solve_bound, Bound, CompileTerms, NoTerms, ObjectiveTerms,
+    makespan_bound, penalty_scale, probe_params, solve_baseline, solve_bound, Baseline, Bound,
+    CompileContext, CompileTerms, NoTerms, ObjectiveTerms, PROBE_DETERMINISTIC, PROBE_WALL_SECONDS,
 };
 pub use preferred::{solve_preferred, PreferredOptions, PreferredOutcome};
 

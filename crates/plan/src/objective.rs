@@ -12,6 +12,11 @@
 //! So a plan has the same penalties whichever command produced it (`solve`, `diverse`, a
 //! session round), and penalties stay non-negative. The penalty scale W ([`penalty_scale`])
 //! derives from the same bound.
+//!
+//! **The baseline.** A run's preference-free plan (the optimal-makespan plan its bound came
+//! from) is its [`Baseline`]: "0 % satisfied" of every preference is its value there. The
+//! preferences see it when they compile ([`CompileContext`]), so that they can weigh
+//! themselves by their achievable range (the prefs crate's scale-free weighting).
 
 use prefsched_cp::{Backend, LinearExpr, SolveParams, Status};
 use prefsched_model::{lower_bound, Problem};
@@ -29,6 +34,56 @@ pub trait ObjectiveTerms {
     fn violations(&self, _problem: &Problem, _starts: &[i64]) -> Vec<String> {
         Vec::new()
     }
+    /// Objective units per unit of the old raw scale: a diversity round multiplies A·t and
+    /// B·D by it so that the penalties weigh, against the distance, what a raw penalty of the
+    /// widest-ranging preference would (1: the terms are raw Σ w·λ).
+    fn resolution(&self) -> i64 {
+        1
+    }
+}
+
+/// What terms may use when they compile: the run's bound, its preference-free plan, and a
+/// backend with (time-boxed) parameters for probe solves.
+#[derive(Clone, Copy)]
+pub struct CompileContext<'a> {
+    /// `⌊α·t_opt⌋`: every plan's makespan is at most this; H of "as late as possible".
+    pub bound: i64,
+    /// Start times of the run's preference-free plan (within the bound).
+    pub baseline: &'a [i64],
+    /// The run's backend.
+    pub backend: &'a dyn Backend,
+    /// Parameters for probe solves ([`probe_params`] of the run's).
+    pub probe: &'a SolveParams,
+}
+
+impl std::fmt::Debug for CompileContext<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CompileContext")
+            .field("bound", &self.bound)
+            .field("backend", &self.backend.name())
+            .finish_non_exhaustive()
+    }
+}
+
+/// Longest wall time of one probe solve.
+pub const PROBE_WALL_SECONDS: f64 = 2.0;
+/// Largest deterministic time of one probe solve.
+pub const PROBE_DETERMINISTIC: f64 = 1.0;
+
+/// The parameters of a probe solve derived from a run's: the same workers, seed and stop
+/// token, the limit capped at [`PROBE_WALL_SECONDS`] (wall) or [`PROBE_DETERMINISTIC`]
+/// (deterministic; a deterministic run keeps deterministic probes), no solution pool.
+pub fn probe_params(params: &SolveParams) -> SolveParams {
+    let mut p = params.clone();
+    p.pool_size = 0;
+    match (p.deterministic_limit, p.time_limit) {
+        (Some(d), _) => p.deterministic_limit = Some(d.min(PROBE_DETERMINISTIC)),
+        (None, t) => {
+            let cap = std::time::Duration::from_secs_f64(PROBE_WALL_SECONDS);
+            p.time_limit = Some(t.map_or(cap, |t| t.min(cap)));
+        }
+    }
+    p
 }
 
 /// Objective terms before the bound is known: a run decides its [`Bound`], then compiles them
@@ -38,9 +93,13 @@ pub trait CompileTerms {
     type Terms: ObjectiveTerms;
     /// No terms at all: a run then is the paper's (its seed solve minimises A·t alone).
     fn is_empty(&self) -> bool;
-    /// The terms for plans with makespan ≤ `bound`; `bound` is also the horizon H of "as late
-    /// as possible" (the module's one rule).
-    fn compile(&self, problem: &Problem, bound: i64) -> Result<Self::Terms, PlanError>;
+    /// The terms for plans with makespan ≤ `ctx.bound`; the bound is also the horizon H of
+    /// "as late as possible" (the module's one rule).
+    fn compile(
+        &self,
+        problem: &Problem,
+        ctx: &CompileContext<'_>,
+    ) -> Result<Self::Terms, PlanError>;
 }
 
 /// No extra terms: the paper's objective.
@@ -61,7 +120,7 @@ impl CompileTerms for NoTerms {
     fn is_empty(&self) -> bool {
         true
     }
-    fn compile(&self, _: &Problem, _: i64) -> Result<NoTerms, PlanError> {
+    fn compile(&self, _: &Problem, _: &CompileContext<'_>) -> Result<NoTerms, PlanError> {
         Ok(NoTerms)
     }
 }
@@ -99,14 +158,81 @@ impl Bound {
     }
 }
 
-/// Solve for the optimal makespan without preferences under `params` and derive the bound;
-/// no schedule found is [`PlanError::NoPlan`].
-pub fn solve_bound(
+/// A run's bound and its preference-free plan (the plan the bound came from, or one found
+/// within a given bound).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Baseline {
+    /// The bound.
+    pub bound: Bound,
+    /// Start times of the preference-free plan (makespan ≤ `bound.bound`).
+    pub starts: Vec<i64>,
+}
+
+impl Baseline {
+    /// The baseline of a makespan solve's best schedule, if it found one.
+    pub fn of(outcome: &MakespanOutcome, problem: &Problem, alpha: f64) -> Option<Baseline> {
+        let schedule = outcome.schedule.as_ref()?;
+        Some(Baseline {
+            bound: Bound::of(outcome, alpha)?,
+            starts: schedule.starts(problem)?,
+        })
+    }
+
+    /// A preference-free plan within a bound given by the person (`--bound`): the makespan
+    /// solve under `bound`; `t_opt` is then the makespan found.
+    pub fn within(
+        problem: &Problem,
+        backend: &dyn Backend,
+        bound: i64,
+        params: &SolveParams,
+    ) -> Result<Baseline, PlanError> {
+        let out = solve_makespan(
+            problem,
+            backend,
+            &MakespanOptions {
+                params: params.clone(),
+                makespan_bound: Some(bound),
+            },
+        )?;
+        let schedule = out
+            .schedule
+            .as_ref()
+            .ok_or(PlanError::NoPlan { status: out.status })?;
+        Ok(Baseline {
+            bound: Bound {
+                t_opt: schedule.makespan,
+                t_opt_status: out.status,
+                bound,
+            },
+            starts: schedule
+                .starts(problem)
+                .ok_or(PlanError::NoPlan { status: out.status })?,
+        })
+    }
+
+    /// The context to compile terms with for this baseline.
+    pub fn context<'a>(
+        &'a self,
+        backend: &'a dyn Backend,
+        probe: &'a SolveParams,
+    ) -> CompileContext<'a> {
+        CompileContext {
+            bound: self.bound.bound,
+            baseline: &self.starts,
+            backend,
+            probe,
+        }
+    }
+}
+
+/// Solve for the optimal makespan without preferences under `params` and derive the bound
+/// and the baseline plan; no schedule found is [`PlanError::NoPlan`].
+pub fn solve_baseline(
     problem: &Problem,
     backend: &dyn Backend,
     alpha: f64,
     params: &SolveParams,
-) -> Result<Bound, PlanError> {
+) -> Result<Baseline, PlanError> {
     let out = solve_makespan(
         problem,
         backend,
@@ -115,7 +241,17 @@ pub fn solve_bound(
             makespan_bound: None,
         },
     )?;
-    Bound::of(&out, alpha).ok_or(PlanError::NoPlan { status: out.status })
+    Baseline::of(&out, problem, alpha).ok_or(PlanError::NoPlan { status: out.status })
+}
+
+/// [`solve_baseline`]'s bound alone.
+pub fn solve_bound(
+    problem: &Problem,
+    backend: &dyn Backend,
+    alpha: f64,
+    params: &SolveParams,
+) -> Result<Bound, PlanError> {
+    solve_baseline(problem, backend, alpha, params).map(|b| b.bound)
 }
 
 /// `⌊α·t⌋`, computed in exact decimal steps so that 1.2·217 = 260 (not 260.4 → 260 by luck).

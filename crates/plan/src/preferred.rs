@@ -6,7 +6,9 @@
 use prefsched_cp::{Backend, SolveParams, Status};
 use prefsched_model::{check, Schedule};
 
-use crate::objective::{preference_model, verify_objective, Bound, CompileTerms, ObjectiveTerms};
+use crate::objective::{
+    preference_model, probe_params, verify_objective, Baseline, Bound, CompileTerms, ObjectiveTerms,
+};
 use crate::PlanError;
 
 /// How to solve with preferences.
@@ -16,6 +18,8 @@ pub struct PreferredOptions {
     pub params: SolveParams,
     /// Weight A of the makespan.
     pub a: i64,
+    /// Start times to hint the solve with (a warm start, e.g. the plan the person picked).
+    pub hint: Option<Vec<i64>>,
 }
 
 impl Default for PreferredOptions {
@@ -23,6 +27,7 @@ impl Default for PreferredOptions {
         PreferredOptions {
             params: SolveParams::default(),
             a: 1,
+            hint: None,
         }
     }
 }
@@ -48,16 +53,24 @@ pub struct PreferredOutcome<T> {
     pub seconds: f64,
 }
 
-/// Compile `terms` with `bound`, then minimise `W·Σ w·λ + A·t` within it.
+/// Compile `terms` with the baseline's bound (probes under [`probe_params`] of the options'),
+/// then minimise `W·Σ w·λ + A·t` within it.
 pub fn solve_preferred<C: CompileTerms + ?Sized>(
     problem: &prefsched_model::Problem,
     backend: &dyn Backend,
     terms: &C,
-    bound: &Bound,
+    baseline: &Baseline,
     options: &PreferredOptions,
 ) -> Result<PreferredOutcome<C::Terms>, PlanError> {
-    let compiled = terms.compile(problem, bound.bound)?;
-    let (sm, penalty, scale) = preference_model(problem, &compiled, bound.bound, options.a)?;
+    let probe = probe_params(&options.params);
+    let compiled = terms.compile(problem, &baseline.context(backend, &probe))?;
+    let bound = &baseline.bound;
+    let (mut sm, penalty, scale) = preference_model(problem, &compiled, bound.bound, options.a)?;
+    if let Some(h) = &options.hint {
+        if h.len() == problem.tasks.len() {
+            sm.hint_starts(h);
+        }
+    }
     let raw = backend.solve(&sm.model, &options.params)?;
     let mut out = PreferredOutcome {
         status: raw.status,

@@ -21,8 +21,10 @@
 
 mod expr;
 pub mod nl;
+pub mod scale;
 pub mod script;
 mod template;
+pub mod whatif;
 
 pub use expr::Expr;
 #[cfg(feature = "llm")]
@@ -31,12 +33,13 @@ pub use nl::{
     canonical_selector, echo, meaning_of, preference_from_meaning, selector_from_json,
     selector_to_json, OfflineTranslator, TranslateError, Translation, Translator,
 };
+pub use scale::{probe_key, Probed, Scale, ScaleSource, Weighting, RESOLUTION};
 pub use script::{ScriptError, ScriptErrorKind, ScriptLimits};
 pub use template::{Selector, Template};
 
 use prefsched_cp::LinearExpr;
 use prefsched_model::Problem;
-use prefsched_plan::{CompileTerms, ObjectiveTerms, PlanError, ScheduleModel};
+use prefsched_plan::{CompileContext, CompileTerms, ObjectiveTerms, PlanError, ScheduleModel};
 
 /// Errors of resolving and compiling preferences.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -128,11 +131,19 @@ pub struct Compiled {
     pub hard: Vec<HardConstraint>,
 }
 
-/// Preferences compiled for one problem; usable as [`ObjectiveTerms`] of any solve.
+/// Preferences compiled for one problem; usable as [`ObjectiveTerms`] of any solve: the
+/// penalty is Σ c_i·λ_i over the soft ones, `c_i` = w_i (raw weighting) or the scale-free
+/// coefficient of [`scale`].
 #[derive(Clone, Debug, Default)]
 pub struct Preferences {
     /// The compiled preferences, in order.
     pub items: Vec<Compiled>,
+    /// Each preference's scale (`None`: raw weighting, or enforced).
+    pub scales: Vec<Option<Scale>>,
+    /// Each preference's coefficient c_i in the objective (0 for enforced ones).
+    pub coefficients: Vec<i64>,
+    /// The bound they were compiled with.
+    pub bound: i64,
     durations: Vec<i64>,
 }
 
@@ -146,11 +157,9 @@ impl Preferences {
         prefs: &[Preference],
         bound: i64,
     ) -> Result<Preferences, PrefError> {
+        scale::check_weights(prefs)?;
         let mut items = Vec::new();
         for p in prefs {
-            if p.weight <= 0 {
-                return Err(PrefError::BadWeight(p.weight));
-            }
             let (penalty, hard) = p.template.compile(problem, bound)?;
             items.push(Compiled {
                 preference: p.clone(),
@@ -158,10 +167,23 @@ impl Preferences {
                 hard,
             });
         }
+        let scales = vec![None; prefs.len()];
         Ok(Preferences {
+            coefficients: scale::coefficients(prefs, &scales),
+            scales,
             items,
+            bound,
             durations: problem.tasks.iter().map(|t| t.duration).collect(),
         })
+    }
+
+    /// The same preferences weighed by `scales` (one per preference; `None` keeps the raw
+    /// weight): the coefficients of [`scale`].
+    pub fn with_scales(mut self, scales: Vec<Option<Scale>>) -> Preferences {
+        let prefs: Vec<Preference> = self.items.iter().map(|c| c.preference.clone()).collect();
+        self.coefficients = scale::coefficients(&prefs, &scales);
+        self.scales = scales;
+        self
     }
 
     /// Each preference's penalty λ on start times.
@@ -171,27 +193,111 @@ impl Preferences {
             .map(|c| c.penalty.evaluate(&self.durations, starts))
             .collect()
     }
+
+    /// Each preference's satisfaction on start times (1.0 = 100 %; `None` without a scale).
+    pub fn satisfaction(&self, starts: &[i64]) -> Vec<Option<f64>> {
+        self.values(starts)
+            .into_iter()
+            .zip(&self.scales)
+            .map(|(v, s)| s.map(|s| s.satisfaction(v)))
+            .collect()
+    }
+
+    /// Σ w_i·(λ_i − best_i)/R_i over the scaled soft preferences: the scale-free cost (0 when
+    /// each is at its best, Σ w_i at the baseline).
+    pub fn scale_free_cost(&self, starts: &[i64]) -> f64 {
+        self.values(starts)
+            .into_iter()
+            .zip(&self.scales)
+            .zip(&self.items)
+            .filter_map(|((v, s), c)| s.map(|s| c.preference.weight as f64 * s.cost(v)))
+            .sum()
+    }
+
+    /// Every scaled preference's best value, to reuse in a later run with the same bound.
+    pub fn probed(&self) -> Vec<Probed> {
+        self.items
+            .iter()
+            .zip(&self.scales)
+            .filter_map(|(c, s)| {
+                s.map(|s| Probed {
+                    key: probe_key(&c.preference),
+                    bound: self.bound,
+                    best: s.best,
+                    source: s.source,
+                })
+            })
+            .collect()
+    }
 }
 
 /// Preferences before the run's bound is known: what `prefsched_plan::diverse` and
-/// `solve_preferred` take, to compile them once with the bound they decide.
+/// `solve_preferred` take, to compile them once with the bound they decide and (scale-free
+/// weighting) to measure each soft one's range against the run's baseline ([`scale`]).
 #[derive(Clone, Copy, Debug)]
-pub struct Uncompiled<'a>(pub &'a [Preference]);
+pub struct Uncompiled<'a> {
+    /// The preferences.
+    pub prefs: &'a [Preference],
+    /// How they are weighed.
+    pub weighting: Weighting,
+    /// Probe results of earlier runs to reuse (same key and bound).
+    pub known: &'a [Probed],
+}
+
+impl<'a> Uncompiled<'a> {
+    /// Scale-free weighting (the default), probing every soft preference.
+    pub fn new(prefs: &'a [Preference]) -> Uncompiled<'a> {
+        Uncompiled {
+            prefs,
+            weighting: Weighting::ScaleFree,
+            known: &[],
+        }
+    }
+
+    /// The paper's raw weights (Σ w·λ), no probes.
+    pub fn raw(prefs: &'a [Preference]) -> Uncompiled<'a> {
+        Uncompiled {
+            weighting: Weighting::Raw,
+            ..Uncompiled::new(prefs)
+        }
+    }
+
+    /// With a weighting.
+    pub fn weighted(self, weighting: Weighting) -> Uncompiled<'a> {
+        Uncompiled { weighting, ..self }
+    }
+
+    /// Reusing earlier probe results.
+    pub fn known(self, known: &'a [Probed]) -> Uncompiled<'a> {
+        Uncompiled { known, ..self }
+    }
+}
 
 impl CompileTerms for Uncompiled<'_> {
     type Terms = Preferences;
     fn is_empty(&self) -> bool {
-        self.0.is_empty()
+        self.prefs.is_empty()
     }
-    fn compile(&self, problem: &Problem, bound: i64) -> Result<Preferences, PlanError> {
-        Preferences::compile(problem, self.0, bound).map_err(|e| PlanError::Terms(Box::new(e)))
+    fn compile(
+        &self,
+        problem: &Problem,
+        ctx: &CompileContext<'_>,
+    ) -> Result<Preferences, PlanError> {
+        let raw = Preferences::compile(problem, self.prefs, ctx.bound)
+            .map_err(|e| PlanError::Terms(Box::new(e)))?;
+        if self.weighting == Weighting::Raw || self.prefs.iter().all(Preference::enforced) {
+            return Ok(raw);
+        }
+        let baseline_values = raw.values(ctx.baseline);
+        let scales = scale::measure(problem, self.prefs, &baseline_values, ctx, self.known)?;
+        Ok(raw.with_scales(scales))
     }
 }
 
 impl ObjectiveTerms for Preferences {
     fn add_to(&self, _problem: &Problem, sm: &mut ScheduleModel) -> Result<LinearExpr, PlanError> {
         let mut total = LinearExpr::default();
-        for c in &self.items {
+        for (c, &coef) in self.items.iter().zip(&self.coefficients) {
             for h in &c.hard {
                 let v = h.expr.lower(sm);
                 sm.model.add_linear(v, h.min, h.max);
@@ -200,7 +306,7 @@ impl ObjectiveTerms for Preferences {
             if c.preference.enforced() {
                 sm.model.add_linear(lambda, i64::MIN, 0);
             } else {
-                total = total + lambda * c.preference.weight;
+                total = total + lambda * coef;
             }
         }
         Ok(total)
@@ -234,11 +340,18 @@ impl ObjectiveTerms for Preferences {
     }
 
     fn evaluate(&self, _problem: &Problem, starts: &[i64]) -> i64 {
-        self.items
+        self.values(starts)
             .iter()
-            .zip(self.values(starts))
-            .filter(|(c, _)| !c.preference.enforced())
-            .map(|(c, v)| c.preference.weight * v)
+            .zip(&self.coefficients)
+            .map(|(v, c)| c * v)
             .sum()
+    }
+
+    fn resolution(&self) -> i64 {
+        if self.scales.iter().any(Option::is_some) {
+            RESOLUTION
+        } else {
+            1
+        }
     }
 }

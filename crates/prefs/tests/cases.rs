@@ -2,9 +2,9 @@
 //! (makespan ≤ ⌊1.2·217⌋ = 260) brings the kind's metric, computed here on the output schedule
 //! itself, to within 10% of the gap between "without the preference" and "best within bound".
 
-use prefsched_cp::{SolveParams, Status};
+use prefsched_cp::SolveParams;
 use prefsched_model::{check, Problem};
-use prefsched_plan::{solve_preferred, Bound, PreferredOptions};
+use prefsched_plan::{solve_baseline, solve_preferred, PreferredOptions};
 use prefsched_prefs::{preference_from_meaning, Template, Uncompiled};
 use prefsched_testkit::{case_study, cpsat, read_json};
 
@@ -60,20 +60,22 @@ fn every_case_reaches_its_target_on_the_case_study() {
     let p = case_study();
     let cpsat = cpsat();
     let mut failures = Vec::new();
+    let params = SolveParams {
+        deterministic_limit: Some(2.0),
+        ..SolveParams::default()
+    };
+    let baseline = solve_baseline(&p, &cpsat, 1.2, &params).unwrap();
+    assert_eq!(baseline.bound.bound, 260);
     for case in doc["cases"].as_array().unwrap() {
         let text = case["text"].as_str().unwrap();
         let pref = preference_from_meaning(&p, &case["meaning"], text).unwrap();
         let options = PreferredOptions {
-            params: SolveParams {
-                deterministic_limit: Some(2.0),
-                ..SolveParams::default()
-            },
+            params: params.clone(),
             ..PreferredOptions::default()
         };
-        let bound = Bound::new(1.2, 217, Status::Optimal);
-        assert_eq!(bound.bound, 260);
-        let prefs = &Uncompiled(std::slice::from_ref(&pref));
-        let out = solve_preferred(&p, &cpsat, prefs, &bound, &options).unwrap();
+        // One preference alone: its weighting does not matter (raw: no probe).
+        let prefs = &Uncompiled::raw(std::slice::from_ref(&pref));
+        let out = solve_preferred(&p, &cpsat, prefs, &baseline, &options).unwrap();
         let starts = out.starts.expect("a schedule");
         assert!(check(&p, out.schedule.as_ref().unwrap(), Some(260)).is_empty());
         let got = metric(&p, &pref.template, &starts);

@@ -48,7 +48,9 @@ use std::str::FromStr;
 pub use casestudy::{case_study, case_study_latent, CASE_STUDY_JSON, CASE_STUDY_SENTENCES};
 pub use records::{Event, Pending, PreferenceEntry, Stated, Utterance, Verdict};
 pub use replay::{replay, ReplayReport, RoundReplay};
-pub use round::{compute_round, plan_costs, InForce, Round, RoundEvent, Shown, SolveSummary};
+pub use round::{
+    compute_round, plan_costs, Carry, InForce, Round, RoundEvent, Shown, SolveSummary,
+};
 pub use session::Session;
 pub use settings::Settings;
 pub use store::{Choice, SessionInfo, Store, SCHEMA_VERSION};

@@ -2,7 +2,7 @@
 
 use prefsched_cp::Backend;
 
-use crate::{compute_round, RoundEvent, SessionError, SessionId, Store};
+use crate::{compute_round, RoundEvent, SessionError, SessionId, Shown, Store};
 
 /// How one round compared.
 #[derive(Clone, Debug, PartialEq)]
@@ -78,6 +78,7 @@ pub fn replay(
             stored.index,
             backend,
             None,
+            &stored.carry,
             &mut |ev| progress(stored.index, ev),
         )?;
         let difference = if again.plans != stored.plans {
@@ -97,7 +98,12 @@ pub fn replay(
                 "Π_b differs: {:?} stored, {:?} now",
                 stored.best, again.best
             ))
-        } else if again.shown != stored.shown {
+        } else if again
+            .shown
+            .iter()
+            .map(Shown::key)
+            .ne(stored.shown.iter().map(Shown::key))
+        {
             let a: Vec<usize> = stored.shown.iter().map(|s| s.plan).collect();
             let b: Vec<usize> = again.shown.iter().map(|s| s.plan).collect();
             Some(format!("shown plans differ: {a:?} stored, {b:?} now"))

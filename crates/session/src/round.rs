@@ -7,7 +7,10 @@ use std::time::Instant;
 use prefsched_cp::{Backend, StopToken};
 use prefsched_model::{Problem, Schedule};
 use prefsched_plan::{diverse, makespan, penalty_scale, ObjectiveTerms, PlanError, Progress};
-use prefsched_prefs::{meaning_of, preference_from_meaning, Preference, Preferences, Uncompiled};
+use prefsched_prefs::{
+    meaning_of, preference_from_meaning, probe_key, Preference, Preferences, Probed, Scale,
+    ScaleSource, Uncompiled,
+};
 use prefsched_select::{coverage, end_sum, feature_order, members, select, Cost};
 use serde_json::{json, Value};
 
@@ -66,7 +69,7 @@ pub struct InForce {
 }
 
 /// A plan shown to the person.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Shown {
     /// Index into [`Round::plans`].
     pub plan: usize,
@@ -80,6 +83,20 @@ pub struct Shown {
     pub cost: i64,
     /// Each preference in force's penalty λ on it, in order.
     pub penalties: Vec<i64>,
+    /// Each preference in force's satisfaction on it (1.0 = 100 %: its best within the
+    /// bound; 0: as without preferences; `None`: hard, or raw weighting).
+    pub satisfaction: Vec<Option<f64>>,
+    /// Whether it is the plan carried from the previous round (the person's pick, or that
+    /// round's representative).
+    pub kept: bool,
+}
+
+impl Shown {
+    /// What a replay compares: the plan, its cost and penalties (satisfactions are derived
+    /// from them, and floats do not survive JSON bit for bit).
+    pub fn key(&self) -> (usize, i64, &[i64], bool) {
+        (self.plan, self.cost, &self.penalties, self.kept)
+    }
 }
 
 /// One solve of Algorithm 1 (0: the seed solve).
@@ -118,6 +135,9 @@ pub struct Round {
     pub bound: i64,
     /// W: the penalty scale ([`prefsched_plan::penalty_scale`]).
     pub scale: i64,
+    /// Each preference in force's achievable range within the bound (`None`: hard, or raw
+    /// weighting): what its satisfaction and its weight in the objective are measured by.
+    pub scales: Vec<Option<Scale>>,
     /// Π_all: start times of every distinct plan found, in the order found.
     pub plans: Vec<Vec<i64>>,
     /// For each plan, the solve that found it.
@@ -131,6 +151,8 @@ pub struct Round {
     pub coverage: Vec<f64>,
     /// One entry per solve.
     pub solves: Vec<SolveSummary>,
+    /// What it took over from earlier rounds (stored, so that a replay does the same).
+    pub carry: Carry,
     /// Whether a stop request ended it early (it keeps what it found).
     pub stopped: bool,
     /// Seconds of the solves.
@@ -159,14 +181,36 @@ impl Round {
         self.plans.iter().map(|s| makespan(problem, s)).collect()
     }
 
-    /// The preferences in force, compiled with this round's bound.
+    /// The preferences in force, compiled with this round's bound and weighed by its scales
+    /// (so `evaluate` is the round's penalty).
     pub fn compiled(&self, problem: &Problem) -> Result<Preferences, SessionError> {
         let prefs: Vec<Preference> = self
             .preferences
             .iter()
             .map(|p| p.preference.clone())
             .collect();
-        Ok(Preferences::compile(problem, &prefs, self.bound)?)
+        Ok(Preferences::compile(problem, &prefs, self.bound)?.with_scales(self.scales.clone()))
+    }
+
+    /// The probe results of this round, to reuse in a later one with the same bound.
+    pub fn probed(&self) -> Vec<Probed> {
+        self.preferences
+            .iter()
+            .zip(&self.scales)
+            .filter_map(|(p, s)| {
+                s.map(|s| Probed {
+                    key: probe_key(&p.preference),
+                    bound: self.bound,
+                    best: s.best,
+                    source: s.source,
+                })
+            })
+            .collect()
+    }
+
+    /// The shown plan carried from the previous round, if any.
+    pub fn kept(&self) -> Option<usize> {
+        self.shown.iter().position(|s| s.kept)
     }
 
     /// `values[k][plan]`: preference k of `prefs` (compiled with this round's bound) on every
@@ -211,13 +255,24 @@ impl Round {
             "t_opt_status": self.t_opt_status,
             "bound": self.bound,
             "scale": self.scale,
+            "scales": self.scales.iter().map(|s| s.map(|s| json!({
+                "best": s.best, "baseline": s.baseline, "source": s.source.as_str(),
+            }))).collect::<Vec<_>>(),
             "found_in": self.found_in,
             "best": self.best,
             "shown": self.shown.iter().map(|s| json!({
                 "plan": s.plan, "cluster_size": s.cluster_size, "description": s.description,
                 "makespan": s.makespan, "cost": s.cost, "penalties": s.penalties,
+                "satisfaction": s.satisfaction, "kept": s.kept,
             })).collect::<Vec<_>>(),
             "coverage": self.coverage,
+            "carry": {
+                "pick": self.carry.pick,
+                "shown": self.carry.shown,
+                "probed": self.carry.probed.iter().map(|p| json!({
+                    "key": p.key, "bound": p.bound, "best": p.best, "source": p.source.as_str(),
+                })).collect::<Vec<_>>(),
+            },
             "solves": self.solves.iter().map(|s| json!({
                 "solve": s.solve, "status": s.status, "objective": s.objective,
                 "plans_new": s.plans_new, "seconds": s.seconds, "stopped": s.stopped,
@@ -273,7 +328,7 @@ impl Round {
             return Err(format!("a plan does not have {n} start times"));
         }
         let settings = Settings::from_json(get("settings")?).map_err(|e| e.to_string())?;
-        let preferences = get("preferences")?
+        let preferences: Vec<InForce> = get("preferences")?
             .as_array()
             .ok_or("bad \"preferences\"")?
             .iter()
@@ -315,6 +370,12 @@ impl Round {
                     makespan: i("makespan")?,
                     cost: i("cost")?,
                     penalties: ints(s.get("penalties").ok_or("shown: missing penalties")?)?,
+                    satisfaction: s
+                        .get("satisfaction")
+                        .and_then(Value::as_array)
+                        .map(|a| a.iter().map(Value::as_f64).collect())
+                        .unwrap_or_default(),
+                    kept: s.get("kept").and_then(Value::as_bool).unwrap_or(false),
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
@@ -340,6 +401,8 @@ impl Round {
                 stopped: s.get("stopped").and_then(Value::as_bool).unwrap_or(false),
             })
             .collect();
+        let scales = stored_scales(meta.get("scales"), preferences.len());
+        let carry = stored_carry(meta.get("carry"), n);
         Ok(Round {
             index: int("index")? as usize,
             settings,
@@ -349,6 +412,7 @@ impl Round {
             t_opt_status: text(meta, "t_opt_status")?,
             bound: int("bound")?,
             scale: int("scale")?,
+            scales,
             plans,
             found_in,
             best,
@@ -360,6 +424,7 @@ impl Round {
                 .map(|x| x.as_f64().unwrap_or(0.0))
                 .collect(),
             solves,
+            carry,
             stopped: get("stopped")?.as_bool().unwrap_or(false),
             solve_seconds: float(meta, "solve_seconds"),
             select_seconds: float(meta, "select_seconds"),
@@ -388,8 +453,102 @@ pub fn plan_costs(
         .collect()
 }
 
-/// Run round `index`: Algorithm 1 under `settings` with the preferences `in_force`, then the
-/// selection of `settings.shown` plans. A stop request ends the current solve and the run,
+/// What a round takes over from the rounds before it.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Carry {
+    /// The plan the person picked in the previous round, or its representative: a warm
+    /// start, a candidate, and always shown when it still meets the bound and the hard
+    /// preferences.
+    pub pick: Option<Vec<i64>>,
+    /// The previous round's other shown plans: candidates, so that the best shown plan under
+    /// the new objective is never worse than the best of them.
+    pub shown: Vec<Vec<i64>>,
+    /// Probe results of earlier rounds (reused for the same preference and bound).
+    pub probed: Vec<Probed>,
+}
+
+/// The stored scales of a round (`None` for each preference of a round stored before scales
+/// existed, or of a hard preference).
+fn stored_scales(v: Option<&Value>, n: usize) -> Vec<Option<Scale>> {
+    let Some(a) = v.and_then(Value::as_array) else {
+        return vec![None; n];
+    };
+    let one = |x: &Value| -> Option<Scale> {
+        Some(Scale {
+            best: x.get("best")?.as_i64()?,
+            baseline: x.get("baseline")?.as_i64()?,
+            source: ScaleSource::parse(x.get("source")?.as_str()?)?,
+        })
+    };
+    let mut out: Vec<Option<Scale>> = a.iter().map(one).collect();
+    out.resize(n, None);
+    out
+}
+
+/// The stored carry of a round (empty for rounds stored before carries existed); plans that
+/// do not fit the problem's `n` tasks are dropped.
+fn stored_carry(v: Option<&Value>, n: usize) -> Carry {
+    let Some(v) = v else {
+        return Carry::default();
+    };
+    let plan = |x: &Value| -> Option<Vec<i64>> {
+        let p: Vec<i64> = x
+            .as_array()?
+            .iter()
+            .map(Value::as_i64)
+            .collect::<Option<_>>()?;
+        (p.len() == n).then_some(p)
+    };
+    Carry {
+        pick: v.get("pick").and_then(plan),
+        shown: v
+            .get("shown")
+            .and_then(Value::as_array)
+            .map(|a| a.iter().filter_map(plan).collect())
+            .unwrap_or_default(),
+        probed: v
+            .get("probed")
+            .and_then(Value::as_array)
+            .map(|a| {
+                a.iter()
+                    .filter_map(|x| {
+                        Some(Probed {
+                            key: x.get("key")?.as_str()?.to_string(),
+                            bound: x.get("bound")?.as_i64()?,
+                            best: x.get("best")?.as_i64()?,
+                            source: ScaleSource::parse(x.get("source")?.as_str()?)?,
+                        })
+                    })
+                    .collect()
+            })
+            .unwrap_or_default(),
+    }
+}
+
+/// Make sure `plan` is among the shown ones: it takes the place of the shown plan whose
+/// cluster it belongs to (so the cluster keeps its members), or of the last shown plan, never
+/// of one in `keep`. Returns its position.
+fn ensure_shown(
+    chosen: &mut [prefsched_select::Chosen],
+    assignment: Option<&[usize]>,
+    plan: usize,
+    keep: &[usize],
+) -> Option<usize> {
+    if let Some(k) = chosen.iter().position(|c| c.plan == plan) {
+        return Some(k);
+    }
+    let free = |k: usize| !keep.contains(&chosen[k].plan);
+    let slot = assignment
+        .and_then(|a| a.get(plan).copied())
+        .filter(|&k| k < chosen.len() && free(k))
+        .or_else(|| (0..chosen.len()).rev().find(|&k| free(k)))?;
+    chosen[slot].plan = plan;
+    Some(slot)
+}
+
+/// Run round `index`: Algorithm 1 under `settings` with the preferences `in_force` (weighed
+/// as `settings.weighting` says, reusing `carry`'s probes), then the selection of
+/// `settings.shown` plans; the carried pick and the lowest-cost plan are always shown. A stop request ends the current solve and the run,
 /// and the round keeps every plan found (`stopped`); stopped before the first plan, it is
 /// [`SessionError::StoppedBeforeAnyPlan`].
 pub fn compute_round(
@@ -399,6 +558,7 @@ pub fn compute_round(
     index: usize,
     backend: &dyn Backend,
     stop: Option<&StopToken>,
+    carry: &Carry,
     progress: &mut dyn FnMut(RoundEvent),
 ) -> Result<Round, SessionError> {
     let started = Instant::now();
@@ -406,6 +566,7 @@ pub fn compute_round(
     let settings = settings.clone().validate(problem)?;
     let mut config = settings.diverse_config();
     config.stop = stop.cloned();
+    config.carried = carry.pick.iter().chain(&carry.shown).cloned().collect();
     let prefs: Vec<Preference> = in_force.iter().map(|p| p.preference.clone()).collect();
     progress(RoundEvent::Started {
         steps: settings.k + 2,
@@ -427,7 +588,9 @@ pub fn compute_round(
         problem,
         backend,
         &config,
-        &Uncompiled(&prefs),
+        &Uncompiled::new(&prefs)
+            .weighted(settings.weighting)
+            .known(&carry.probed),
         &mut on_progress,
     )
     .map_err(SessionError::from);
@@ -460,7 +623,31 @@ pub fn compute_round(
     progress(RoundEvent::Selecting { plans: plans.len() });
     let t = Instant::now();
     let costs = plan_costs(problem, &plans, settings.a, compiled, out.bound);
-    let selection = select(problem, &plans, &costs, &settings.select_config())?;
+    let mut selection = select(problem, &plans, &costs, &settings.select_config())?;
+    // Never worse after speaking: the lowest-cost plan and the carried pick are shown.
+    let mut keep = Vec::new();
+    if let Some(b) = prefsched_select::best_plan(&costs) {
+        ensure_shown(
+            &mut selection.chosen,
+            selection.assignment.as_deref(),
+            b,
+            &keep,
+        );
+        keep.push(b);
+    }
+    let kept = carry
+        .pick
+        .as_ref()
+        .and_then(|p| at.get(p.as_slice()).copied())
+        .filter(|&p| {
+            ensure_shown(
+                &mut selection.chosen,
+                selection.assignment.as_deref(),
+                p,
+                &keep,
+            )
+            .is_some()
+        });
     let groups = selection.assignment.as_deref().map(members);
     let values: Vec<Vec<i64>> = plans.iter().map(|s| compiled.values(s)).collect();
     let shown: Vec<Shown> = selection
@@ -480,6 +667,8 @@ pub fn compute_round(
                 makespan: makespan(problem, &plans[c.plan]),
                 cost: costs[c.plan].cost,
                 penalties: values[c.plan].clone(),
+                satisfaction: compiled.satisfaction(&plans[c.plan]),
+                kept: kept == Some(c.plan),
             }
         })
         .collect();
@@ -497,6 +686,7 @@ pub fn compute_round(
         t_opt_status: out.t_opt_status.as_str().to_string(),
         bound: out.bound,
         scale: penalty_scale(problem, out.bound),
+        scales: compiled.scales.clone(),
         plans,
         found_in,
         best,
@@ -514,6 +704,7 @@ pub fn compute_round(
                 stopped: r.stopped,
             })
             .collect(),
+        carry: carry.clone(),
         stopped: out.stopped,
         solve_seconds,
         select_seconds,

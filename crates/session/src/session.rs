@@ -10,7 +10,9 @@ use serde_json::{json, Value};
 
 use crate::records::{Event, Pending, PreferenceEntry, Stated, Utterance, Verdict};
 use crate::store::{Choice, PreferenceRow, RoundRow, Tx, UtteranceRow};
-use crate::{compute_round, InForce, Round, RoundEvent, SessionError, SessionId, Settings, Store};
+use crate::{
+    compute_round, Carry, InForce, Round, RoundEvent, SessionError, SessionId, Settings, Store,
+};
 
 /// Longest sentence accepted, in characters.
 const MAX_SENTENCE: usize = 2000;
@@ -544,6 +546,7 @@ impl Session {
             index,
             backend,
             stop,
+            &self.carry(),
             progress,
         )?;
         self.store_round(round)?;
@@ -553,6 +556,33 @@ impl Session {
                 id: self.id,
                 what: format!("round {index} vanished"),
             })
+    }
+
+    /// What the next round takes over: every earlier round's probes; with
+    /// [`Settings::carry`], the last round's pick (the person's, else its representative) and
+    /// its shown plans.
+    pub fn carry(&self) -> Carry {
+        let probed = self.rounds.iter().flat_map(Round::probed).collect();
+        let Some(last) = self.rounds.last().filter(|_| self.settings.carry) else {
+            return Carry {
+                probed,
+                ..Carry::default()
+            };
+        };
+        let pick = match self.chosen {
+            Some(c) if c.round == last.index => Some(c.plan),
+            _ => last.representative().map(|k| last.shown[k].plan),
+        };
+        Carry {
+            pick: pick.and_then(|p| last.plans.get(p).cloned()),
+            shown: last
+                .shown
+                .iter()
+                .filter(|s| Some(s.plan) != pick)
+                .filter_map(|s| last.plans.get(s.plan).cloned())
+                .collect(),
+            probed,
+        }
     }
 
     /// Store a computed round as the next one.

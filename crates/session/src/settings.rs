@@ -4,7 +4,8 @@ use std::time::Duration;
 
 use prefsched_cp::BackendChoice;
 use prefsched_model::Problem;
-use prefsched_plan::{DiverseConfig, Limit};
+use prefsched_plan::{DiverseConfig, Limit, RoundStart};
+use prefsched_prefs::Weighting;
 use prefsched_select::{Method, SelectConfig, AGENT_FEATURE};
 use serde_json::{json, Value};
 
@@ -42,6 +43,14 @@ pub struct Settings {
     /// Features of interest (node labels of the schedule graphs; `agent` is the task's
     /// agent). Empty: every feature of the problem, filled in by [`Settings::validate`].
     pub features: Vec<String>,
+    /// How the preferences are weighed against each other (scale-free by default: weight
+    /// means importance; raw: the paper's Σ w·λ).
+    pub weighting: Weighting,
+    /// How each diverse round starts (the paper's method: [`RoundStart::Paper`]).
+    pub start: RoundStart,
+    /// Carry the last round's pick (or representative) and shown plans into the next round,
+    /// so that the shown plans never get worse after the person speaks (on by default).
+    pub carry: bool,
 }
 
 impl Default for Settings {
@@ -60,6 +69,9 @@ impl Default for Settings {
             method: Method::Cluster,
             select_seed: 42,
             features: Vec::new(),
+            weighting: Weighting::ScaleFree,
+            start: RoundStart::FarHint,
+            carry: true,
         }
     }
 }
@@ -148,6 +160,7 @@ impl Settings {
             seed_limit: self.seed_limit,
             workers: self.workers,
             seed: self.seed,
+            start: self.start,
             ..DiverseConfig::default()
         }
     }
@@ -177,6 +190,9 @@ impl Settings {
             "method": self.method.as_str(),
             "select_seed": self.select_seed,
             "features": self.features,
+            "weighting": self.weighting.as_str(),
+            "start": self.start.as_str(),
+            "carry": self.carry,
         })
     }
 
@@ -233,6 +249,15 @@ impl Settings {
                     .collect::<Result<_, _>>()?,
                 Some(_) => return Err(bad("features")),
             },
+            weighting: text("weighting", d.weighting.as_str())?
+                .parse()
+                .map_err(SessionError::BadSettings)?,
+            start: text("start", d.start.as_str())?
+                .parse()
+                .map_err(SessionError::BadSettings)?,
+            carry: obj
+                .get("carry")
+                .map_or(Ok(d.carry), |x| x.as_bool().ok_or_else(|| bad("carry")))?,
         })
     }
 }

@@ -48,4 +48,26 @@ impl Collector<'_> {
         });
         Ok(true)
     }
+
+    /// Offer a plan carried in from outside the run (an earlier round's pick): it joins Π_all
+    /// when new, within the bound and meeting the hard terms; otherwise it is left out
+    /// (`false`), never an error.
+    pub(super) fn offer(&mut self, starts: &[i64], round: usize) -> bool {
+        if starts.len() != self.problem.tasks.len() || self.seen.contains(starts) {
+            return false;
+        }
+        let schedule = Schedule::from_starts(self.problem, starts);
+        if !check(self.problem, &schedule, self.bound).is_empty()
+            || !self.terms.violations(self.problem, starts).is_empty()
+        {
+            return false;
+        }
+        self.seen.insert(starts.to_vec());
+        self.all.push(Plan {
+            starts: starts.to_vec(),
+            makespan: schedule.makespan,
+            round,
+        });
+        true
+    }
 }

@@ -59,6 +59,17 @@ pub enum RoundStart {
     FarHint,
 }
 
+impl RoundStart {
+    /// `"paper"`, `"hint-last"` or `"far-hint"` (what [`std::str::FromStr`] reads).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            RoundStart::Paper => "paper",
+            RoundStart::HintLast => "hint-last",
+            RoundStart::FarHint => "far-hint",
+        }
+    }
+}
+
 impl std::str::FromStr for RoundStart {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
@@ -112,6 +123,10 @@ pub struct DiverseConfig {
     pub climb_steps: usize,
     /// Stop: ends the current round, keeps everything found.
     pub stop: Option<StopToken>,
+    /// Plans carried in from earlier rounds, most important first (the person's pick): the
+    /// seed solve with preferences is hinted with the first; each that meets the bound and
+    /// the hard terms joins Π_all.
+    pub carried: Vec<Vec<i64>>,
 }
 
 impl Default for DiverseConfig {
@@ -130,6 +145,7 @@ impl Default for DiverseConfig {
             tie_break: TieBreak::None,
             climb_steps: 0,
             stop: None,
+            carried: Vec::new(),
         }
     }
 }

@@ -34,7 +34,10 @@ pub use config::{DiverseConfig, Limit, RoundStart, TieBreak};
 pub use hint::{justify, SplitMix64};
 pub use outcome::{DiverseOutcome, Plan, Progress, RoundReport};
 
-use crate::objective::{preference_model, verify_objective, Bound, CompileTerms, ObjectiveTerms};
+use crate::objective::{
+    preference_model, probe_params, solve_baseline, verify_objective, Baseline, Bound,
+    CompileTerms, ObjectiveTerms,
+};
 use crate::{PlanError, ScheduleModel};
 use collector::Collector;
 
@@ -67,13 +70,28 @@ pub fn diverse<C: CompileTerms + ?Sized>(
             return Err(PlanError::NoPlan { status: raw.status });
         }
         let t = sm.makespan_of(&sm.starts_of(&raw.values));
-        let bound = Bound::new(config.alpha, t, raw.status);
-        (bound, terms.compile(problem, bound.bound)?, 1, sm, raw)
+        let baseline = Baseline {
+            bound: Bound::new(config.alpha, t, raw.status),
+            starts: sm.starts_of(&raw.values),
+        };
+        let probe = probe_params(&seed_params);
+        let compiled = terms.compile(problem, &baseline.context(backend, &probe))?;
+        (baseline.bound, compiled, 1, sm, raw)
     } else {
-        let bound = crate::objective::solve_bound(problem, backend, config.alpha, &seed_params)?;
-        let compiled = terms.compile(problem, bound.bound)?;
+        let baseline = solve_baseline(problem, backend, config.alpha, &seed_params)?;
+        let probe = probe_params(&seed_params);
+        let compiled = terms.compile(problem, &baseline.context(backend, &probe))?;
+        let bound = baseline.bound;
         let (mut sm, _, scale) = preference_model(problem, &compiled, bound.bound, config.a)?;
         sm.use_start_time_strategy();
+        // Warm start: the first carried plan (the person's pick) when it fits, else the
+        // baseline.
+        let hint = config
+            .carried
+            .iter()
+            .find(|c| c.len() == problem.tasks.len())
+            .unwrap_or(&baseline.starts);
+        sm.hint_starts(hint);
         let raw = backend.solve(&sm.model, &seed_params)?;
         (bound, compiled, scale, sm, raw)
     };
@@ -124,6 +142,11 @@ pub fn diverse<C: CompileTerms + ?Sized>(
     col.bound = Some(bound.bound);
     // Pool plans of the seed solve above the bound are not plans of Π_all.
     col.all.retain(|p| p.makespan <= bound.bound);
+    // Plans carried from an earlier round (never worse after speaking: the person's pick
+    // stays a candidate when it still meets the bound and the hard preferences).
+    for c in &config.carried {
+        col.offer(c, 0);
+    }
 
     let mut rng = SplitMix64(config.seed ^ 0x9e37_79b9_7f4a_7c15);
     let tails = crate::schedule_model::heads_and_tails(problem).1;

@@ -48,8 +48,9 @@ impl Run<'_> {
             distance = distance + to_plan.clone();
             to_plans.push(to_plan);
         }
-        let objective = LinearExpr::from(sm.makespan) * self.config.a + pen * self.scale
-            - distance * self.config.b;
+        let res = self.terms.resolution();
+        let objective = LinearExpr::from(sm.makespan) * (self.config.a * res) + pen * self.scale
+            - distance * (self.config.b * res);
         sm.model.minimize(objective.clone());
         Ok(RoundModel {
             sm,
@@ -61,7 +62,8 @@ impl Run<'_> {
     /// The round's objective computed on a plan (lower is better).
     fn score(&self, best: &[Plan], starts: &[i64], makespan: i64) -> i64 {
         let d: i64 = best.iter().map(|p| l1(starts, &p.starts)).sum();
-        self.config.a * makespan + self.penalty(starts) - self.config.b * d
+        let res = self.terms.resolution();
+        res * (self.config.a * makespan - self.config.b * d) + self.penalty(starts)
     }
 
     /// Run round `round`: solve, collect its plans into `col`, and add its plan to `best`.

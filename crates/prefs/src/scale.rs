@@ -1,0 +1,355 @@
+//! Scale-free weights: each soft preference weighed by its achievable range within the bound.
+//!
+//! A preference's penalty λ comes in its own units (time units for "early", summed gaps of
+//! all pairs for "group", violated pairs for "precede"), so raw weights do not mean
+//! importance: one "group" can drown any "early". Here each soft preference is measured
+//! first:
+//! - **best** `b`: its value when it is minimised *alone* within the run's bound (a probe
+//!   solve, hinted with the baseline plan, time-boxed by [`prefsched_plan::probe_params`]);
+//! - **baseline** `z`: its value on the run's preference-free plan.
+//!
+//! Its span is `R = max(z − b, ⌈|b|/20⌉, 1)`: a preference the preference-free plan already
+//! meets at its best still has a scale (5 % of its best value, at least one unit), so that a
+//! plan 5 % worse than the best reads as "0 % satisfied" rather than dividing by zero. Its
+//! **satisfaction** on a plan is `1 − (λ − b)/R`: 100 % at its best within the bound, 0 % as
+//! without any preference, below 0 when worse than that, above 100 % only when a probe was
+//! cut short and a later plan beat it.
+//!
+//! The objective weighs preference i by `w_i / R_i`. In integers: `c_i = round(Q·w_i·R_max/R_i)`
+//! with `Q` = [`RESOLUTION`] and `R_max` the widest span, so weight 2 means twice as important
+//! whatever the units (rounding moves a ratio by at most `0.5/Q`). The solver's penalty
+//! Σ c_i·λ_i is what [`crate::Preferences::evaluate`] computes on every plan, so reported and
+//! evaluated penalties still agree exactly.
+//!
+//! When a probe finds no plan at all (it is hinted with the baseline, so this takes a backend
+//! that ignores hints and a limit too short for a first solution), the best is *estimated*:
+//! 0 for the kinds that can be met fully (precede, avoid, deadline, release), half the
+//! baseline's value otherwise ([`ScaleSource::Estimated`], said in every view that shows it).
+
+use std::collections::HashMap;
+
+use prefsched_cp::Status;
+use prefsched_model::Problem;
+use prefsched_plan::{
+    solve_preferred, Baseline, Bound, CompileContext, PlanError, PreferredOptions,
+};
+
+use crate::{PrefError, Preference};
+
+/// Objective units per unit of weight of the widest-ranging preference ([`crate::scale`]).
+pub const RESOLUTION: i64 = 100;
+
+/// How preferences are weighed against each other.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Weighting {
+    /// By weight over achievable range (the default: weights mean importance).
+    #[default]
+    ScaleFree,
+    /// By the raw weights on the raw penalties (the paper's Σ w·λ).
+    Raw,
+}
+
+impl Weighting {
+    /// `"scale-free"` or `"raw"`, as in settings and JSON.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Weighting::ScaleFree => "scale-free",
+            Weighting::Raw => "raw",
+        }
+    }
+}
+
+impl std::str::FromStr for Weighting {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "scale-free" => Ok(Weighting::ScaleFree),
+            "raw" => Ok(Weighting::Raw),
+            _ => Err(format!(
+                "unknown weighting {s:?}: expected scale-free or raw"
+            )),
+        }
+    }
+}
+
+/// Where a scale's best value comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ScaleSource {
+    /// A probe proved it optimal within the bound.
+    Proven,
+    /// The best a probe found in its time (the true best may be lower).
+    Probe,
+    /// No probe plan: estimated (module docs).
+    Estimated,
+}
+
+impl ScaleSource {
+    /// `"proven"`, `"probe"` or `"estimated"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ScaleSource::Proven => "proven",
+            ScaleSource::Probe => "probe",
+            ScaleSource::Estimated => "estimated",
+        }
+    }
+
+    /// From [`ScaleSource::as_str`].
+    pub fn parse(s: &str) -> Option<ScaleSource> {
+        match s {
+            "proven" => Some(ScaleSource::Proven),
+            "probe" => Some(ScaleSource::Probe),
+            "estimated" => Some(ScaleSource::Estimated),
+            _ => None,
+        }
+    }
+}
+
+/// A soft preference's achievable range within a bound.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Scale {
+    /// Its best value alone within the bound (100 % satisfied).
+    pub best: i64,
+    /// Its value on the preference-free plan (0 % satisfied).
+    pub baseline: i64,
+    /// Where `best` comes from.
+    pub source: ScaleSource,
+}
+
+impl Scale {
+    /// `R = max(baseline − best, ⌈|best|/20⌉, 1)` (module docs).
+    pub fn span(&self) -> i64 {
+        let floor = (self.best.abs() + 19) / 20;
+        (self.baseline - self.best).max(floor).max(1)
+    }
+
+    /// Satisfaction of a penalty value: `1 − (value − best)/span` (1.0 = 100 %).
+    pub fn satisfaction(&self, value: i64) -> f64 {
+        1.0 - (value - self.best) as f64 / self.span() as f64
+    }
+
+    /// The scale-free cost of a penalty value: `(value − best)/span` (0 at best, 1 at the
+    /// baseline).
+    pub fn cost(&self, value: i64) -> f64 {
+        (value - self.best) as f64 / self.span() as f64
+    }
+}
+
+/// A probe's result, kept to be reused by later runs with the same preference and bound (a
+/// session keeps them per round).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Probed {
+    /// What was probed: [`probe_key`] of the preference.
+    pub key: String,
+    /// The bound it was probed within.
+    pub bound: i64,
+    /// Its best value.
+    pub best: i64,
+    /// Where the value comes from.
+    pub source: ScaleSource,
+}
+
+/// The identity of a preference for probing: its kind and task sets (weight, hardness and
+/// wording do not change its best value).
+pub fn probe_key(p: &Preference) -> String {
+    format!("{:?}", p.template)
+}
+
+/// The coefficient of each preference in the objective: `c_i = round(Q·w_i·R_max/R_i)` for
+/// the soft ones with a scale, `w_i` without one (raw weighting), 0 for enforced ones.
+pub(crate) fn coefficients(prefs: &[Preference], scales: &[Option<Scale>]) -> Vec<i64> {
+    let widest = scales.iter().flatten().map(Scale::span).max().unwrap_or(1) as i128;
+    prefs
+        .iter()
+        .zip(scales)
+        .map(|(p, s)| match s {
+            _ if p.enforced() => 0,
+            None => p.weight,
+            Some(s) => {
+                let num = i128::from(RESOLUTION) * i128::from(p.weight) * widest;
+                let den = i128::from(s.span());
+                // Round half up, in integers.
+                let c = (2 * num + den) / (2 * den);
+                i64::try_from(c).unwrap_or(i64::MAX).max(1)
+            }
+        })
+        .collect()
+}
+
+/// Measure the scale of every soft preference of `prefs` within `ctx`'s bound: the baseline
+/// value on `ctx.baseline`, the best from `known` when it holds the same key and bound, else
+/// from a probe solve. Enforced preferences get `None`.
+pub(crate) fn measure(
+    problem: &Problem,
+    prefs: &[Preference],
+    baseline_values: &[i64],
+    ctx: &CompileContext<'_>,
+    known: &[Probed],
+) -> Result<Vec<Option<Scale>>, PlanError> {
+    let known: HashMap<(&str, i64), &Probed> = known
+        .iter()
+        .map(|k| ((k.key.as_str(), k.bound), k))
+        .collect();
+    let mut probed_now: HashMap<String, (i64, ScaleSource)> = HashMap::new();
+    let mut out = Vec::with_capacity(prefs.len());
+    for (p, &baseline) in prefs.iter().zip(baseline_values) {
+        if p.enforced() {
+            out.push(None);
+            continue;
+        }
+        let key = probe_key(p);
+        let (best, source) = if let Some(k) = known.get(&(key.as_str(), ctx.bound)) {
+            (k.best, k.source)
+        } else if let Some(&r) = probed_now.get(&key) {
+            r
+        } else {
+            let r = probe(problem, p, ctx)?;
+            probed_now.insert(key, r);
+            r
+        };
+        let (best, source) = match source {
+            ScaleSource::Estimated => (estimate(p, baseline), ScaleSource::Estimated),
+            // The probe was hinted with the baseline; a plan it cut short can still be worse.
+            s => (best.min(baseline), s),
+        };
+        out.push(Some(Scale {
+            best,
+            baseline,
+            source,
+        }));
+    }
+    Ok(out)
+}
+
+/// The estimated best of a preference whose probe found no plan (module docs).
+fn estimate(p: &Preference, baseline: i64) -> i64 {
+    if p.template.can_be_hard() {
+        0
+    } else {
+        baseline / 2
+    }
+}
+
+/// Minimise one preference alone (weight 1, soft) within the bound, hinted with the baseline.
+fn probe(
+    problem: &Problem,
+    p: &Preference,
+    ctx: &CompileContext<'_>,
+) -> Result<(i64, ScaleSource), PlanError> {
+    let alone = [Preference {
+        weight: 1,
+        hard: false,
+        ..p.clone()
+    }];
+    let baseline = Baseline {
+        bound: Bound {
+            t_opt: ctx.bound,
+            t_opt_status: Status::Unknown,
+            bound: ctx.bound,
+        },
+        starts: ctx.baseline.to_vec(),
+    };
+    let options = PreferredOptions {
+        params: ctx.probe.clone(),
+        a: 1,
+        hint: Some(ctx.baseline.to_vec()),
+    };
+    let out = solve_preferred(
+        problem,
+        ctx.backend,
+        &crate::Uncompiled::raw(&alone),
+        &baseline,
+        &options,
+    )?;
+    Ok(match (out.starts, out.status) {
+        (Some(s), status) => {
+            let v = out.terms.values(&s)[0];
+            let source = if status == Status::Optimal {
+                ScaleSource::Proven
+            } else {
+                ScaleSource::Probe
+            };
+            (v, source)
+        }
+        (None, _) => (0, ScaleSource::Estimated),
+    })
+}
+
+/// Check that a preference list can be weighed (every weight positive).
+pub(crate) fn check_weights(prefs: &[Preference]) -> Result<(), PrefError> {
+    match prefs.iter().find(|p| p.weight <= 0) {
+        Some(p) => Err(PrefError::BadWeight(p.weight)),
+        None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Selector, Template};
+    use prefsched_model::FeatureValue;
+
+    fn soft(weight: i64) -> Preference {
+        Preference {
+            template: Template::Early(Selector::Feature {
+                name: "f".into(),
+                value: FeatureValue::Bool(true),
+            }),
+            weight,
+            hard: false,
+            origin: String::new(),
+        }
+    }
+
+    #[test]
+    fn span_and_satisfaction() {
+        let s = Scale {
+            best: 80,
+            baseline: 180,
+            source: ScaleSource::Proven,
+        };
+        assert_eq!(s.span(), 100);
+        assert!((s.satisfaction(80) - 1.0).abs() < 1e-12);
+        assert!((s.satisfaction(180)).abs() < 1e-12);
+        assert!((s.satisfaction(130) - 0.5).abs() < 1e-12);
+        assert!(s.satisfaction(200) < 0.0);
+        // Already at its best without being said: 5 % of the best is the span.
+        let flat = Scale {
+            best: 200,
+            baseline: 200,
+            source: ScaleSource::Proven,
+        };
+        assert_eq!(flat.span(), 10);
+        assert_eq!(
+            Scale {
+                best: 0,
+                baseline: 0,
+                source: ScaleSource::Proven
+            }
+            .span(),
+            1
+        );
+    }
+
+    #[test]
+    fn coefficients_are_weight_over_span() {
+        let scales = [
+            Some(Scale {
+                best: 0,
+                baseline: 100,
+                source: ScaleSource::Proven,
+            }),
+            Some(Scale {
+                best: 1000,
+                baseline: 6000,
+                source: ScaleSource::Proven,
+            }),
+        ];
+        let c = coefficients(&[soft(1), soft(1)], &scales);
+        // R = 100 and 5000: c = 100·5000/100 and 100·5000/5000.
+        assert_eq!(c, vec![5000, 100]);
+        let c = coefficients(&[soft(2), soft(1)], &scales);
+        assert_eq!(c, vec![10_000, 100]);
+        // Raw: the weights.
+        assert_eq!(coefficients(&[soft(3), soft(1)], &[None, None]), vec![3, 1]);
+    }
+}

@@ -1,0 +1,125 @@
+//! What each stated preference costs: counterfactual re-solves without it.
+//!
+//! For every stated preference i, the best plan within the same bound with every preference
+//! *but* i (same weights, same scales, so no new probes), time-boxed by
+//! [`prefsched_plan::probe_params`]: its makespan and every preference's satisfaction there
+//! (i's own too: what the plan without it would give it). Comparing that with the plan at
+//! hand says what i buys and what it costs ("without 'inspections in one go': red early
+//! 100 % instead of 62 %, makespan 231 instead of 260").
+
+use prefsched_cp::{Backend, SolveParams, Status};
+use prefsched_model::Problem;
+use prefsched_plan::{probe_params, solve_preferred, Baseline, PlanError, PreferredOptions};
+
+use crate::{Preference, Preferences, Uncompiled};
+
+/// The best plan found without one preference.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WithoutOne {
+    /// Index of the dropped preference.
+    pub dropped: usize,
+    /// Status of the re-solve.
+    pub status: Status,
+    /// Its plan's start times (`None`: no plan in time, or none exists).
+    pub starts: Option<Vec<i64>>,
+    /// Its plan's makespan.
+    pub makespan: Option<i64>,
+    /// Every preference's satisfaction on that plan, indexed like the preferences (the
+    /// dropped one included; `None` for hard and raw-weighted ones).
+    pub satisfaction: Vec<Option<f64>>,
+    /// Every preference's penalty λ on that plan.
+    pub penalties: Vec<i64>,
+}
+
+/// Re-solve without each preference in turn (see the module docs). `compiled` is the run's
+/// compilation of `prefs` (its scales are reused); `hint` warm-starts every re-solve (the plan
+/// being explained).
+pub fn without_each(
+    problem: &Problem,
+    backend: &dyn Backend,
+    prefs: &[Preference],
+    compiled: &Preferences,
+    baseline: &Baseline,
+    params: &SolveParams,
+    hint: Option<&[i64]>,
+) -> Result<Vec<WithoutOne>, PlanError> {
+    let known = compiled.probed();
+    let weighting = if compiled.scales.iter().any(Option::is_some) {
+        crate::Weighting::ScaleFree
+    } else {
+        crate::Weighting::Raw
+    };
+    let options = PreferredOptions {
+        params: probe_params(params),
+        a: 1,
+        hint: hint.map(<[i64]>::to_vec),
+    };
+    let mut out = Vec::with_capacity(prefs.len());
+    for dropped in 0..prefs.len() {
+        let rest: Vec<Preference> = prefs
+            .iter()
+            .enumerate()
+            .filter(|&(k, _)| k != dropped)
+            .map(|(_, p)| p.clone())
+            .collect();
+        let terms = Uncompiled::new(&rest).weighted(weighting).known(&known);
+        let r = solve_preferred(problem, backend, &terms, baseline, &options)?;
+        let makespan = r.schedule.as_ref().map(|s| s.makespan);
+        let (satisfaction, penalties) = match &r.starts {
+            Some(s) => (compiled.satisfaction(s), compiled.values(s)),
+            None => (vec![None; prefs.len()], Vec::new()),
+        };
+        out.push(WithoutOne {
+            dropped,
+            status: r.status,
+            starts: r.starts,
+            makespan,
+            satisfaction,
+            penalties,
+        });
+    }
+    Ok(out)
+}
+
+/// One counterfactual in words: "without “…”: red early 100 % instead of 62 %, makespan 231
+/// instead of 260". `names` are the preferences' short names (echoes), `now` the plan at
+/// hand's satisfactions and `now_makespan` its makespan.
+pub fn describe_without(
+    w: &WithoutOne,
+    names: &[String],
+    now: &[Option<f64>],
+    now_makespan: i64,
+) -> String {
+    let name = |k: usize| names.get(k).map_or("?", String::as_str);
+    let Some(m) = w.makespan else {
+        return format!(
+            "without “{}”: no plan found in time ({})",
+            name(w.dropped),
+            w.status.as_str()
+        );
+    };
+    let pct = |x: f64| format!("{:.0} %", x * 100.0);
+    let mut parts = Vec::new();
+    for (k, (after, before)) in w.satisfaction.iter().zip(now).enumerate() {
+        if k == w.dropped {
+            continue;
+        }
+        if let (Some(a), Some(b)) = (after, before) {
+            parts.push(format!("{} {} instead of {}", name(k), pct(*a), pct(*b)));
+        }
+    }
+    parts.push(if m == now_makespan {
+        format!("makespan {m} as now")
+    } else {
+        format!("makespan {m} instead of {now_makespan}")
+    });
+    if let (Some(Some(a)), Some(Some(b))) = (w.satisfaction.get(w.dropped), now.get(w.dropped)) {
+        parts.push(format!(
+            "(“{}” itself {} instead of {})",
+            name(w.dropped),
+            pct(*a),
+            pct(*b)
+        ));
+    }
+    format!("without “{}”: {}", name(w.dropped), parts.join(", "))
+}
