@@ -365,10 +365,7 @@ fn solve(
                 r.seconds
             );
             let Some(starts) = r.starts.clone() else {
-                eprintln!(
-                    "error: no schedule meets the preferences within the bound ({})",
-                    r.status
-                );
+                report_no_plan(&p, backend.as_ref(), &preferences, &r, &params);
                 return Ok(ExitCode::from(1));
             };
             let echoes = prefs_cmd::echo_lines(&p, &preferences);
@@ -562,9 +559,8 @@ fn explain(
     let whatif = prefsched_prefs::whatif::without_each(
         &p,
         backend.as_ref(),
-        &preferences,
         &compiled,
-        &baseline,
+        &baseline.bound,
         &params,
         Some(&starts),
     );
@@ -579,6 +575,32 @@ fn explain(
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Why no plan meets the preferences: a minimal set of conflicting hard preferences in words
+/// (with the smallest α that would allow them), else the solver's status.
+fn report_no_plan(
+    p: &Problem,
+    backend: &dyn prefsched_cp::Backend,
+    preferences: &[prefsched_prefs::Preference],
+    r: &prefsched_plan::PreferredOutcome<prefsched_prefs::Preferences>,
+    params: &SolveParams,
+) {
+    use prefsched_prefs::conflict::{check_hard, HardCheck};
+    if r.status == prefsched_cp::Status::Infeasible {
+        let spinner = output::spinner("looking for the conflicting preferences");
+        let checked = check_hard(p, backend, &r.terms, &r.bound, params);
+        spinner.finish_and_clear();
+        if let Ok(HardCheck::Conflict(c)) = checked {
+            let echoes = prefs_cmd::echo_lines(p, preferences);
+            eprintln!("error: {}", c.describe(preferences, &echoes, r.bound.bound));
+            return;
+        }
+    }
+    eprintln!(
+        "error: no schedule meets the preferences within the bound {} ({})",
+        r.bound.bound, r.status
+    );
 }
 
 /// The result of a run of `plan`: preferences that do not compile for the run's bound are bad

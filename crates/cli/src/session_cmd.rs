@@ -13,7 +13,7 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use prefsched_cp::{backend_for, Backend, BackendChoice, StopToken};
 use prefsched_plan::Limit;
-use prefsched_prefs::Translator;
+use prefsched_prefs::{ScaleSource, Translator};
 use prefsched_render::{text_gantt, ColorKey, TextOptions};
 use prefsched_session::{
     Pending, Round, RoundEvent, Session, SessionError, SessionId, Settings, Store,
@@ -223,6 +223,7 @@ pub(crate) fn run(args: &SessionArgs) -> Result<ExitCode> {
             color,
         },
         db: args.db.clone(),
+        details: false,
     };
     let stdin = std::io::stdin();
     let mut input = stdin.lock();
@@ -270,6 +271,8 @@ struct Ui {
     key: ColorKey,
     text: TextOptions,
     db: PathBuf,
+    /// Whether the solver's arithmetic (λ, cost) is shown.
+    details: bool,
 }
 
 /// A command of the loop; any other line is a sentence.
@@ -279,6 +282,8 @@ enum Cmd {
     Run,
     Show(Option<usize>),
     Pick(usize),
+    Why(usize),
+    Details,
     List,
     Schedules,
     Undo,
@@ -303,6 +308,8 @@ impl Cmd {
             ["show"] => Cmd::Show(None),
             ["show", _] => Cmd::Show(Some(num(1)?)),
             ["pick", _] => Cmd::Pick(num(1)?),
+            ["why", _] => Cmd::Why(num(1)?),
+            ["details"] => Cmd::Details,
             ["list"] | ["prefs"] | ["preferences"] => Cmd::List,
             ["schedules"] | ["plans"] => Cmd::Schedules,
             ["undo"] => Cmd::Undo,
@@ -326,6 +333,8 @@ Say what you want in plain words (\"Finish the red assembly as early as possible
   show [N]         the Gantt chart of schedule N of the last round (default: the best)
   schedules        the last round's schedules again
   pick N           pick schedule N of the last round as the final schedule
+  why N            what each preference costs schedule N (re-solves without each one)
+  details          show (or hide again) the solver's arithmetic: penalties λ and costs
   list             the preferences in force
   undo             remove the preference added last
   remove N         remove preference N
@@ -515,6 +524,39 @@ impl Ui {
                 };
                 self.print_gantt(session, r, i, out)?;
             }
+            Cmd::Why(n) => {
+                let r = self.last_round(session)?;
+                let i = self.shown_index(r, n)?;
+                if r.preferences.is_empty() {
+                    writeln!(out, "No preferences in force: schedule {n} is as short as any.")?;
+                } else {
+                    writeln!(out, "Re-solving without each preference (a few seconds each)…")?;
+                    let w = prefsched_session::why(
+                        session.problem(),
+                        r,
+                        r.shown[i].plan,
+                        self.backend.as_ref(),
+                        None,
+                    )?;
+                    writeln!(
+                        out,
+                        "Schedule {n}: makespan {}; {}",
+                        w.makespan,
+                        satisfaction_words(r, &w.satisfaction)
+                    )?;
+                    for line in &w.lines {
+                        writeln!(out, "  {line}")?;
+                    }
+                }
+            }
+            Cmd::Details => {
+                self.details = !self.details;
+                writeln!(
+                    out,
+                    "The solver's arithmetic is {} (schedules shows it).",
+                    if self.details { "shown" } else { "hidden" }
+                )?;
+            }
             Cmd::Schedules => {
                 let r = self.last_round(session)?;
                 self.print_round(session, r, out)?;
@@ -613,11 +655,15 @@ impl Ui {
         )?;
         let best = r.representative();
         let np = r.preferences.len();
+        let details = self.details;
         let mut header = format!("  {:>3}  {:>8}", "#", "makespan");
         for k in 0..np {
-            header.push_str(&format!("  {:>6}", format!("λ{}", k + 1)));
+            header.push_str(&format!("  {:>6}", format!("P{}", k + 1)));
+            if details {
+                header.push_str(&format!("  {:>6}", format!("λ{}", k + 1)));
+            }
         }
-        if np > 0 {
+        if np > 0 && details {
             header.push_str(&format!("  {:>8}", "cost"));
         }
         header.push_str("  stands for  what sets it apart");
@@ -629,36 +675,58 @@ impl Ui {
                 if Some(i) == best { "*" } else { " " },
                 s.makespan
             );
-            for v in &s.penalties {
-                line.push_str(&format!("  {v:>6}"));
+            for (k, v) in s.penalties.iter().enumerate() {
+                line.push_str(&format!("  {:>6}", cell(r, k, s)));
+                if details {
+                    line.push_str(&format!("  {v:>6}"));
+                }
             }
-            if np > 0 {
+            if np > 0 && details {
                 line.push_str(&format!("  {:>8}", s.cost));
             }
             line.push_str(&format!(
-                "  {:>4} plan{}  {}",
+                "  {:>4} plan{}  {}{}",
                 s.cluster_size,
                 if s.cluster_size == 1 { " " } else { "s" },
+                if s.kept { "(kept from last round) " } else { "" },
                 s.description
             ));
             writeln!(out, "{line}")?;
         }
         for (k, p) in r.preferences.iter().enumerate() {
-            writeln!(
-                out,
-                "  λ{} = [{}] {} (shown plans span {:.0}% of its range)",
-                k + 1,
-                p.entry.wrapping_add(1),
-                p.echo,
-                100.0 * r.coverage.get(k).copied().unwrap_or(0.0)
-            )?;
+            let mut line = format!("  P{} = [{}] {}", k + 1, p.entry.wrapping_add(1), p.echo);
+            if let Some(Some(sc)) = r.scales.get(k) {
+                line.push_str(&format!(
+                    "; 100 % = {} (its best within the bound{}), 0 % = {} (no preferences)",
+                    sc.best,
+                    match sc.source {
+                        ScaleSource::Proven => "",
+                        ScaleSource::Probe => ", best found",
+                        ScaleSource::Estimated => ", estimated",
+                    },
+                    sc.baseline
+                ));
+            }
+            if details {
+                line.push_str(&format!(
+                    "; shown plans span {:.0}% of its range",
+                    100.0 * r.coverage.get(k).copied().unwrap_or(0.0)
+                ));
+            }
+            writeln!(out, "{line}")?;
         }
         if np > 0 {
             writeln!(
                 out,
-                "  cost = makespan + {}·Σ w·λ; * = the lowest cost shown",
-                r.scale
+                "  P = how well each preference is met (100 % = its best within the bound); * = the best balance shown"
             )?;
+            if details {
+                writeln!(
+                    out,
+                    "  cost = makespan + {}·Σ c·λ (c: each preference's weight over its range); λ = its penalty",
+                    r.scale
+                )?;
+            }
         } else {
             writeln!(out, "  * = the shortest shown")?;
         }
@@ -679,20 +747,15 @@ impl Ui {
         let Some(schedule) = r.schedule(session.problem(), s.plan) else {
             return Ok(());
         };
-        let costs: Vec<String> = s
-            .penalties
-            .iter()
-            .enumerate()
-            .map(|(k, v)| format!("λ{} = {v}", k + 1))
-            .collect();
+        let words = satisfaction_words(r, &s.satisfaction);
         writeln!(
             out,
             "Schedule {} of round {} (makespan {}{}{}):",
             i + 1,
             r.index,
             s.makespan,
-            if costs.is_empty() { "" } else { "; " },
-            costs.join(", ")
+            if words.is_empty() { "" } else { "; " },
+            words
         )?;
         write!(
             out,
@@ -701,6 +764,33 @@ impl Ui {
         )?;
         Ok(())
     }
+}
+
+/// A shown plan's cell for preference `k`: its satisfaction, "met"/"MISSED" for a hard one,
+/// λ under raw weighting.
+fn cell(r: &Round, k: usize, s: &prefsched_session::Shown) -> String {
+    let hard = r.preferences.get(k).is_some_and(|p| p.preference.enforced());
+    match (s.satisfaction.get(k).copied().flatten(), s.penalties.get(k)) {
+        (_, Some(&v)) if hard => (if v == 0 { "met" } else { "MISSED" }).to_string(),
+        (Some(x), _) => crate::prefs_cmd::percent(x),
+        (None, Some(v)) => format!("λ {v}"),
+        (None, None) => "-".to_string(),
+    }
+}
+
+/// "P1 82 %, P2 76 %" for a plan's satisfactions.
+fn satisfaction_words(r: &Round, sat: &[Option<f64>]) -> String {
+    sat.iter()
+        .enumerate()
+        .filter_map(|(k, x)| {
+            let hard = r.preferences.get(k).is_some_and(|p| p.preference.enforced());
+            match x {
+                Some(x) if !hard => Some(format!("P{} {}", k + 1, crate::prefs_cmd::percent(*x))),
+                _ => None,
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// A progress bar on stderr (hidden when stderr is not a terminal).

@@ -161,6 +161,7 @@ pub struct Model {
     objective: Option<LinearExpr>,
     hints: Vec<(IntVar, i64)>,
     strategy: Option<DecisionStrategy>,
+    assumptions: Vec<BoolVar>,
 }
 
 impl Model {
@@ -283,6 +284,28 @@ impl Model {
         self.hints.clear();
     }
 
+    /// Assume `b` true for this solve. An infeasible result then comes with
+    /// [`crate::SolveResult::core`] where the backend finds one (CP-SAT: a subset of the
+    /// assumptions that is infeasible on its own); a backend without assumptions treats them as
+    /// constraints `b = 1` ([`Model::assumptions_fixed`]).
+    pub fn add_assumption(&mut self, b: BoolVar) {
+        self.assumptions.push(b);
+    }
+
+    /// The assumptions, in the order added.
+    pub fn assumptions(&self) -> &[BoolVar] {
+        &self.assumptions
+    }
+
+    /// The model with every assumption turned into the constraint `b = 1`.
+    pub fn assumptions_fixed(&self) -> Model {
+        let mut m = self.clone();
+        for b in std::mem::take(&mut m.assumptions) {
+            m.add_linear(b, 1, 1);
+        }
+        m
+    }
+
     /// Set the search strategy.
     pub fn set_strategy(&mut self, strategy: DecisionStrategy) {
         self.strategy = Some(strategy);
@@ -343,6 +366,12 @@ impl Model {
             }
         }
         let lit = |l: &Lit| (values[l.var.as_int().index()] != 0) != l.negated;
+        if let Some(b) = self.assumptions.iter().find(|b| values[b.as_int().index()] == 0) {
+            return Some(format!(
+                "assumption {} is false",
+                self.vars[b.as_int().index()].name
+            ));
+        }
         for (k, c) in self.constraints.iter().enumerate() {
             let ok = match c {
                 Constraint::Linear {

@@ -116,6 +116,10 @@ pub struct SolveResult {
     pub deterministic_time: Option<f64>,
     /// Whether the solve ended because a [`StopToken`] was set.
     pub stopped: bool,
+    /// For an infeasible model with assumptions: positions (into
+    /// [`crate::Model::assumptions`]) of a subset of them that is infeasible on its own, where
+    /// the backend finds one (`None`: not reported).
+    pub core: Option<Vec<usize>>,
 }
 
 impl SolveResult {
@@ -138,6 +142,7 @@ impl SolveResult {
             seconds,
             deterministic_time: None,
             stopped: false,
+            core: None,
         }
     }
 }

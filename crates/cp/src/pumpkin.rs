@@ -64,6 +64,14 @@ impl Backend for Pumpkin {
     }
 
     fn solve(&self, model: &Model, params: &SolveParams) -> Result<SolveResult, CpError> {
+        // No assumption interface here: they are constraints, and no core comes back.
+        let fixed;
+        let model = if model.assumptions().is_empty() {
+            model
+        } else {
+            fixed = model.assumptions_fixed();
+            &fixed
+        };
         model.validate()?;
         check_range(model)?;
         let started = Instant::now();

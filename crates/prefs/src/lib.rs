@@ -21,6 +21,7 @@
 
 mod expr;
 pub mod nl;
+pub mod conflict;
 pub mod scale;
 pub mod script;
 mod template;

@@ -9,9 +9,12 @@
 
 use prefsched_cp::{Backend, SolveParams, Status};
 use prefsched_model::Problem;
-use prefsched_plan::{probe_params, solve_preferred, Baseline, PlanError, PreferredOptions};
+use prefsched_plan::{
+    probe_params, solve_preferred, Baseline, Bound, CompileContext, CompileTerms, PlanError,
+    PreferredOptions,
+};
 
-use crate::{Preference, Preferences, Uncompiled};
+use crate::{Preference, Preferences};
 
 /// The best plan found without one preference.
 #[derive(Clone, Debug, PartialEq)]
@@ -32,42 +35,43 @@ pub struct WithoutOne {
 }
 
 /// Re-solve without each preference in turn (see the module docs). `compiled` is the run's
-/// compilation of `prefs` (its scales are reused); `hint` warm-starts every re-solve (the plan
-/// being explained).
+/// compilation (its scales are kept, so the remaining preferences weigh against each other as
+/// they did); `hint` warm-starts every re-solve (the plan being explained).
 pub fn without_each(
     problem: &Problem,
     backend: &dyn Backend,
-    prefs: &[Preference],
     compiled: &Preferences,
-    baseline: &Baseline,
+    bound: &Bound,
     params: &SolveParams,
     hint: Option<&[i64]>,
 ) -> Result<Vec<WithoutOne>, PlanError> {
-    let known = compiled.probed();
-    let weighting = if compiled.scales.iter().any(Option::is_some) {
-        crate::Weighting::ScaleFree
-    } else {
-        crate::Weighting::Raw
-    };
     let options = PreferredOptions {
         params: probe_params(params),
         a: 1,
         hint: hint.map(<[i64]>::to_vec),
     };
-    let mut out = Vec::with_capacity(prefs.len());
-    for dropped in 0..prefs.len() {
-        let rest: Vec<Preference> = prefs
-            .iter()
-            .enumerate()
-            .filter(|&(k, _)| k != dropped)
-            .map(|(_, p)| p.clone())
+    // The context's baseline is not read: the terms come compiled.
+    let baseline = Baseline {
+        bound: *bound,
+        starts: Vec::new(),
+    };
+    let n = compiled.items.len();
+    let mut out = Vec::with_capacity(n);
+    for dropped in 0..n {
+        let keep = |k: &usize| *k != dropped;
+        let rest: Vec<Preference> = (0..n)
+            .filter(keep)
+            .map(|k| compiled.items[k].preference.clone())
             .collect();
-        let terms = Uncompiled::new(&rest).weighted(weighting).known(&known);
-        let r = solve_preferred(problem, backend, &terms, baseline, &options)?;
+        let scales = (0..n).filter(keep).map(|k| compiled.scales[k]).collect();
+        let terms = Preferences::compile(problem, &rest, bound.bound)
+            .map_err(|e| PlanError::Terms(Box::new(e)))?
+            .with_scales(scales);
+        let r = solve_preferred(problem, backend, &Fixed(&terms), &baseline, &options)?;
         let makespan = r.schedule.as_ref().map(|s| s.makespan);
         let (satisfaction, penalties) = match &r.starts {
             Some(s) => (compiled.satisfaction(s), compiled.values(s)),
-            None => (vec![None; prefs.len()], Vec::new()),
+            None => (vec![None; n], Vec::new()),
         };
         out.push(WithoutOne {
             dropped,
@@ -79,6 +83,30 @@ pub fn without_each(
         });
     }
     Ok(out)
+}
+
+/// Preferences already compiled (for the bound they were compiled with) as the terms of a
+/// solve.
+#[derive(Clone, Copy, Debug)]
+pub struct Fixed<'a>(pub &'a Preferences);
+
+impl CompileTerms for Fixed<'_> {
+    type Terms = Preferences;
+    fn is_empty(&self) -> bool {
+        self.0.items.is_empty()
+    }
+    fn compile(&self, _: &Problem, ctx: &CompileContext<'_>) -> Result<Preferences, PlanError> {
+        if ctx.bound != self.0.bound {
+            return Err(PlanError::Terms(
+                format!(
+                    "preferences compiled for bound {} used with bound {}",
+                    self.0.bound, ctx.bound
+                )
+                .into(),
+            ));
+        }
+        Ok(self.0.clone())
+    }
 }
 
 /// One counterfactual in words: "without “…”: red early 100 % instead of 62 %, makespan 231

@@ -40,6 +40,7 @@ mod replay;
 mod round;
 mod session;
 mod settings;
+mod why;
 mod store;
 
 use std::fmt;
@@ -53,6 +54,7 @@ pub use round::{
 };
 pub use session::Session;
 pub use settings::Settings;
+pub use why::{hard_conflict, why, Why};
 pub use store::{Choice, SessionInfo, Store, SCHEMA_VERSION};
 
 /// The id of a stored session.

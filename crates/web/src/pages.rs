@@ -144,8 +144,44 @@ fn plan_card(
             round.bound,
         )
     );
-    // The breakdown: makespan, then each preference's λ and weighted cost.
-    s.push_str(r#"<table class="breakdown"><tr><th>cost of</th><th class="num">weight</th><th class="num">λ</th><th class="num">w·λ</th></tr>"#);
+    // How well each preference is met, as bars (100 % = its best within the bound, 0 % = as
+    // without preferences); the solver's arithmetic behind a "details" toggle.
+    let compiled = round.compiled(problem).ok();
+    let sat = compiled
+        .as_ref()
+        .map(|c| c.satisfaction(starts))
+        .unwrap_or_default();
+    if !round.preferences.is_empty() {
+        s.push_str(r#"<div class="satisfaction">"#);
+        for (k, p) in round.preferences.iter().enumerate() {
+            let lambda = penalties.get(k).copied().unwrap_or(0);
+            let (width, text, class) = if p.preference.enforced() {
+                if lambda == 0 {
+                    (100.0, "met".to_string(), "met")
+                } else {
+                    (0.0, "missed".to_string(), "missed")
+                }
+            } else {
+                match sat.get(k).copied().flatten() {
+                    Some(x) => (
+                        (x * 100.0).clamp(0.0, 100.0),
+                        format!("{:.0} %", x * 100.0),
+                        if x < 0.0 { "missed" } else { "" },
+                    ),
+                    None => (0.0, format!("λ {lambda}"), ""),
+                }
+            };
+            let _ = write!(
+                s,
+                r#"<div class="sat-row" data-pref="{k}"><div class="sat-label">{}</div><div class="sat-bar {class}"><span style="width:{width:.0}%"></span></div><div class="sat-pct">{}</div></div>"#,
+                esc(&pref_label(k, &p.echo)),
+                esc(&text)
+            );
+        }
+        s.push_str("</div>");
+    }
+    s.push_str(r#"<details class="arithmetic"><summary>details</summary>"#);
+    s.push_str(r#"<table class="breakdown"><tr><th>cost of</th><th class="num">weight</th><th class="num">λ</th><th class="num">c·λ</th></tr>"#);
     let _ = write!(
         s,
         r#"<tr><td>makespan</td><td></td><td class="num">{makespan}</td><td></td></tr>"#
@@ -153,16 +189,24 @@ fn plan_card(
     let mut weighted = 0i64;
     for (k, p) in round.preferences.iter().enumerate() {
         let lambda = penalties.get(k).copied().unwrap_or(0);
-        // As the objective counts it (a "hard" early/late/group still costs w·λ).
         let hard = p.preference.enforced();
         let w = p.preference.weight;
+        // c: the weight over the preference's range (scale-free) or the weight (raw).
+        let c = compiled
+            .as_ref()
+            .and_then(|c| c.coefficients.get(k).copied())
+            .unwrap_or(w);
         if !hard {
-            weighted = weighted.saturating_add(w.saturating_mul(lambda));
+            weighted = weighted.saturating_add(c.saturating_mul(lambda));
         }
+        let scale = round.scales.get(k).copied().flatten().map_or_else(String::new, |sc| {
+            format!(" (best {}, without preferences {})", sc.best, sc.baseline)
+        });
         let _ = write!(
             s,
-            r#"<tr><td>{}</td><td class="num">{}</td><td class="num">{lambda}</td><td class="num">{}</td></tr>"#,
+            r#"<tr><td>{}{}</td><td class="num">{}</td><td class="num">{lambda}</td><td class="num">{}</td></tr>"#,
             esc(&pref_label(k, &p.echo)),
+            esc(&scale),
             if hard {
                 "hard".to_string()
             } else {
@@ -171,19 +215,19 @@ fn plan_card(
             if hard {
                 "–".to_string()
             } else {
-                (w * lambda).to_string()
+                c.saturating_mul(lambda).to_string()
             },
         );
     }
     if !round.preferences.is_empty() {
         let _ = write!(
             s,
-            r#"<tr><td>cost = makespan + W·Σ w·λ (W = {})</td><td></td><td></td><td class="num">{}</td></tr>"#,
+            r#"<tr><td>cost = makespan + W·Σ c·λ (W = {}; c = weight over the preference's range)</td><td></td><td></td><td class="num">{}</td></tr>"#,
             round.scale,
             makespan.saturating_add(round.scale.saturating_mul(weighted))
         );
     }
-    s.push_str("</table>");
+    s.push_str("</table></details>");
     if with_pick {
         let _ = write!(
             s,

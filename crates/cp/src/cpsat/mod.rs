@@ -313,6 +313,11 @@ fn to_proto(model: &Model) -> proto::CpModelProto {
             ..Default::default()
         });
     }
+    out.assumptions = model
+        .assumptions()
+        .iter()
+        .map(|b| b.as_int().index() as i32)
+        .collect();
     if !model.hints().is_empty() {
         out.solution_hint = Some(proto::PartialVariableAssignment {
             vars: model.hints().iter().map(|&(v, _)| v.0 as i32).collect(),
@@ -465,6 +470,20 @@ fn from_response(
     let mut result = SolveResult::empty(status, seconds);
     result.deterministic_time = Some(resp.deterministic_time);
     result.stopped = stopped;
+    if status == Status::Infeasible && !model.assumptions().is_empty() {
+        let position = |v: &i32| {
+            model
+                .assumptions()
+                .iter()
+                .position(|b| b.as_int().index() as i64 == i64::from(*v))
+        };
+        result.core = Some(
+            resp.sufficient_assumptions_for_infeasibility
+                .iter()
+                .filter_map(position)
+                .collect(),
+        );
+    }
     if status.has_solution() && resp.solution.len() != model.vars().len() {
         // Never hand on a status that promises a solution without one.
         result.status = Status::Unknown;

@@ -1,0 +1,242 @@
+//! Hard preferences that cannot all hold: a minimal conflicting subset, in words, and the
+//! smallest α that would make them feasible.
+//!
+//! 1. One assumption literal `a_i` per hard preference (an enforced template, or a script with
+//!    hard constraints): `a_i ⇒ λ_i ≤ 0` and `a_i ⇒` each of its hard constraints, within the
+//!    bound. CP-SAT returns a core (`sufficient_assumptions_for_infeasibility`), a subset
+//!    infeasible on its own; backends without one start from every hard preference.
+//! 2. **Shrink by deletion**: drop each member in turn; if the rest is still infeasible it
+//!    stays dropped. The result is minimal (dropping any one member makes it feasible) when
+//!    every check was decided within its time box ([`Conflict::minimal`]).
+//! 3. **Smallest α**: minimise the makespan with the conflicting set enforced and no bound;
+//!    with that makespan t*, the smallest α (in steps of 0.01) with `⌊α·t_opt⌋ ≥ t*`. When the
+//!    set is infeasible at any makespan, no α helps.
+
+use prefsched_cp::{Backend, LinearExpr, SolveParams, Status};
+use prefsched_model::Problem;
+use prefsched_plan::{makespan_bound, probe_params, Bound, PlanError, ScheduleModel};
+
+use crate::{Preference, Preferences};
+
+/// Whether the hard preferences can hold together within the bound.
+#[derive(Clone, Debug, PartialEq)]
+pub enum HardCheck {
+    /// They can (a plan meets them all within the bound), or there are none.
+    Feasible,
+    /// They cannot: a conflicting subset.
+    Conflict(Conflict),
+    /// Undecided within the time box.
+    Unknown,
+}
+
+/// A set of hard preferences that cannot all hold within the bound.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Conflict {
+    /// Indices (into the preferences given) of the conflicting ones.
+    pub members: Vec<usize>,
+    /// Whether every deletion check was decided (then the set is minimal).
+    pub minimal: bool,
+    /// The makespan they need together (`None`: no makespan is enough, or undecided).
+    pub needs_makespan: Option<i64>,
+    /// The smallest α (two decimals) whose bound allows them, if any.
+    pub smallest_alpha: Option<f64>,
+    /// Whether no α at all makes them feasible (proven).
+    pub no_alpha: bool,
+}
+
+impl Conflict {
+    /// The conflict in words, quoting each sentence: "These cannot all hold within the bound
+    /// 260: “…”; “…”. Together they need a makespan of 301: α ≥ 1.39 would allow it."
+    pub fn describe(&self, prefs: &[Preference], echoes: &[String], bound: i64) -> String {
+        let quoted: Vec<String> = self
+            .members
+            .iter()
+            .map(|&k| {
+                let words = prefs
+                    .get(k)
+                    .map(|p| p.origin.trim())
+                    .filter(|o| !o.is_empty())
+                    .or_else(|| echoes.get(k).map(String::as_str))
+                    .unwrap_or("?");
+                format!("“{words}”")
+            })
+            .collect();
+        let one = self.members.len() == 1;
+        let mut s = format!(
+            "{} within the makespan bound {bound}{}: {}.",
+            if one {
+                "This hard preference cannot hold"
+            } else {
+                "These hard preferences cannot all hold together"
+            },
+            if self.minimal || one {
+                ""
+            } else {
+                " (the set may not be minimal: a check ran out of time)"
+            },
+            quoted.join("; ")
+        );
+        let (them, one_of) = if one { ("it", "it") } else { ("them", "one of them") };
+        match (self.needs_makespan, self.smallest_alpha, self.no_alpha) {
+            (_, _, true) => s.push_str(&format!(
+                " No makespan bound would allow {them}: drop or soften {one_of}."
+            )),
+            (Some(t), Some(a), _) => s.push_str(&format!(
+                " {} a makespan of {t}: α = {a:.2} or more would allow it; or drop or soften {one_of}.",
+                if one { "It needs" } else { "Together they need" }
+            )),
+            _ => s.push_str(&format!(" Drop or soften {one_of}.")),
+        }
+        s
+    }
+}
+
+/// Check the hard preferences of `compiled` within `bound` and, when they conflict, find a
+/// minimal conflicting subset and the smallest α (module docs). Each solve is time-boxed by
+/// [`probe_params`] of `params`, on one worker.
+pub fn check_hard(
+    problem: &Problem,
+    backend: &dyn Backend,
+    compiled: &Preferences,
+    bound: &Bound,
+    params: &SolveParams,
+) -> Result<HardCheck, PlanError> {
+    let hard: Vec<usize> = (0..compiled.items.len())
+        .filter(|&k| {
+            let c = &compiled.items[k];
+            c.preference.enforced() || !c.hard.is_empty()
+        })
+        .collect();
+    if hard.is_empty() {
+        return Ok(HardCheck::Feasible);
+    }
+    let mut params = probe_params(params);
+    params.workers = 1;
+    let (status, core) = solve_with(problem, backend, compiled, &hard, Some(bound.bound), &params)?;
+    match status {
+        Status::Infeasible => {}
+        s if s.has_solution() => return Ok(HardCheck::Feasible),
+        _ => return Ok(HardCheck::Unknown),
+    }
+    let mut members: Vec<usize> = match core {
+        Some(c) if !c.is_empty() => c.into_iter().map(|k| hard[k]).collect(),
+        _ => hard.clone(),
+    };
+    members.sort_unstable();
+    let mut minimal = true;
+    let mut k = 0;
+    while k < members.len() && members.len() > 1 {
+        let mut rest = members.clone();
+        rest.remove(k);
+        match solve_with(problem, backend, compiled, &rest, Some(bound.bound), &params)?.0 {
+            Status::Infeasible => members = rest,
+            s if s.has_solution() => k += 1,
+            _ => {
+                minimal = false;
+                k += 1;
+            }
+        }
+    }
+    // The makespan they need together, without the bound.
+    let (needs_makespan, no_alpha) = needed_makespan(problem, backend, compiled, &members, &params)?;
+    let smallest_alpha = needs_makespan.map(|t| smallest_alpha(bound.t_opt, t));
+    Ok(HardCheck::Conflict(Conflict {
+        members,
+        minimal,
+        needs_makespan,
+        smallest_alpha,
+        no_alpha,
+    }))
+}
+
+/// The smallest α in steps of 0.01 with `⌊α·t_opt⌋ ≥ t`.
+pub fn smallest_alpha(t_opt: i64, t: i64) -> f64 {
+    if t_opt <= 0 {
+        return 1.0;
+    }
+    let mut hundredths = ((t as f64 / t_opt as f64) * 100.0).floor().max(100.0) as i64;
+    while makespan_bound(hundredths as f64 / 100.0, t_opt) < t {
+        hundredths += 1;
+    }
+    hundredths as f64 / 100.0
+}
+
+/// The model with the hard parts of `members` enforced under an assumption each (all of them
+/// when the backend ignores assumptions), within `bound`; its status and the core, as
+/// positions into `members`.
+fn solve_with(
+    problem: &Problem,
+    backend: &dyn Backend,
+    compiled: &Preferences,
+    members: &[usize],
+    bound: Option<i64>,
+    params: &SolveParams,
+) -> Result<(Status, Option<Vec<usize>>), PlanError> {
+    let mut sm = ScheduleModel::new(problem, bound);
+    for &k in members {
+        let c = &compiled.items[k];
+        let a = sm.model.new_bool(format!("holds_{k}"));
+        for h in &c.hard {
+            let v = h.expr.lower(&mut sm);
+            sm.model.add_linear_if(v, h.min, h.max, &[a.into()]);
+        }
+        if c.preference.enforced() {
+            let lambda = c.penalty.lower(&mut sm);
+            sm.model.add_linear_if(lambda, i64::MIN, 0, &[a.into()]);
+        }
+        sm.model.add_assumption(a);
+    }
+    if bound.is_none() {
+        sm.model.minimize(LinearExpr::from(sm.makespan));
+    }
+    let raw = backend.solve(&sm.model, params)?;
+    Ok((raw.status, raw.core))
+}
+
+/// The least makespan with `members` enforced and no bound (`None` and whether that is
+/// because none exists, proven).
+fn needed_makespan(
+    problem: &Problem,
+    backend: &dyn Backend,
+    compiled: &Preferences,
+    members: &[usize],
+    params: &SolveParams,
+) -> Result<(Option<i64>, bool), PlanError> {
+    let mut sm = ScheduleModel::new(problem, None);
+    for &k in members {
+        let c = &compiled.items[k];
+        for h in &c.hard {
+            let v = h.expr.lower(&mut sm);
+            sm.model.add_linear(v, h.min, h.max);
+        }
+        if c.preference.enforced() {
+            let lambda = c.penalty.lower(&mut sm);
+            sm.model.add_linear(lambda, i64::MIN, 0);
+        }
+    }
+    sm.model.minimize(LinearExpr::from(sm.makespan));
+    let raw = backend.solve(&sm.model, params)?;
+    Ok(match raw.status {
+        s if s.has_solution() => (Some(sm.makespan_of(&sm.starts_of(&raw.values))), false),
+        Status::Infeasible => (None, true),
+        _ => (None, false),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn smallest_alpha_is_the_least_hundredth_that_allows_the_makespan() {
+        // ⌊1.2·217⌋ = 260; ⌊1.39·217⌋ = 301.
+        assert_eq!(smallest_alpha(217, 260), 1.2);
+        assert_eq!(smallest_alpha(217, 301), 1.39);
+        assert_eq!(smallest_alpha(217, 200), 1.0);
+        for t in 217..600 {
+            let a = smallest_alpha(217, t);
+            assert!(makespan_bound(a, 217) >= t);
+            assert!(a <= 1.0 || makespan_bound(a - 0.01, 217) < t, "{t}: {a}");
+        }
+    }
+}

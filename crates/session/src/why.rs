@@ -1,0 +1,120 @@
+//! Why a shown plan is what it is: what each preference in force costs it (counterfactual
+//! re-solves without each one, [`prefsched_prefs::whatif`]).
+
+use prefsched_cp::{Backend, SolveParams, Status, StopToken};
+use prefsched_model::Problem;
+use prefsched_plan::Bound;
+use prefsched_prefs::whatif::{describe_without, without_each, WithoutOne};
+
+use crate::{Round, SessionError};
+
+/// What dropping each preference in force would give instead of plan `plan` of `round`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Why {
+    /// The plan explained (index into [`Round::plans`]).
+    pub plan: usize,
+    /// Its makespan.
+    pub makespan: i64,
+    /// Each preference's satisfaction on it.
+    pub satisfaction: Vec<Option<f64>>,
+    /// One re-solve per preference in force, in order.
+    pub without: Vec<WithoutOne>,
+    /// Each re-solve in words ([`describe_without`]).
+    pub lines: Vec<String>,
+}
+
+/// Re-solve `round` without each of its preferences in turn (same bound and scales; each
+/// re-solve time-boxed by [`prefsched_plan::probe_params`] of the round's seed limit, warm
+/// started from the plan).
+pub fn why(
+    problem: &Problem,
+    round: &Round,
+    plan: usize,
+    backend: &dyn Backend,
+    stop: Option<&StopToken>,
+) -> Result<Why, SessionError> {
+    let starts = round
+        .plans
+        .get(plan)
+        .ok_or_else(|| SessionError::BadInput(format!("round {} has no plan {plan}", round.index)))?;
+    let compiled = round.compiled(problem)?;
+    let bound = Bound {
+        t_opt: round.t_opt,
+        t_opt_status: if round.t_opt_status == "optimal" {
+            Status::Optimal
+        } else {
+            Status::Feasible
+        },
+        bound: round.bound,
+    };
+    let mut params = SolveParams {
+        workers: round.settings.workers,
+        seed: round.settings.seed,
+        stop: stop.cloned(),
+        ..SolveParams::default()
+    };
+    round.settings.seed_limit.apply(&mut params);
+    let without = without_each(problem, backend, &compiled, &bound, &params, Some(starts))?;
+    let makespan = prefsched_plan::makespan(problem, starts);
+    let satisfaction = compiled.satisfaction(starts);
+    // The person's own words where there are some (the sentence), else the echo.
+    let names: Vec<String> = round
+        .preferences
+        .iter()
+        .map(|p| {
+            if p.preference.origin.trim().is_empty() {
+                p.echo.clone()
+            } else {
+                p.preference.origin.clone()
+            }
+        })
+        .collect();
+    let lines = without
+        .iter()
+        .map(|w| describe_without(w, &names, &satisfaction, makespan))
+        .collect();
+    Ok(Why {
+        plan,
+        makespan,
+        satisfaction,
+        without,
+        lines,
+    })
+}
+
+/// Whether the hard preferences in force can hold together within the bound of `settings`;
+/// when they cannot, a minimal conflicting set in words with the smallest α that would allow
+/// them ([`prefsched_prefs::conflict`]). `None`: no conflict found (feasible, or undecided in
+/// the time box).
+pub fn hard_conflict(
+    problem: &Problem,
+    settings: &crate::Settings,
+    in_force: &[crate::InForce],
+    backend: &dyn Backend,
+) -> Result<Option<String>, SessionError> {
+    use prefsched_prefs::conflict::{check_hard, HardCheck};
+    let prefs: Vec<prefsched_prefs::Preference> =
+        in_force.iter().map(|p| p.preference.clone()).collect();
+    if !prefs.iter().any(prefsched_prefs::Preference::enforced)
+        && !prefs
+            .iter()
+            .any(|p| matches!(p.template, prefsched_prefs::Template::Script { .. }))
+    {
+        return Ok(None);
+    }
+    let mut params = SolveParams {
+        workers: settings.workers,
+        seed: settings.seed,
+        ..SolveParams::default()
+    };
+    settings.seed_limit.apply(&mut params);
+    let bound = prefsched_plan::solve_bound(problem, backend, settings.alpha, &params)?;
+    let compiled = prefsched_prefs::Preferences::compile(problem, &prefs, bound.bound)?;
+    Ok(match check_hard(problem, backend, &compiled, &bound, &params)? {
+        HardCheck::Conflict(c) => {
+            let echoes: Vec<String> = in_force.iter().map(|p| p.echo.clone()).collect();
+            Some(c.describe(&prefs, &echoes, bound.bound))
+        }
+        HardCheck::Feasible | HardCheck::Unknown => None,
+    })
+}
