@@ -57,9 +57,9 @@ pub(crate) fn feature_values(problem: &Problem, f: &str) -> Vec<Option<String>> 
         .collect()
 }
 
-/// The node labels of `problem`'s tasks for these features of interest; an unknown feature is
-/// an error naming the known ones.
-pub fn node_labels(problem: &Problem, features: &[String]) -> Result<Vec<String>, SelectError> {
+/// An error naming the known features (and [`AGENT_FEATURE`]) for the first of `features` that
+/// is neither a task feature nor [`AGENT_FEATURE`].
+pub(crate) fn check_features(problem: &Problem, features: &[String]) -> Result<(), SelectError> {
     let known = problem.feature_names();
     for f in features {
         if !known.contains(f) && f != AGENT_FEATURE {
@@ -71,6 +71,13 @@ pub fn node_labels(problem: &Problem, features: &[String]) -> Result<Vec<String>
             });
         }
     }
+    Ok(())
+}
+
+/// The node labels of `problem`'s tasks for these features of interest; an unknown feature is
+/// an error naming the known ones.
+pub fn node_labels(problem: &Problem, features: &[String]) -> Result<Vec<String>, SelectError> {
+    check_features(problem, features)?;
     let values: Vec<Vec<Option<String>>> = features
         .iter()
         .map(|f| feature_values(problem, f))

@@ -5,7 +5,8 @@
 //! tokens ([`wl_document`]), PV-DBOW embeds the documents ([`pv_dbow`]), agglomerative
 //! clustering groups the embeddings ([`clusters`], kodama), and one plan per cluster is shown.
 //! Baselines: [`Method::TopK`] and [`Method::Random`]. [`coverage`] measures how well a shown
-//! set spans preferences the system did not optimise. Everything is deterministic for a seed,
+//! set spans preferences the system did not optimise. [`distinguish`] says in words what sets
+//! each shown plan apart from the other shown plans. Everything is deterministic for a seed,
 //! with any number of threads.
 #![deny(missing_docs)]
 // All unsafe code is in `doc2vec::kernels` (SIMD), which allows it.
@@ -13,6 +14,7 @@
 
 mod cluster;
 mod coverage;
+pub mod describe;
 mod doc2vec;
 mod graph;
 mod wl;
@@ -23,6 +25,10 @@ use std::time::{Duration, Instant};
 
 pub use cluster::{clusters, distance, medoids, members, spread, Linkage};
 pub use coverage::{coverage, Coverage, PrefCoverage};
+pub use describe::{
+    describe_line, describe_plans, distinguish, feature_groups, Direction, Fact, Group, Standing,
+    Stat,
+};
 pub use doc2vec::{pv_dbow, pv_dbow_ids, simd_kernel, Doc2VecConfig};
 pub use graph::{node_labels, schedule_graph, ScheduleGraph, AGENT_FEATURE};
 pub use wl::{wl_document, WlTokens};
@@ -382,7 +388,8 @@ pub fn random_subset(len: usize, n: usize, seed: u64) -> Vec<usize> {
 
 /// What sets a group of plans apart, in feature order: for each feature of interest, its
 /// values ordered by their mean start time over the group's plans, e.g.
-/// `assembly: red < green < blue < orange; low_stock: false < true`.
+/// `assembly: red < green < blue < orange; low_stock: false < true`. Plans of one round often
+/// share it; [`distinguish`] tells shown plans apart.
 pub fn feature_order(
     problem: &Problem,
     plans: &[Vec<i64>],
