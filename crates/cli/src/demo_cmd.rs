@@ -228,6 +228,19 @@ fn summarise(
             round.shown[i].makespan,
             vals.join(", ")
         );
+        let names = round.names();
+        let met: Vec<String> = round.shown[i]
+            .satisfaction
+            .iter()
+            .zip(&names)
+            .filter_map(|(x, n)| x.map(|x| format!("“{n}” {:.0} %", x * 100.0)))
+            .collect();
+        if !met.is_empty() {
+            println!("  how well it meets what was said: {}", met.join(", "));
+        }
+        if let Some(t) = round.tension(problem) {
+            println!("  {t}");
+        }
     }
     Ok(Facts {
         title,
@@ -451,19 +464,31 @@ fn round_section(
     h.push_str("</div>\n");
     let _ = write!(
         h,
-        "<table><tr><th>#</th><th>makespan</th>{}<th>cost</th><th>stands for</th><th class=\"l\">what sets it apart</th></tr>",
+        "<table><tr><th>#</th><th>makespan</th>{}{}<th>cost</th><th>stands for</th><th class=\"l\">what sets it apart</th></tr>",
+        r.preferences
+            .iter()
+            .enumerate()
+            .map(|(k, p)| format!("<th title=\"{}\">P{} met</th>", esc(&p.echo), k + 1))
+            .collect::<String>(),
         latent
             .iter()
-            .map(|p| format!("<th>{}</th>", esc(short(&p.origin))))
+            .map(|p| format!("<th>λ {}</th>", esc(short(&p.origin))))
             .collect::<String>()
     );
     for (i, s) in r.shown.iter().enumerate() {
         let _ = writeln!(
             h,
-            "<tr{}><td>{}</td><td>{}</td>{}<td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>",
+            "<tr{}><td>{}</td><td>{}</td>{}{}<td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>",
             if Some(i) == rep { " class=\"rep\"" } else { "" },
             i + 1,
             s.makespan,
+            s.satisfaction
+                .iter()
+                .map(|x| format!(
+                    "<td>{}</td>",
+                    x.map_or("–".to_string(), |x| format!("{:.0} %", x * 100.0))
+                ))
+                .collect::<String>(),
             f.latent
                 .iter()
                 .map(|v| format!("<td>{}</td>", v[s.plan]))

@@ -375,6 +375,10 @@ fn solve(
             for line in prefs_cmd::satisfaction_lines(&echoes, &r.terms, &starts, prefs.details) {
                 println!("  {line}");
             }
+            let names = prefsched_prefs::whatif::names(&preferences, &echoes);
+            if let Some(t) = prefsched_prefs::whatif::tension(&r.terms, &starts, &names) {
+                println!("  {t}");
+            }
             let values = r.terms.values(&starts);
             let penalties: serde_json::Map<String, serde_json::Value> = preferences
                 .iter()

@@ -11,8 +11,8 @@ use std::time::Duration;
 
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use prefsched_cp::{backend_for, Backend, BackendChoice, StopToken};
-use prefsched_plan::Limit;
+use prefsched_cp::{backend_for, Backend, BackendChoice, Status, StopToken};
+use prefsched_plan::{Limit, PlanError};
 use prefsched_prefs::{ScaleSource, Translator};
 use prefsched_render::{text_gantt, ColorKey, TextOptions};
 use prefsched_session::{
@@ -528,9 +528,15 @@ impl Ui {
                 let r = self.last_round(session)?;
                 let i = self.shown_index(r, n)?;
                 if r.preferences.is_empty() {
-                    writeln!(out, "No preferences in force: schedule {n} is as short as any.")?;
+                    writeln!(
+                        out,
+                        "No preferences in force: schedule {n} is as short as any."
+                    )?;
                 } else {
-                    writeln!(out, "Re-solving without each preference (a few seconds each)…")?;
+                    writeln!(
+                        out,
+                        "Re-solving without each preference (a few seconds each)…"
+                    )?;
                     let w = prefsched_session::why(
                         session.problem(),
                         r,
@@ -634,7 +640,28 @@ impl Ui {
         if let Ok(mut g) = CURRENT.lock() {
             *g = None;
         }
-        let round = result?.clone();
+        let round = match result {
+            Err(SessionError::Plan(PlanError::NoPlan {
+                status: Status::Infeasible,
+            })) => {
+                writeln!(
+                    out,
+                    "No plan meets the preferences in force within the bound."
+                )?;
+                let found = prefsched_session::hard_conflict(
+                    session.problem(),
+                    session.settings(),
+                    &session.in_force(),
+                    self.backend.as_ref(),
+                )?;
+                if let Some(msg) = found {
+                    writeln!(out, "{msg}")?;
+                }
+                writeln!(out, "(edit N W soft, remove N or undo, then run again)")?;
+                return Ok(());
+            }
+            other => other?.clone(),
+        };
         self.print_round(session, &round, out)
     }
 
@@ -688,7 +715,11 @@ impl Ui {
                 "  {:>4} plan{}  {}{}",
                 s.cluster_size,
                 if s.cluster_size == 1 { " " } else { "s" },
-                if s.kept { "(kept from last round) " } else { "" },
+                if s.kept {
+                    "(kept from last round) "
+                } else {
+                    ""
+                },
                 s.description
             ));
             writeln!(out, "{line}")?;
@@ -714,6 +745,9 @@ impl Ui {
                 ));
             }
             writeln!(out, "{line}")?;
+        }
+        if let Some(t) = r.tension(session.problem()) {
+            writeln!(out, "  {t}")?;
         }
         if np > 0 {
             writeln!(
@@ -769,7 +803,10 @@ impl Ui {
 /// A shown plan's cell for preference `k`: its satisfaction, "met"/"MISSED" for a hard one,
 /// λ under raw weighting.
 fn cell(r: &Round, k: usize, s: &prefsched_session::Shown) -> String {
-    let hard = r.preferences.get(k).is_some_and(|p| p.preference.enforced());
+    let hard = r
+        .preferences
+        .get(k)
+        .is_some_and(|p| p.preference.enforced());
     match (s.satisfaction.get(k).copied().flatten(), s.penalties.get(k)) {
         (_, Some(&v)) if hard => (if v == 0 { "met" } else { "MISSED" }).to_string(),
         (Some(x), _) => crate::prefs_cmd::percent(x),
@@ -783,7 +820,10 @@ fn satisfaction_words(r: &Round, sat: &[Option<f64>]) -> String {
     sat.iter()
         .enumerate()
         .filter_map(|(k, x)| {
-            let hard = r.preferences.get(k).is_some_and(|p| p.preference.enforced());
+            let hard = r
+                .preferences
+                .get(k)
+                .is_some_and(|p| p.preference.enforced());
             match x {
                 Some(x) if !hard => Some(format!("P{} {}", k + 1, crate::prefs_cmd::percent(*x))),
                 _ => None,

@@ -366,7 +366,11 @@ impl Model {
             }
         }
         let lit = |l: &Lit| (values[l.var.as_int().index()] != 0) != l.negated;
-        if let Some(b) = self.assumptions.iter().find(|b| values[b.as_int().index()] == 0) {
+        if let Some(b) = self
+            .assumptions
+            .iter()
+            .find(|b| values[b.as_int().index()] == 0)
+        {
             return Some(format!(
                 "assumption {} is false",
                 self.vars[b.as_int().index()].name

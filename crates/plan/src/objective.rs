@@ -40,6 +40,33 @@ pub trait ObjectiveTerms {
     fn resolution(&self) -> i64 {
         1
     }
+    /// Plans known to be good for parts of the terms (e.g. each preference's probe plan):
+    /// candidates for a solve's warm start.
+    fn warm_starts(&self) -> Vec<Vec<i64>> {
+        Vec::new()
+    }
+}
+
+/// The best of `candidates` (each of the problem's length, within `bound`) under
+/// `W·Σ w·λ + A·t` of `terms`: the warm start of a preference solve.
+pub(crate) fn best_start<'a>(
+    problem: &Problem,
+    terms: &dyn ObjectiveTerms,
+    bound: i64,
+    a: i64,
+    candidates: impl IntoIterator<Item = &'a Vec<i64>>,
+) -> Option<&'a Vec<i64>> {
+    let scale = penalty_scale(problem, bound);
+    candidates
+        .into_iter()
+        .filter(|c| c.len() == problem.tasks.len())
+        .filter(|c| crate::makespan(problem, c) <= bound)
+        .filter(|c| terms.violations(problem, c).is_empty())
+        .min_by_key(|c| {
+            scale
+                .saturating_mul(terms.evaluate(problem, c))
+                .saturating_add(a.saturating_mul(crate::makespan(problem, c)))
+        })
 }
 
 /// What terms may use when they compile: the run's bound, its preference-free plan, and a

@@ -7,7 +7,8 @@ use prefsched_cp::{Backend, SolveParams, Status};
 use prefsched_model::{check, Schedule};
 
 use crate::objective::{
-    preference_model, probe_params, verify_objective, Baseline, Bound, CompileTerms, ObjectiveTerms,
+    best_start, preference_model, probe_params, verify_objective, Baseline, Bound, CompileTerms,
+    ObjectiveTerms,
 };
 use crate::PlanError;
 
@@ -66,10 +67,11 @@ pub fn solve_preferred<C: CompileTerms + ?Sized>(
     let compiled = terms.compile(problem, &baseline.context(backend, &probe))?;
     let bound = &baseline.bound;
     let (mut sm, penalty, scale) = preference_model(problem, &compiled, bound.bound, options.a)?;
-    if let Some(h) = &options.hint {
-        if h.len() == problem.tasks.len() {
-            sm.hint_starts(h);
-        }
+    // Warm start: the best of the given hint, the terms' own good plans and the baseline.
+    let warm = compiled.warm_starts();
+    let candidates = options.hint.iter().chain(&warm).chain([&baseline.starts]);
+    if let Some(h) = best_start(problem, &compiled, bound.bound, options.a, candidates) {
+        sm.hint_starts(h);
     }
     let raw = backend.solve(&sm.model, &options.params)?;
     let mut out = PreferredOutcome {

@@ -76,7 +76,11 @@ impl Conflict {
             },
             quoted.join("; ")
         );
-        let (them, one_of) = if one { ("it", "it") } else { ("them", "one of them") };
+        let (them, one_of) = if one {
+            ("it", "it")
+        } else {
+            ("them", "one of them")
+        };
         match (self.needs_makespan, self.smallest_alpha, self.no_alpha) {
             (_, _, true) => s.push_str(&format!(
                 " No makespan bound would allow {them}: drop or soften {one_of}."
@@ -112,7 +116,14 @@ pub fn check_hard(
     }
     let mut params = probe_params(params);
     params.workers = 1;
-    let (status, core) = solve_with(problem, backend, compiled, &hard, Some(bound.bound), &params)?;
+    let (status, core) = solve_with(
+        problem,
+        backend,
+        compiled,
+        &hard,
+        Some(bound.bound),
+        &params,
+    )?;
     match status {
         Status::Infeasible => {}
         s if s.has_solution() => return Ok(HardCheck::Feasible),
@@ -128,7 +139,16 @@ pub fn check_hard(
     while k < members.len() && members.len() > 1 {
         let mut rest = members.clone();
         rest.remove(k);
-        match solve_with(problem, backend, compiled, &rest, Some(bound.bound), &params)?.0 {
+        match solve_with(
+            problem,
+            backend,
+            compiled,
+            &rest,
+            Some(bound.bound),
+            &params,
+        )?
+        .0
+        {
             Status::Infeasible => members = rest,
             s if s.has_solution() => k += 1,
             _ => {
@@ -138,7 +158,8 @@ pub fn check_hard(
         }
     }
     // The makespan they need together, without the bound.
-    let (needs_makespan, no_alpha) = needed_makespan(problem, backend, compiled, &members, &params)?;
+    let (needs_makespan, no_alpha) =
+        needed_makespan(problem, backend, compiled, &members, &params)?;
     let smallest_alpha = needs_makespan.map(|t| smallest_alpha(bound.t_opt, t));
     Ok(HardCheck::Conflict(Conflict {
         members,

@@ -19,9 +19,9 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod conflict;
 mod expr;
 pub mod nl;
-pub mod conflict;
 pub mod scale;
 pub mod script;
 mod template;
@@ -145,6 +145,8 @@ pub struct Preferences {
     pub coefficients: Vec<i64>,
     /// The bound they were compiled with.
     pub bound: i64,
+    /// The plans the probes found (warm starts of the solves that follow).
+    pub probe_plans: Vec<Vec<i64>>,
     durations: Vec<i64>,
 }
 
@@ -174,6 +176,7 @@ impl Preferences {
             scales,
             items,
             bound,
+            probe_plans: Vec::new(),
             durations: problem.tasks.iter().map(|t| t.duration).collect(),
         })
     }
@@ -290,8 +293,11 @@ impl CompileTerms for Uncompiled<'_> {
             return Ok(raw);
         }
         let baseline_values = raw.values(ctx.baseline);
-        let scales = scale::measure(problem, self.prefs, &baseline_values, ctx, self.known)?;
-        Ok(raw.with_scales(scales))
+        let (scales, plans) =
+            scale::measure(problem, self.prefs, &baseline_values, ctx, self.known)?;
+        let mut out = raw.with_scales(scales);
+        out.probe_plans = plans;
+        Ok(out)
     }
 }
 
@@ -346,6 +352,10 @@ impl ObjectiveTerms for Preferences {
             .zip(&self.coefficients)
             .map(|(v, c)| c * v)
             .sum()
+    }
+
+    fn warm_starts(&self) -> Vec<Vec<i64>> {
+        self.probe_plans.clone()
     }
 
     fn resolution(&self) -> i64 {

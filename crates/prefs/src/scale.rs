@@ -184,13 +184,14 @@ pub(crate) fn measure(
     baseline_values: &[i64],
     ctx: &CompileContext<'_>,
     known: &[Probed],
-) -> Result<Vec<Option<Scale>>, PlanError> {
+) -> Result<(Vec<Option<Scale>>, Vec<Vec<i64>>), PlanError> {
     let known: HashMap<(&str, i64), &Probed> = known
         .iter()
         .map(|k| ((k.key.as_str(), k.bound), k))
         .collect();
     let mut probed_now: HashMap<String, (i64, ScaleSource)> = HashMap::new();
     let mut out = Vec::with_capacity(prefs.len());
+    let mut plans = Vec::new();
     for (p, &baseline) in prefs.iter().zip(baseline_values) {
         if p.enforced() {
             out.push(None);
@@ -202,8 +203,9 @@ pub(crate) fn measure(
         } else if let Some(&r) = probed_now.get(&key) {
             r
         } else {
-            let r = probe(problem, p, ctx)?;
+            let (r, plan) = probe(problem, p, ctx)?;
             probed_now.insert(key, r);
+            plans.extend(plan);
             r
         };
         let (best, source) = match source {
@@ -217,7 +219,7 @@ pub(crate) fn measure(
             source,
         }));
     }
-    Ok(out)
+    Ok((out, plans))
 }
 
 /// The estimated best of a preference whose probe found no plan (module docs).
@@ -229,12 +231,13 @@ fn estimate(p: &Preference, baseline: i64) -> i64 {
     }
 }
 
-/// Minimise one preference alone (weight 1, soft) within the bound, hinted with the baseline.
+/// Minimise one preference alone (weight 1, soft) within the bound, hinted with the baseline:
+/// its best value, where that comes from, and the plan that reached it.
 fn probe(
     problem: &Problem,
     p: &Preference,
     ctx: &CompileContext<'_>,
-) -> Result<(i64, ScaleSource), PlanError> {
+) -> Result<((i64, ScaleSource), Option<Vec<i64>>), PlanError> {
     let alone = [Preference {
         weight: 1,
         hard: false,
@@ -268,9 +271,9 @@ fn probe(
             } else {
                 ScaleSource::Probe
             };
-            (v, source)
+            ((v, source), Some(s))
         }
-        (None, _) => (0, ScaleSource::Estimated),
+        (None, _) => ((0, ScaleSource::Estimated), None),
     })
 }
 

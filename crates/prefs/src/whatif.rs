@@ -151,3 +151,59 @@ pub fn describe_without(
     }
     format!("without “{}”: {}", name(w.dropped), parts.join(", "))
 }
+
+/// Below this satisfaction on the best balance found, two soft preferences are said to pull
+/// against each other (each alone reaches 100 % by definition).
+pub const TENSION_BELOW: f64 = 0.8;
+
+/// Soft preferences that pull against each other on `starts`, the best balance found for
+/// them: when two or more stay below [`TENSION_BELOW`] there, "“A” and “B” pull against each
+/// other: together 75 % and 76 % in the best balance found (each alone: 100 %)". `names` are
+/// the preferences' words.
+pub fn tension(compiled: &Preferences, starts: &[i64], names: &[String]) -> Option<String> {
+    let sat = compiled.satisfaction(starts);
+    let low: Vec<(usize, f64)> = sat
+        .iter()
+        .enumerate()
+        .filter_map(|(k, x)| x.filter(|x| *x < TENSION_BELOW).map(|x| (k, x)))
+        .collect();
+    if low.len() < 2 {
+        return None;
+    }
+    let quoted: Vec<String> = low
+        .iter()
+        .map(|(k, _)| format!("“{}”", names.get(*k).map_or("?", String::as_str)))
+        .collect();
+    let pcts: Vec<String> = low
+        .iter()
+        .map(|(_, x)| format!("{:.0} %", x * 100.0))
+        .collect();
+    let join = |v: &[String]| match v {
+        [a, b] => format!("{a} and {b}"),
+        _ => {
+            let (last, rest) = v.split_last().expect("at least two");
+            format!("{} and {last}", rest.join(", "))
+        }
+    };
+    Some(format!(
+        "{} pull against each other: together {} in the best balance found (each alone: 100 %)",
+        join(&quoted),
+        join(&pcts)
+    ))
+}
+
+/// The words of each preference for messages: its sentence (origin) when it has one, else
+/// `fallback` (its echo).
+pub fn names(prefs: &[Preference], fallback: &[String]) -> Vec<String> {
+    prefs
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            if p.origin.trim().is_empty() {
+                fallback.get(k).cloned().unwrap_or_default()
+            } else {
+                p.origin.clone()
+            }
+        })
+        .collect()
+}

@@ -40,8 +40,8 @@ mod replay;
 mod round;
 mod session;
 mod settings;
-mod why;
 mod store;
+mod why;
 
 use std::fmt;
 use std::str::FromStr;
@@ -54,8 +54,8 @@ pub use round::{
 };
 pub use session::Session;
 pub use settings::Settings;
-pub use why::{hard_conflict, why, Why};
 pub use store::{Choice, SessionInfo, Store, SCHEMA_VERSION};
+pub use why::{hard_conflict, why, Why};
 
 /// The id of a stored session.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]

@@ -75,8 +75,11 @@ pub struct Shown {
     pub plan: usize,
     /// Plans it stands for (its cluster; 1 for top-k and random).
     pub cluster_size: usize,
-    /// What sets its cluster apart ([`prefsched_select::feature_order`]).
+    /// What sets it apart from the other shown plans, in words and numbers a person checks
+    /// on the chart ([`prefsched_select::describe_plans`]).
     pub description: String,
+    /// The mean order of its cluster's feature values ([`prefsched_select::feature_order`]).
+    pub feature_order: String,
     /// Its makespan.
     pub makespan: i64,
     /// Its cost: makespan + W·Σ w·λ of the preferences in force.
@@ -208,6 +211,29 @@ impl Round {
             .collect()
     }
 
+    /// The preferences' words for messages: each one's sentence, else its echo.
+    pub fn names(&self) -> Vec<String> {
+        let prefs: Vec<Preference> = self
+            .preferences
+            .iter()
+            .map(|p| p.preference.clone())
+            .collect();
+        let echoes: Vec<String> = self.preferences.iter().map(|p| p.echo.clone()).collect();
+        prefsched_prefs::whatif::names(&prefs, &echoes)
+    }
+
+    /// Soft preferences that pull against each other on the representative plan, in words
+    /// ([`prefsched_prefs::whatif::tension`]).
+    pub fn tension(&self, problem: &Problem) -> Option<String> {
+        let rep = self.representative()?;
+        let compiled = self.compiled(problem).ok()?;
+        prefsched_prefs::whatif::tension(
+            &compiled,
+            &self.plans[self.shown[rep].plan],
+            &self.names(),
+        )
+    }
+
     /// The shown plan carried from the previous round, if any.
     pub fn kept(&self) -> Option<usize> {
         self.shown.iter().position(|s| s.kept)
@@ -262,6 +288,7 @@ impl Round {
             "best": self.best,
             "shown": self.shown.iter().map(|s| json!({
                 "plan": s.plan, "cluster_size": s.cluster_size, "description": s.description,
+                "feature_order": s.feature_order,
                 "makespan": s.makespan, "cost": s.cost, "penalties": s.penalties,
                 "satisfaction": s.satisfaction, "kept": s.kept,
             })).collect::<Vec<_>>(),
@@ -367,6 +394,11 @@ impl Round {
                     plan: u("plan")?,
                     cluster_size: u("cluster_size")?,
                     description: text(s, "description")?,
+                    feature_order: s
+                        .get("feature_order")
+                        .and_then(Value::as_str)
+                        .unwrap_or_default()
+                        .to_string(),
                     makespan: i("makespan")?,
                     cost: i("cost")?,
                     penalties: ints(s.get("penalties").ok_or("shown: missing penalties")?)?,
@@ -452,6 +484,9 @@ pub fn plan_costs(
         })
         .collect()
 }
+
+/// Facts per shown plan's description.
+const DESCRIPTION_FACTS: usize = 2;
 
 /// What a round takes over from the rounds before it.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -650,6 +685,15 @@ pub fn compute_round(
         });
     let groups = selection.assignment.as_deref().map(members);
     let values: Vec<Vec<i64>> = plans.iter().map(|s| compiled.values(s)).collect();
+    // What sets each shown plan apart from the other shown ones, in checkable numbers.
+    let shown_plans: Vec<usize> = selection.chosen.iter().map(|c| c.plan).collect();
+    let words = prefsched_select::describe_plans(
+        problem,
+        &plans,
+        &shown_plans,
+        &settings.features,
+        DESCRIPTION_FACTS,
+    )?;
     let shown: Vec<Shown> = selection
         .chosen
         .iter()
@@ -663,7 +707,8 @@ pub fn compute_round(
             Shown {
                 plan: c.plan,
                 cluster_size: c.cluster_size,
-                description: feature_order(problem, &plans, group, &settings.features),
+                description: words.get(k).cloned().unwrap_or_default(),
+                feature_order: feature_order(problem, &plans, group, &settings.features),
                 makespan: makespan(problem, &plans[c.plan]),
                 cost: costs[c.plan].cost,
                 penalties: values[c.plan].clone(),

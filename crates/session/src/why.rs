@@ -33,10 +33,9 @@ pub fn why(
     backend: &dyn Backend,
     stop: Option<&StopToken>,
 ) -> Result<Why, SessionError> {
-    let starts = round
-        .plans
-        .get(plan)
-        .ok_or_else(|| SessionError::BadInput(format!("round {} has no plan {plan}", round.index)))?;
+    let starts = round.plans.get(plan).ok_or_else(|| {
+        SessionError::BadInput(format!("round {} has no plan {plan}", round.index))
+    })?;
     let compiled = round.compiled(problem)?;
     let bound = Bound {
         t_opt: round.t_opt,
@@ -57,18 +56,7 @@ pub fn why(
     let without = without_each(problem, backend, &compiled, &bound, &params, Some(starts))?;
     let makespan = prefsched_plan::makespan(problem, starts);
     let satisfaction = compiled.satisfaction(starts);
-    // The person's own words where there are some (the sentence), else the echo.
-    let names: Vec<String> = round
-        .preferences
-        .iter()
-        .map(|p| {
-            if p.preference.origin.trim().is_empty() {
-                p.echo.clone()
-            } else {
-                p.preference.origin.clone()
-            }
-        })
-        .collect();
+    let names = round.names();
     let lines = without
         .iter()
         .map(|w| describe_without(w, &names, &satisfaction, makespan))
@@ -110,11 +98,13 @@ pub fn hard_conflict(
     settings.seed_limit.apply(&mut params);
     let bound = prefsched_plan::solve_bound(problem, backend, settings.alpha, &params)?;
     let compiled = prefsched_prefs::Preferences::compile(problem, &prefs, bound.bound)?;
-    Ok(match check_hard(problem, backend, &compiled, &bound, &params)? {
-        HardCheck::Conflict(c) => {
-            let echoes: Vec<String> = in_force.iter().map(|p| p.echo.clone()).collect();
-            Some(c.describe(&prefs, &echoes, bound.bound))
-        }
-        HardCheck::Feasible | HardCheck::Unknown => None,
-    })
+    Ok(
+        match check_hard(problem, backend, &compiled, &bound, &params)? {
+            HardCheck::Conflict(c) => {
+                let echoes: Vec<String> = in_force.iter().map(|p| p.echo.clone()).collect();
+                Some(c.describe(&prefs, &echoes, bound.bound))
+            }
+            HardCheck::Feasible | HardCheck::Unknown => None,
+        },
+    )
 }

@@ -199,9 +199,14 @@ fn plan_card(
         if !hard {
             weighted = weighted.saturating_add(c.saturating_mul(lambda));
         }
-        let scale = round.scales.get(k).copied().flatten().map_or_else(String::new, |sc| {
-            format!(" (best {}, without preferences {})", sc.best, sc.baseline)
-        });
+        let scale = round
+            .scales
+            .get(k)
+            .copied()
+            .flatten()
+            .map_or_else(String::new, |sc| {
+                format!(" (best {}, without preferences {})", sc.best, sc.baseline)
+            });
         let _ = write!(
             s,
             r#"<tr><td>{}{}</td><td class="num">{}</td><td class="num">{lambda}</td><td class="num">{}</td></tr>"#,

@@ -35,7 +35,7 @@ pub use hint::{justify, SplitMix64};
 pub use outcome::{DiverseOutcome, Plan, Progress, RoundReport};
 
 use crate::objective::{
-    preference_model, probe_params, solve_baseline, verify_objective, Baseline, Bound,
+    best_start, preference_model, probe_params, solve_baseline, verify_objective, Baseline, Bound,
     CompileTerms, ObjectiveTerms,
 };
 use crate::{PlanError, ScheduleModel};
@@ -84,14 +84,13 @@ pub fn diverse<C: CompileTerms + ?Sized>(
         let bound = baseline.bound;
         let (mut sm, _, scale) = preference_model(problem, &compiled, bound.bound, config.a)?;
         sm.use_start_time_strategy();
-        // Warm start: the first carried plan (the person's pick) when it fits, else the
-        // baseline.
-        let hint = config
-            .carried
-            .iter()
-            .find(|c| c.len() == problem.tasks.len())
-            .unwrap_or(&baseline.starts);
-        sm.hint_starts(hint);
+        // Warm start: the best of the carried plans (the person's pick first), the terms'
+        // own good plans (probes) and the baseline under the seed's objective.
+        let warm = compiled.warm_starts();
+        let candidates = config.carried.iter().chain(&warm).chain([&baseline.starts]);
+        if let Some(h) = best_start(problem, &compiled, bound.bound, config.a, candidates) {
+            sm.hint_starts(h);
+        }
         let raw = backend.solve(&sm.model, &seed_params)?;
         (bound, compiled, scale, sm, raw)
     };
