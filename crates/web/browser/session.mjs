@@ -96,7 +96,25 @@ try {
   const breakdowns = await page.$$eval(".plan .breakdown", (els) => els.map((e) => e.textContent));
   check(breakdowns.length === round1.length && breakdowns.every((b) => /assembly = red/.test(b)),
     "the preference shows in every cost breakdown");
+  // Satisfaction in the person's terms: a bar per preference on every card, the solver's
+  // arithmetic behind "details".
+  const bars = await page.$$eval(".plan .sat-row", (els) => els.map((e) => e.textContent));
+  check(bars.length >= round1.length && bars.every((b) => /assembly = red/.test(b) && /-?\d+ %/.test(b)),
+    `satisfaction bars on every card (${bars[0]})`);
+  check(!(await page.locator(".plan .breakdown >> nth=0").isVisible()), "the arithmetic is hidden");
+  await page.click(".plan details.arithmetic summary >> nth=0");
+  check(await page.locator(".plan .breakdown >> nth=0").isVisible(), "details shows the arithmetic");
+  const words = await page.$$eval(".plan .description", (els) => els.map((e) => e.textContent.trim()));
+  check(words.length >= 2 && new Set(words).size >= Math.ceil(0.8 * words.length) && words.every((w) => /\d/.test(w)),
+    `plans told apart in words (${new Set(words).size} distinct of ${words.length}: "${words[0]}")`);
   await page.screenshot({ path: join(out, "06-round-1.png"), fullPage: true });
+
+  // What the preference costs the first plan: re-solved without it.
+  await page.click(".plan form.why button >> nth=0");
+  await page.waitForSelector("#why li");
+  const why = await page.textContent("#why");
+  check(/without/.test(why) && /makespan/.test(why), `what each preference costs: ${why.replace(/\s+/g, " ").slice(0, 160)}`);
+  await page.screenshot({ path: join(out, "06b-why.png"), fullPage: true });
   await page.locator("#scatter").screenshot({ path: join(out, "07-scatter.png") });
 
   // Compare two plans side by side.
@@ -123,6 +141,24 @@ try {
   await svg.saveAs(svgPath);
   check(readFileSync(svgPath, "utf8").startsWith("<svg"), "downloaded SVG chart");
   await page.screenshot({ path: join(out, "09-picked.png"), fullPage: true });
+
+  // Two hard preferences that cannot both hold: the round reports the conflicting pair in the
+  // person's words, beside the preferences, and the session stays usable.
+  for (const sentence of ["The red assembly must be done by time 80", "The blue assembly must be done by time 120"]) {
+    await page.fill("#sentence", sentence);
+    await page.click("#say button[type=submit]");
+    await page.waitForSelector(".pending .echo");
+    await page.check(".pending input[name=hard]");
+    await page.click(".pending button.confirm");
+    await page.waitForSelector(`#prefs li:has-text("${sentence}")`);
+  }
+  await page.click("#next-round");
+  await page.waitForSelector("#conflict", { timeout: 180_000 });
+  const conflict = await page.textContent("#conflict");
+  check(/red assembly must be done by time 80/.test(conflict) && /blue assembly must be done by time 120/.test(conflict),
+    `conflict named with both sentences: ${conflict.trim().slice(0, 200)}`);
+  check(await page.locator("#prefs li").count() >= 3, "the session keeps its preferences");
+  await page.screenshot({ path: join(out, "10-conflict.png"), fullPage: true });
   check(pageErrors.length === 0, `no script errors (${pageErrors.join("; ")})`);
 } catch (e) {
   failed = true;

@@ -55,6 +55,22 @@ pub(crate) struct Jobs {
     running: Arc<Mutex<HashMap<i64, Running>>>,
     /// The last failure of a session's round, shown once on its page.
     failures: Arc<Mutex<HashMap<i64, String>>>,
+    /// Per session: why its hard preferences cannot hold (shown beside them until the next
+    /// round or preference change).
+    conflicts: Arc<Mutex<HashMap<i64, String>>>,
+    /// Per session: the last "what each preference costs" answer (round, plan, lines).
+    whys: Arc<Mutex<HashMap<i64, WhyAnswer>>>,
+}
+
+/// What each preference costs one plan, in words.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) struct WhyAnswer {
+    /// The round.
+    pub(crate) round: usize,
+    /// The plan (index into the round's plans).
+    pub(crate) plan: usize,
+    /// One line per preference in force.
+    pub(crate) lines: Vec<String>,
 }
 
 /// Handle given to a round's blocking closure to report progress.
@@ -84,6 +100,8 @@ impl Jobs {
             permits: Arc::new(Semaphore::new(workers.max(1))),
             running: Arc::default(),
             failures: Arc::default(),
+            conflicts: Arc::default(),
+            whys: Arc::default(),
         }
     }
 
@@ -177,6 +195,62 @@ impl Jobs {
             .unwrap_or_else(PoisonError::into_inner)
             .get(&session)
             .cloned()
+    }
+
+    /// Record (or, with `None`, clear) why `session`'s hard preferences cannot hold.
+    pub(crate) fn set_conflict(&self, session: i64, conflict: Option<String>) {
+        let mut map = self
+            .conflicts
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner);
+        match conflict {
+            Some(c) => map.insert(session, c),
+            None => map.remove(&session),
+        };
+    }
+
+    /// Why `session`'s hard preferences cannot hold, if a round found they cannot.
+    pub(crate) fn conflict(&self, session: i64) -> Option<String> {
+        self.conflicts
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .get(&session)
+            .cloned()
+    }
+
+    /// Keep the last "what each preference costs" answer of `session`.
+    pub(crate) fn set_why(&self, session: i64, answer: WhyAnswer) {
+        self.whys
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .insert(session, answer);
+    }
+
+    /// The last "what each preference costs" answer of `session`.
+    pub(crate) fn why(&self, session: i64) -> Option<WhyAnswer> {
+        self.whys
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .get(&session)
+            .cloned()
+    }
+
+    /// Run `work` on the blocking pool under one of the pool's permits (so it competes for
+    /// the cores like a round) and wait for it.
+    pub(crate) async fn run_blocking<T, F>(&self, work: F) -> Result<T, String>
+    where
+        T: Send + 'static,
+        F: FnOnce() -> Result<T, String> + Send + 'static,
+    {
+        let permit = self
+            .permits
+            .clone()
+            .acquire_owned()
+            .await
+            .map_err(|_| "the server is shutting down".to_string())?;
+        let joined = tokio::task::spawn_blocking(work).await;
+        drop(permit);
+        joined.map_err(|e| format!("the re-solve stopped unexpectedly: {e}"))?
     }
 
     /// The failure of `session`'s last round, once.

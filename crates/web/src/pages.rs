@@ -10,7 +10,7 @@ use prefsched_session::{Round, Session, SessionInfo, Verdict};
 
 use crate::charts::{self, Axis, Point};
 use crate::html::{esc, options, page, Notice};
-use crate::jobs::RoundProgress;
+use crate::jobs::{RoundProgress, WhyAnswer};
 
 /// What the round view shows: the round, the colour feature, the scatter's axes.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -130,8 +130,16 @@ fn plan_card(
             if sh.cluster_size == 1 { "" } else { "s" }
         )),
     );
+    if let Some(sh) = shown.filter(|sh| sh.kept) {
+        let _ = sh;
+        s.push_str(r#"<div class="kept">kept from the last round (your pick, or its best)</div>"#);
+    }
     if let Some(sh) = shown.filter(|sh| !sh.description.is_empty()) {
-        let _ = write!(s, r#"<div class="muted">{}</div>"#, esc(&sh.description));
+        let _ = write!(
+            s,
+            r#"<div class="muted description">{}</div>"#,
+            esc(&sh.description)
+        );
     }
     let _ = write!(
         s,
@@ -233,6 +241,14 @@ fn plan_card(
         );
     }
     s.push_str("</table></details>");
+    if with_pick && !round.preferences.is_empty() {
+        let _ = write!(
+            s,
+            r#"<form method="post" action="/sessions/{id}/why" class="why"><input type="hidden" name="round" value="{r}"><input type="hidden" name="plan" value="{plan}"><button type="submit" class="secondary">What does each preference cost?</button></form>"#,
+            id = session.id(),
+            r = round.index,
+        );
+    }
     if with_pick {
         let _ = write!(
             s,
@@ -268,7 +284,13 @@ fn progress_box(session: &Session, p: &RoundProgress) -> String {
 }
 
 /// The preference box: say a sentence, answer what is pending, edit what is in force.
-fn preference_box(session: &Session, sentence: &str, running: bool, llm: bool) -> String {
+fn preference_box(
+    session: &Session,
+    sentence: &str,
+    running: bool,
+    llm: bool,
+    conflict: Option<&str>,
+) -> String {
     let id = session.id();
     let mut s = String::new();
     let _ = write!(
@@ -348,6 +370,13 @@ fn preference_box(session: &Session, sentence: &str, running: bool, llm: bool) -
         }
         s.push_str("</ul>");
     }
+    if let Some(c) = conflict {
+        let _ = write!(
+            s,
+            r#"<div class="conflict" id="conflict"><b>These cannot all hold.</b> {}</div>"#,
+            esc(c)
+        );
+    }
     let n = session.rounds().len();
     let _ = write!(
         s,
@@ -362,6 +391,15 @@ fn preference_box(session: &Session, sentence: &str, running: bool, llm: bool) -
     s
 }
 
+/// What the page shows besides the session: answers computed on the solver pool.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Notes {
+    /// Why the hard preferences cannot hold (from the last round that found no plan).
+    pub(crate) conflict: Option<String>,
+    /// The last "what each preference costs" answer.
+    pub(crate) why: Option<WhyAnswer>,
+}
+
 /// The round view of a session.
 pub(crate) fn session_page(
     session: &Session,
@@ -370,6 +408,7 @@ pub(crate) fn session_page(
     notice: Option<&Notice>,
     sentence: &str,
     llm: bool,
+    notes: &Notes,
 ) -> String {
     let problem = session.problem();
     let id = session.id();
@@ -414,7 +453,13 @@ pub(crate) fn session_page(
             );
         }
     }
-    body.push_str(&preference_box(session, sentence, progress.running, llm));
+    body.push_str(&preference_box(
+        session,
+        sentence,
+        progress.running,
+        llm,
+        notes.conflict.as_deref(),
+    ));
     let rounds = session.rounds();
     let Some(current) = q
         .round
@@ -570,6 +615,25 @@ pub(crate) fn session_page(
                 .join(", ")
         },
     );
+    if let Some(t) = current.tension(problem) {
+        let _ = write!(body, r#"<p class="tension" id="tension">{}</p>"#, esc(&t));
+    }
+    if let Some(w) = notes.why.as_ref().filter(|w| w.round == current.index) {
+        let which = current
+            .shown
+            .iter()
+            .position(|s| s.plan == w.plan)
+            .map_or_else(|| format!("plan {}", w.plan), |k| format!("#{}", k + 1));
+        let _ = write!(
+            body,
+            r#"<div class="panel" id="why"><h2>What each preference costs {}</h2><ul>{}</ul><p class="muted">Each line: the best plan found without that preference (same bound, a few seconds each).</p></div>"#,
+            esc(&which),
+            w.lines
+                .iter()
+                .map(|l| format!("<li>{}</li>", esc(l)))
+                .collect::<String>()
+        );
+    }
     body.push_str(r#"<h2>Shown plans</h2><div class="plans">"#);
     for (k, sh) in current.shown.iter().enumerate() {
         let pen = penalties.get(sh.plan).map_or(&[][..], Vec::as_slice);

@@ -30,12 +30,14 @@ use axum::http::{header, StatusCode};
 use axum::response::{Html, IntoResponse, Redirect, Response};
 use axum::routing::{get, post};
 use axum::{Json, Router};
-use prefsched_cp::backend_for;
+use prefsched_cp::{backend_for, Status};
+use prefsched_plan::PlanError;
 use prefsched_prefs::{LlmTranslator, OfflineTranslator};
 use prefsched_session::{RoundEvent, Session, SessionError, SessionId};
 use serde_json::json;
 
 use crate::html::{Notice, SCRIPT};
+use crate::jobs::WhyAnswer;
 use crate::pages::{self, ViewQuery};
 use crate::AppState;
 
@@ -58,6 +60,7 @@ pub(crate) fn router(state: AppState) -> Router {
         .route("/sessions/{id}/status", get(status))
         .route("/sessions/{id}/compare", get(compare))
         .route("/sessions/{id}/pick", post(pick))
+        .route("/sessions/{id}/why", post(why))
         .route("/sessions/{id}/chosen.json", get(chosen_json))
         .route("/sessions/{id}/chosen.svg", get(chosen_svg))
         .route("/sessions/{id}/export.json", get(export))
@@ -296,6 +299,10 @@ async fn render(
     let store = st.store.clone();
     let progress = st.jobs.progress(id.0);
     let failure = st.jobs.take_failure(id.0);
+    let notes = pages::Notes {
+        conflict: st.jobs.conflict(id.0),
+        why: st.jobs.why(id.0),
+    };
     let llm = st.config.llm.is_ok();
     let page = blocking(move || {
         let session = store.load(id)?;
@@ -307,6 +314,7 @@ async fn render(
             notice.as_ref(),
             &sentence,
             llm,
+            &notes,
         ))
     })
     .await;
@@ -455,6 +463,10 @@ async fn edit_preference(
     Path((id, n)): Path<(String, String)>,
     form: FormBody,
 ) -> Response {
+    // A conflict found by the last round may no longer hold once a preference changes.
+    if let Ok(sid) = parse_id(&id) {
+        st.jobs.set_conflict(sid.0, None);
+    }
     change_by_form(&st, &id, form, None, move |s, f| {
         let n: usize = n
             .trim()
@@ -483,6 +495,7 @@ async fn launch_round(st: &AppState, id: SessionId) -> Result<(), Failure> {
         ));
     };
     let store = st.store.clone();
+    let conflicts = st.jobs.clone();
     st.jobs.spawn(id.0, move || {
         if stop.is_stopped() {
             return Err("the round was cancelled before it started; nothing was stored".into());
@@ -510,7 +523,27 @@ async fn launch_round(st: &AppState, id: SessionId) -> Result<(), Failure> {
             RoundEvent::Finished { .. } => reporter.report(steps, steps, "done".into()),
         };
         match session.run_round(backend.as_ref(), Some(&stop), &mut on_event) {
-            Ok(_) => Ok(()),
+            Ok(_) => {
+                conflicts.set_conflict(id.0, None);
+                Ok(())
+            }
+            Err(SessionError::Plan(PlanError::NoPlan {
+                status: Status::Infeasible,
+            })) => {
+                let found = prefsched_session::hard_conflict(
+                    session.problem(),
+                    session.settings(),
+                    &session.in_force(),
+                    backend.as_ref(),
+                )
+                .ok()
+                .flatten();
+                conflicts.set_conflict(id.0, found.clone());
+                Err(match found {
+                    Some(_) => "no plan meets the hard preferences: see why beside them".into(),
+                    None => "no plan meets the preferences within the bound".into(),
+                })
+            }
             Err(SessionError::StoppedBeforeAnyPlan) => {
                 Err("the round was cancelled before any plan was found; nothing was stored".into())
             }
@@ -518,6 +551,42 @@ async fn launch_round(st: &AppState, id: SessionId) -> Result<(), Failure> {
         }
     });
     Ok(())
+}
+
+/// `POST /sessions/{id}/why` (round, plan): what each preference in force costs that plan,
+/// re-solved without each one on the solver pool (time-boxed), then the session page with the
+/// answer.
+async fn why(State(st): State<AppState>, Path(id): Path<String>, form: FormBody) -> Response {
+    let id = match parse_id(&id) {
+        Ok(id) => id,
+        Err(e) => return e.into_response(),
+    };
+    let outcome = async {
+        let f = fields(form)?;
+        let round: usize = number(&f, "round", "round")?;
+        let plan: usize = number(&f, "plan", "plan")?;
+        let store = st.store.clone();
+        let lines = st
+            .jobs
+            .run_blocking(move || {
+                let session = store.load(id).map_err(|e| e.to_string())?;
+                let r = session
+                    .rounds()
+                    .get(round)
+                    .ok_or_else(|| format!("no round {round}"))?;
+                let (backend, _) =
+                    backend_for(session.settings().backend).map_err(|e| e.to_string())?;
+                prefsched_session::why(session.problem(), r, plan, backend.as_ref(), None)
+                    .map(|w| w.lines)
+                    .map_err(|e| e.to_string())
+            })
+            .await
+            .map_err(Failure::Bad)?;
+        st.jobs.set_why(id.0, WhyAnswer { round, plan, lines });
+        Ok(Some(format!("/sessions/{id}?round={round}#why")))
+    }
+    .await;
+    answer_form(&st, id, outcome, String::new()).await
 }
 
 async fn start_round(State(st): State<AppState>, Path(id): Path<String>) -> Response {
