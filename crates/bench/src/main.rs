@@ -13,6 +13,7 @@ use prefsched_plan::{
     diverse, solve_makespan, DiverseConfig, Limit, MakespanOptions, NoTerms, RoundStart, TieBreak,
 };
 
+mod balance;
 mod selection;
 mod table1;
 
@@ -109,6 +110,27 @@ enum Command {
         /// Repetitions; the median is reported.
         #[arg(long, default_value_t = 3)]
         repeat: usize,
+        /// Also write the table to this file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Equal weights, scale-free vs raw: pairs of simple preferences (early / late / grouped per
+    /// feature value) solved both ways and against a long reference solve.
+    Balance {
+        /// Instance files.
+        instances: Vec<PathBuf>,
+        /// Pairs per instance.
+        #[arg(long, default_value_t = 8)]
+        pairs: usize,
+        /// Deterministic seconds per solve (one worker).
+        #[arg(long, default_value_t = 5.0)]
+        dtime: f64,
+        /// Deterministic seconds of the reference solve.
+        #[arg(long, default_value_t = 60.0)]
+        reference_dtime: f64,
+        /// Workers of the reference solve.
+        #[arg(long, default_value_t = 2)]
+        workers: usize,
         /// Also write the table to this file.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -235,6 +257,30 @@ fn main() -> Result<()> {
                     climb_steps,
                 },
             )?;
+            emit(&table, out)
+        }
+        Command::Balance {
+            instances,
+            pairs,
+            dtime,
+            reference_dtime,
+            workers,
+            out,
+        } => {
+            let backend = CpSat::load()?;
+            let mut table = String::from("## Equal weights: scale-free against raw\n\n");
+            for path in &instances {
+                let p = load_problem(path)?;
+                table.push_str(&balance::balance_table(
+                    &p.name,
+                    &p,
+                    &backend,
+                    pairs,
+                    dtime,
+                    reference_dtime,
+                    workers,
+                )?);
+            }
             emit(&table, out)
         }
         Command::Selection {

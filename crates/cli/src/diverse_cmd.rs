@@ -127,6 +127,31 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
     bar.finish_and_clear();
     let out = crate::planned(out, "diverse plan generation")?;
     print_summary(&p, &out);
+    if !preferences.is_empty() {
+        // The plan of lowest cost found, in the person's terms.
+        let scale = prefsched_plan::penalty_scale(&p, out.bound);
+        if let Some(best) = out.all.iter().min_by_key(|x| {
+            use prefsched_plan::ObjectiveTerms;
+            (
+                scale * out.terms.evaluate(&p, &x.starts) + args.a * x.makespan,
+                x.makespan,
+            )
+        }) {
+            let echoes = crate::prefs_cmd::echo_lines(&p, &preferences);
+            println!(
+                "best balance found: makespan {}; satisfaction (100 % = its best within the bound):",
+                best.makespan
+            );
+            for line in crate::prefs_cmd::satisfaction_lines(
+                &echoes,
+                &out.terms,
+                &best.starts,
+                args.prefs.details,
+            ) {
+                println!("  {line}");
+            }
+        }
+    }
     if let Some(path) = &args.json {
         let doc = outcome_json(&p, &out, backend.name(), args);
         output::write_atomic(path, serde_json::to_string(&doc)?.as_bytes())?;
@@ -193,6 +218,12 @@ fn outcome_json(
                 .map(|(c, v)| (c.preference.origin.clone(), json!(v)))
                 .collect();
             m.insert("penalties".into(), Value::Object(penalties));
+            if prefs.scales.iter().any(Option::is_some) {
+                m.insert(
+                    "satisfaction".into(),
+                    json!(prefs.satisfaction(&plan.starts)),
+                );
+            }
         }
         v
     };

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use anyhow::Result;
 use prefsched_model::{load_plans, Schedule};
 use prefsched_plan::makespan;
-use prefsched_prefs::Preferences;
+use prefsched_prefs::{Preferences, Weighting};
 use prefsched_select::{feature_order, members, select, Linkage, Method, SelectConfig};
 use serde_json::{json, Value};
 
@@ -78,6 +78,18 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
         eprintln!("I understood: {line}");
     }
     let terms = Preferences::compile(&p, &prefs, bound).map_err(|e| bad(e.to_string()))?;
+    // No solver runs here: scale-free weights are measured over the plans given (the best
+    // value among them; 0 % on the shortest plan, the first of the file among equals).
+    let terms = match args.prefs.weighting {
+        Weighting::Raw => terms,
+        Weighting::ScaleFree => {
+            let shortest = (0..plans.len())
+                .min_by_key(|&i| (makespan(&p, &plans[i]), i))
+                .unwrap_or(0);
+            let scales = prefsched_prefs::scale::over_plans(&terms, &plans, shortest);
+            terms.with_scales(scales)
+        }
+    };
     let costs = prefsched_session::plan_costs(&p, &plans, args.a, &terms, bound);
     let mut cfg = SelectConfig::new(args.features.clone());
     cfg.n = args.n;
@@ -86,6 +98,10 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
     cfg.seed = args.seed;
     let sel = select(&p, &plans, &costs, &cfg).map_err(|e| bad(e.to_string()))?;
     let groups = sel.assignment.as_ref().map(|a| members(a));
+    let shown: Vec<usize> = sel.chosen.iter().map(|c| c.plan).collect();
+    let words = prefsched_select::describe_plans(&p, &plans, &shown, &args.features, 2)
+        .map_err(|e| bad(e.to_string()))?;
+    let echoes = prefs_cmd::echo_lines(&p, &prefs);
     let mut chosen = Vec::new();
     println!(
         "{} of {} plans by {}:",
@@ -106,18 +122,32 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
             .zip(terms.values(&plans[c.plan]))
             .map(|(t, v)| (t.preference.origin.clone(), json!(v)))
             .collect();
+        let met: Vec<String> = terms
+            .satisfaction(&plans[c.plan])
+            .iter()
+            .enumerate()
+            .filter_map(|(i, x)| x.map(|x| format!("P{} {}", i + 1, prefs_cmd::percent(x))))
+            .collect();
+        let said = words.get(k).map_or("", String::as_str);
         println!(
-            "{:>3}. plan {:>4}  makespan {:>5}  stands for {:>4} plans  {}",
+            "{:>3}. plan {:>4}  makespan {:>5}  stands for {:>4} plans  {}{}",
             k + 1,
             c.plan,
             schedule.makespan,
             c.cluster_size,
-            apart
+            if met.is_empty() {
+                String::new()
+            } else {
+                format!("{}  ", met.join(", "))
+            },
+            said
         );
         let mut v = serde_json::to_value(&schedule)?;
         v["index"] = json!(c.plan);
         v["cluster_size"] = json!(c.cluster_size);
         v["sets_apart"] = json!(apart);
+        v["description"] = json!(said);
+        v["preferences"] = prefs_cmd::preferences_json(&echoes, &terms, &plans[c.plan]);
         v["cost"] = json!(costs[c.plan].cost);
         v["penalties"] = Value::Object(penalties);
         chosen.push(v);

@@ -734,6 +734,7 @@ impl Ui {
                         ScaleSource::Proven => "",
                         ScaleSource::Probe => ", best found",
                         ScaleSource::Estimated => ", estimated",
+                        ScaleSource::Plans => ", over the plans found",
                     },
                     sc.baseline
                 ));

@@ -118,11 +118,12 @@ fn diverse_explain_and_a_session_round_give_a_plan_the_same_penalties() {
         LATE,
         "--prefer",
         EARLY,
+        "--details",
     ]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("bound 260"), "{stdout}");
     for sentence in [LATE, EARLY] {
-        let expected = format!("penalty {}", all[1]["penalties"][sentence]);
+        let expected = format!("[λ {}", all[1]["penalties"][sentence]);
         assert!(
             stdout.contains(&expected),
             "{sentence}: {expected} in {stdout}"

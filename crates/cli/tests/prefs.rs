@@ -140,9 +140,10 @@ fn explain_reports_the_penalties_of_a_written_schedule() {
         json.to_str().unwrap(),
         "--prefer",
         sentence,
+        "--details",
     ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
-    let expected = format!("penalty {}", doc["penalties"][sentence]);
+    let expected = format!("[λ {}", doc["penalties"][sentence]);
     assert!(
         text(&out.stdout).contains(&expected),
         "{} vs {expected}",
@@ -334,12 +335,13 @@ for i in set {
         prefs.to_str().unwrap(),
         "--script",
         script.to_str().unwrap(),
+        "--details",
     ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     let stdout = text(&out.stdout);
     let penalties: Vec<&str> = stdout
         .lines()
-        .filter_map(|l| l.rsplit_once("penalty ").map(|(_, v)| v))
+        .filter_map(|l| l.split_once("[λ ").and_then(|(_, v)| v.split(';').next()))
         .collect();
     assert_eq!(penalties.len(), 3, "{stdout}");
     assert!(penalties.iter().all(|v| *v == penalties[0]), "{stdout}");

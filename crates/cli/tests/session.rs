@@ -76,6 +76,9 @@ Do the check tasks together
 n
 list
 run
+why 1
+details
+schedules
 show 2
 show 9
 pick 1
@@ -99,7 +102,11 @@ quit
         "Not added.",
         "[1] tasks with colour = a (3 tasks): finish as early as possible, weight 3  (from \"Finish colour a as early as possible\")",
         "Round 1: ",
-        "λ1 = [1] tasks with colour = a",
+        "P1 = [1] tasks with colour = a",
+        "100 % = ",
+        "Re-solving without each preference",
+        "without “Finish colour a as early as possible”: ",
+        "The solver's arithmetic is shown",
         "cost = makespan + ",
         "Schedule 2 of round 1",
         "error: round 1 shows schedules 1 to 3",

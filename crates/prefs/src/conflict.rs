@@ -16,7 +16,7 @@ use prefsched_cp::{Backend, LinearExpr, SolveParams, Status};
 use prefsched_model::Problem;
 use prefsched_plan::{makespan_bound, probe_params, Bound, PlanError, ScheduleModel};
 
-use crate::{Preference, Preferences};
+use crate::{Preference, Preferences, Template};
 
 /// Whether the hard preferences can hold together within the bound.
 #[derive(Clone, Debug, PartialEq)]
@@ -215,7 +215,8 @@ fn solve_with(
 }
 
 /// The least makespan with `members` enforced and no bound (`None` and whether that is
-/// because none exists, proven).
+/// because none exists, proven within a horizon of the sum of durations after the latest time
+/// a template names; a script's hard constraints can need more, then "no α" may be wrong).
 fn needed_makespan(
     problem: &Problem,
     backend: &dyn Backend,
@@ -223,7 +224,20 @@ fn needed_makespan(
     members: &[usize],
     params: &SolveParams,
 ) -> Result<(Option<i64>, bool), PlanError> {
-    let mut sm = ScheduleModel::new(problem, None);
+    // A horizon no schedule meeting them needs to exceed: every task after the latest time a
+    // template names (ScheduleModel's own greedy horizon would rule out late releases).
+    let latest = members
+        .iter()
+        .map(|&k| match &compiled.items[k].preference.template {
+            Template::Release { time, .. } | Template::Deadline { time, .. } => *time,
+            Template::Avoid { to, .. } => *to,
+            _ => 0,
+        })
+        .max()
+        .unwrap_or(0)
+        .max(0);
+    let horizon = problem.horizon().saturating_add(latest);
+    let mut sm = ScheduleModel::new(problem, Some(horizon));
     for &k in members {
         let c = &compiled.items[k];
         for h in &c.hard {

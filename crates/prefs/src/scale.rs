@@ -81,6 +81,9 @@ pub enum ScaleSource {
     Probe,
     /// No probe plan: estimated (module docs).
     Estimated,
+    /// Measured over a set of plans without a solver (`prefsched select`): the best value
+    /// among them, the baseline on the shortest of them ([`over_plans`]).
+    Plans,
 }
 
 impl ScaleSource {
@@ -90,6 +93,7 @@ impl ScaleSource {
             ScaleSource::Proven => "proven",
             ScaleSource::Probe => "probe",
             ScaleSource::Estimated => "estimated",
+            ScaleSource::Plans => "plans",
         }
     }
 
@@ -99,6 +103,7 @@ impl ScaleSource {
             "proven" => Some(ScaleSource::Proven),
             "probe" => Some(ScaleSource::Probe),
             "estimated" => Some(ScaleSource::Estimated),
+            "plans" => Some(ScaleSource::Plans),
             _ => None,
         }
     }
@@ -220,6 +225,33 @@ pub(crate) fn measure(
         }));
     }
     Ok((out, plans))
+}
+
+/// Scales measured over `plans` alone, where no solver runs (`prefsched select`): for each
+/// soft preference of `compiled`, the best value among the plans and the value on
+/// `plans[baseline]` (the shortest plan, standing in for the preference-free one).
+pub fn over_plans(
+    compiled: &crate::Preferences,
+    plans: &[Vec<i64>],
+    baseline: usize,
+) -> Vec<Option<Scale>> {
+    let values: Vec<Vec<i64>> = plans.iter().map(|s| compiled.values(s)).collect();
+    compiled
+        .items
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            if c.preference.enforced() {
+                return None;
+            }
+            let best = values.iter().map(|v| v[k]).min()?;
+            Some(Scale {
+                best,
+                baseline: values.get(baseline)?[k],
+                source: ScaleSource::Plans,
+            })
+        })
+        .collect()
 }
 
 /// The estimated best of a preference whose probe found no plan (module docs).

@@ -89,9 +89,15 @@ fn a_session_survives_a_reopen_and_continues() {
     assert_eq!(r.preferences[0].preference.weight, 3);
     // the shown plans carry the preference's penalty: λ of "a early" is the end of a3
     let end_a3 = |plan: usize| r.plans[plan][2] + 2;
+    // one soft preference alone: its coefficient is the resolution times its weight
+    let c = r.compiled(s.problem()).unwrap().coefficients[0];
+    assert_eq!(c, prefsched_prefs::RESOLUTION * 3);
     for sh in &r.shown {
         assert_eq!(sh.penalties, vec![end_a3(sh.plan)]);
-        assert_eq!(sh.cost, sh.makespan + r.scale * 3 * end_a3(sh.plan));
+        assert_eq!(sh.cost, sh.makespan + r.scale * c * end_a3(sh.plan));
+        let sat = sh.satisfaction[0].expect("a soft preference has a satisfaction");
+        let scale = r.scales[0].unwrap();
+        assert!((sat - scale.satisfaction(end_a3(sh.plan))).abs() < 1e-12);
     }
     let rep = r.representative().unwrap();
     let plan = r.shown[rep].plan;
@@ -566,4 +572,82 @@ fn the_bundled_case_study_s_sentences_state_its_latent_preferences() {
         );
         assert_eq!(tasks(got), tasks(&want.template), "{sentence}");
     }
+}
+
+/// Say `text` and confirm it as understood.
+fn state(s: &mut prefsched_session::Session, text: &str) {
+    let p = s.say(text, &OfflineTranslator, "offline").unwrap();
+    s.confirm(p.utterance, None, None).unwrap();
+}
+
+/// The costs, under round `r`'s objective, of the plans `plans`.
+fn costs_under(problem: &Problem, r: &prefsched_session::Round, plans: &[Vec<i64>]) -> Vec<i64> {
+    let compiled = r.compiled(problem).unwrap();
+    prefsched_session::plan_costs(problem, plans, r.settings.a, &compiled, r.bound)
+        .iter()
+        .map(|c| c.cost)
+        .collect()
+}
+
+#[test]
+fn speaking_never_makes_the_shown_plans_worse() {
+    let problem = case_study();
+    let store = Store::in_memory().unwrap();
+    let settings = Settings {
+        k: 3,
+        round_limit: Limit::Deterministic(0.2),
+        seed_limit: Limit::Deterministic(2.0),
+        shown: 6,
+        ..Settings::default()
+    };
+    let mut s = store.create(&problem, settings, "never worse").unwrap();
+    let b = backend(BackendChoice::CpSat);
+    s.run_round(b.as_ref(), None, &mut quiet()).unwrap();
+    state(&mut s, "Finish the red assembly as early as possible");
+    let r1 = s.run_round(b.as_ref(), None, &mut quiet()).unwrap().clone();
+    // The person picks a plan that is not the representative.
+    let rep1 = r1.representative().unwrap();
+    let pick = (0..r1.shown.len()).rev().find(|&k| k != rep1).unwrap();
+    let picked = r1.plans[r1.shown[pick].plan].clone();
+    s.pick(1, r1.shown[pick].plan).unwrap();
+    state(&mut s, "Let me do all my inspections in one go");
+    let r2 = s.run_round(b.as_ref(), None, &mut quiet()).unwrap().clone();
+    // Their pick is shown again, marked as kept.
+    let kept = r2.kept().expect("the pick is carried and shown");
+    assert_eq!(r2.plans[r2.shown[kept].plan], picked);
+    assert_eq!(r2.carry.pick.as_ref(), Some(&picked));
+    // Under the new objective the best shown plan is at least as good as every plan shown
+    // before.
+    let before: Vec<Vec<i64>> = r1.shown.iter().map(|x| r1.plans[x.plan].clone()).collect();
+    let now: Vec<Vec<i64>> = r2.shown.iter().map(|x| r2.plans[x.plan].clone()).collect();
+    let best_before = *costs_under(&problem, &r2, &before).iter().min().unwrap();
+    let best_now = *costs_under(&problem, &r2, &now).iter().min().unwrap();
+    assert!(best_now <= best_before, "{best_now} > {best_before}");
+    // The probes of round 1 are reused: red's scale is the same.
+    assert_eq!(r2.scales[0], r1.scales[0]);
+    // Without a pick the representative is carried.
+    state(&mut s, "Leave the low-stock parts for as late as possible");
+    let r3 = s.run_round(b.as_ref(), None, &mut quiet()).unwrap().clone();
+    let rep2 = &r2.plans[r2.shown[r2.representative().unwrap()].plan];
+    assert_eq!(r3.carry.pick.as_ref(), Some(rep2));
+    let k3 = r3.kept().expect("the representative is carried and shown");
+    assert_eq!(&r3.plans[r3.shown[k3].plan], rep2);
+    let before: Vec<Vec<i64>> = r2.shown.iter().map(|x| r2.plans[x.plan].clone()).collect();
+    let now: Vec<Vec<i64>> = r3.shown.iter().map(|x| r3.plans[x.plan].clone()).collect();
+    assert!(
+        costs_under(&problem, &r3, &now).iter().min()
+            <= costs_under(&problem, &r3, &before).iter().min()
+    );
+    // And the shown plans are told apart in words.
+    let words: std::collections::HashSet<&str> =
+        r3.shown.iter().map(|x| x.description.as_str()).collect();
+    assert_eq!(
+        words.len(),
+        r3.shown.len(),
+        "{:?}",
+        r3.shown.iter().map(|x| &x.description).collect::<Vec<_>>()
+    );
+    // A replay (carry stored in the round) gives the same plans.
+    let report = replay(&store, s.id(), b.as_ref(), &mut |_, _| {}).unwrap();
+    assert!(report.identical(), "{:?}", report.rounds);
 }

@@ -95,7 +95,19 @@ fn a_session_runs_rounds_with_a_confirmed_preference_and_ends_with_a_pick() {
     let breakdowns = count(&round1.body, r#"<table class="breakdown">"#);
     assert_eq!(breakdowns, 5);
     assert_eq!(
-        count(&round1.body, "<td>P1 · tasks with assembly = red (11 tasks): finish as early as possible, weight 2</td>"),
+        count(&round1.body, "<td>P1 · tasks with assembly = red (11 tasks): finish as early as possible, weight 2 (best "),
+        breakdowns
+    );
+    // Each card leads with the preference's satisfaction; the arithmetic sits behind details.
+    assert_eq!(
+        count(&round1.body, r#"<div class="sat-row" data-pref="0">"#),
+        breakdowns
+    );
+    assert_eq!(
+        count(
+            &round1.body,
+            r#"<details class="arithmetic"><summary>details</summary>"#
+        ),
         breakdowns
     );
     let round0 = srv.get(&format!("/sessions/{id}?round=0"));
