@@ -289,6 +289,22 @@ fn unsupported_feature_value() {
 }
 
 #[test]
+fn vocabulary_naming_no_feature_or_value() {
+    assert_rejected(
+        &with(|v| v["vocabulary"] = serde_json::json!({"colour": ["hue"]})),
+        &["vocabulary.colour", "unknown feature \"colour\""],
+    );
+    assert_rejected(
+        &with(|v| v["vocabulary"] = serde_json::json!({"assembly=purple": ["violet"]})),
+        &["vocabulary[\"assembly=purple\"]", "no value \"purple\""],
+    );
+    assert_rejected(
+        &with(|v| v["vocabulary"] = serde_json::json!({"assembly=red": [" "]})),
+        &["vocabulary[\"assembly=red\"][0]", "must not be empty"],
+    );
+}
+
+#[test]
 fn all_problems_are_reported_at_once() {
     let content = with(|v| {
         v["tasks"][0]["duration"] = (-1).into();

@@ -320,6 +320,7 @@ mod tests {
             htn: None,
             precedence_count_full: precedences.len(),
             precedences,
+            vocabulary: Default::default(),
         }
     }
 

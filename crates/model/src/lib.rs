@@ -13,6 +13,7 @@ pub mod io;
 pub mod metrics;
 mod problem;
 mod schedule;
+mod vocabulary;
 
 pub use check::{check, Violation};
 pub use graph::{lower_bound, topological_order, LowerBound};
@@ -23,3 +24,4 @@ pub use io::{
 };
 pub use problem::{Agent, AgentKind, FeatureValue, HtnNode, Problem, Task};
 pub use schedule::{Schedule, ScheduledTask};
+pub use vocabulary::{Vocabulary, VocabularyEntry, VocabularyTarget};

@@ -3,6 +3,8 @@
 use std::collections::BTreeMap;
 use std::fmt;
 
+use crate::vocabulary::Vocabulary;
+
 /// The value of one task feature.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum FeatureValue {
@@ -160,6 +162,9 @@ pub struct Problem {
     /// sequential HTN node and each pair of consecutive children k, k+1, leaves(k) × leaves(k+1).
     /// This is not the size of the transitive closure.
     pub precedence_count_full: usize,
+    /// The cell's own words for features and values (the instance's optional `vocabulary`
+    /// section; empty without one).
+    pub vocabulary: Vocabulary,
 }
 
 impl Problem {
@@ -235,6 +240,7 @@ mod tests {
             htn: None,
             precedences: vec![],
             precedence_count_full: 0,
+            vocabulary: Vocabulary::default(),
         }
     }
 

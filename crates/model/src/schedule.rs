@@ -104,6 +104,7 @@ mod tests {
             htn: None,
             precedences: vec![(0, 1)],
             precedence_count_full: 1,
+            vocabulary: Default::default(),
         }
     }
 

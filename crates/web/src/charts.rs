@@ -223,6 +223,7 @@ mod tests {
             htn: None,
             precedences: vec![],
             precedence_count_full: 0,
+            vocabulary: Default::default(),
         };
         assert_eq!(Axis::Makespan.value(&p, &[], &[]), None);
         let p = problem();

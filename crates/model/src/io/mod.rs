@@ -261,6 +261,15 @@ pub fn problem_to_json(problem: &Problem) -> Value {
     if let Some(htn) = &problem.htn {
         root["htn"] = htn_to_json(problem, htn);
     }
+    if !problem.vocabulary.is_empty() {
+        let vocabulary: Map<String, Value> = problem
+            .vocabulary
+            .entries
+            .iter()
+            .map(|e| (e.target.to_string(), json!(e.phrases)))
+            .collect();
+        root["vocabulary"] = Value::Object(vocabulary);
+    }
     root
 }
 

@@ -10,6 +10,8 @@ use crate::graph::transitive_reduction;
 use crate::htn::{htn_pair_count, htn_spanning_pairs, HtnPairIndex};
 use crate::problem::{Agent, AgentKind, FeatureValue, HtnNode, Problem, Task};
 
+mod vocabulary;
+
 /// The largest accepted task duration, so that sums over millions of tasks fit in an `i64`.
 pub const MAX_DURATION: i64 = 1_000_000_000_000;
 
@@ -155,6 +157,10 @@ impl Validator {
         let htn = root
             .get("htn")
             .map(|v| self.htn_node(v, "htn", &ids, &mut HashMap::new()));
+        let vocabulary = root
+            .get("vocabulary")
+            .map(|v| self.vocabulary(v, &tasks))
+            .unwrap_or_default();
 
         let mut edges = explicit.clone();
         if let Some(htn) = &htn {
@@ -200,6 +206,7 @@ impl Validator {
             htn,
             precedences,
             precedence_count_full,
+            vocabulary,
         })
     }
 
