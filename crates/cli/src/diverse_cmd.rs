@@ -58,10 +58,11 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
     if args.a < 0 || args.b < 0 {
         return Err(bad("--a and --b must not be negative"));
     }
-    let preferences = crate::prefs_cmd::gather(&p, &args.prefs)?;
-    for line in crate::prefs_cmd::echo_lines(&p, &preferences) {
-        eprintln!("I understood: {line}");
+    let gathered = crate::prefs_cmd::gather(&p, &args.prefs)?;
+    for line in gathered.understood(&p) {
+        eprintln!("{line}");
     }
+    let preferences = gathered.preferences;
     let (backend, note) = backend_for(args.solver.backend)?;
     if let Some(note) = note {
         eprintln!("{note}");

@@ -286,10 +286,11 @@ fn solve(
     let p = load(instance)?;
     let feature = color_feature(&p, color_by)?;
     check_alpha(alpha)?;
-    let preferences = prefs_cmd::gather(&p, prefs)?;
-    for line in prefs_cmd::echo_lines(&p, &preferences) {
-        eprintln!("I understood: {line}");
+    let gathered = prefs_cmd::gather(&p, prefs)?;
+    for line in gathered.understood(&p) {
+        eprintln!("{line}");
     }
+    let preferences = gathered.preferences;
     let (backend, note) = backend_for(solver.backend)?;
     if let Some(note) = note {
         eprintln!("{note}");
@@ -475,7 +476,7 @@ fn explain(
             schedule_path.display()
         ))
     })?;
-    let preferences = prefs_cmd::gather(&p, prefs)?;
+    let preferences = prefs_cmd::gather(&p, prefs)?.preferences;
     let (bound, source) = match (bound, written_bound) {
         (Some(b), _) => (b, "--bound".to_string()),
         (None, Some(b)) => (b, format!("the bound in {}", schedule_path.display())),

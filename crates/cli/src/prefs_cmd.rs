@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use anyhow::Result;
 use prefsched_model::Problem;
 use prefsched_prefs::{
-    echo, preference_from_meaning, LlmConfig, LlmTranslator, OfflineTranslator, Preference,
-    Template, Translator,
+    echo, ignored_note, preference_from_meaning, LlmConfig, LlmTranslator, OfflineTranslator,
+    Preference, Template, Translator,
 };
 
 use crate::{bad, output};
@@ -58,8 +58,31 @@ pub(crate) struct PrefArgs {
     pub(crate) translator: TranslatorChoice,
 }
 
+/// The preferences given, with what the translation of each one's sentence skipped.
+pub(crate) struct Gathered {
+    /// Every preference, in order: the file's, the scripts', then the sentences'.
+    pub(crate) preferences: Vec<Preference>,
+    /// Per preference, the [`ignored_note`] of its sentence: `None` for the file's and the
+    /// scripts' preferences and for sentences read without skipping most of their words.
+    notes: Vec<Option<String>>,
+}
+
+impl Gathered {
+    /// "I understood: …" lines for the terminal, each with its sentence's ignored words.
+    pub(crate) fn understood(&self, problem: &Problem) -> Vec<String> {
+        echo_lines(problem, &self.preferences)
+            .into_iter()
+            .zip(&self.notes)
+            .map(|(line, note)| match note {
+                Some(n) => format!("I understood: {line} {n}"),
+                None => format!("I understood: {line}"),
+            })
+            .collect()
+    }
+}
+
 /// Every preference given, in order: the file's, the scripts', then the sentences'.
-pub(crate) fn gather(problem: &Problem, args: &PrefArgs) -> Result<Vec<Preference>> {
+pub(crate) fn gather(problem: &Problem, args: &PrefArgs) -> Result<Gathered> {
     let mut out = Vec::new();
     if let Some(path) = &args.prefs {
         let doc = read_json(path)?;
@@ -80,8 +103,12 @@ pub(crate) fn gather(problem: &Problem, args: &PrefArgs) -> Result<Vec<Preferenc
     for path in &args.script {
         out.push(script_preference(problem, path)?);
     }
+    let mut notes = vec![None; out.len()];
     if args.prefer.is_empty() {
-        return Ok(out);
+        return Ok(Gathered {
+            preferences: out,
+            notes,
+        });
     }
     let (translator, llm) = args.translator.build()?;
     let asking = llm.map(|c| format!("asking {} at {}", c.model, c.base_url));
@@ -92,9 +119,14 @@ pub(crate) fn gather(problem: &Problem, args: &PrefArgs) -> Result<Vec<Preferenc
             spinner.finish_and_clear();
         }
         let t = t.map_err(|e| bad(format!("--prefer {s:?}: {e}")))?;
+        let note = ignored_note(&t.ignored);
+        notes.extend(t.preferences.iter().map(|_| note.clone()));
         out.extend(t.preferences);
     }
-    Ok(out)
+    Ok(Gathered {
+        preferences: out,
+        notes,
+    })
 }
 
 /// A `--script` file as a preference (its origin the path); a script that fails is bad input.
@@ -117,7 +149,8 @@ fn script_preference(problem: &Problem, path: &Path) -> Result<Preference> {
     Ok(p)
 }
 
-/// "I understood: …" lines for the terminal.
+/// The plain-words echo of each preference (the text of the "I understood" lines and of the
+/// penalty lines).
 pub(crate) fn echo_lines(problem: &Problem, prefs: &[Preference]) -> Vec<String> {
     prefs
         .iter()

@@ -73,10 +73,11 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
     let bound = set
         .bound
         .unwrap_or_else(|| plans.iter().map(|s| makespan(&p, s)).max().unwrap_or(0));
-    let prefs = prefs_cmd::gather(&p, &args.prefs)?;
-    for line in prefs_cmd::echo_lines(&p, &prefs) {
-        eprintln!("I understood: {line}");
+    let gathered = prefs_cmd::gather(&p, &args.prefs)?;
+    for line in gathered.understood(&p) {
+        eprintln!("{line}");
     }
+    let prefs = gathered.preferences;
     let terms = Preferences::compile(&p, &prefs, bound).map_err(|e| bad(e.to_string()))?;
     let costs = prefsched_session::plan_costs(&p, &plans, args.a, &terms, bound);
     let mut cfg = SelectConfig::new(args.features.clone());

@@ -385,3 +385,40 @@ fn text_with_no_preference_is_bad_input_and_writes_nothing() {
         assert!(!json.exists(), "{text:?}: nothing written");
     }
 }
+
+#[test]
+fn the_understood_line_names_the_ignored_words() {
+    let dir = tempfile::tempdir().unwrap();
+    let instance = dir.path().join("cell.json");
+    // The case study with the cell's word for low-stock parts.
+    let mut doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(case_study()).unwrap()).unwrap();
+    doc["vocabulary"] = serde_json::json!({"low_stock": ["scarce parts"]});
+    std::fs::write(&instance, doc.to_string()).unwrap();
+    let out = run(&[
+        "solve",
+        instance.to_str().unwrap(),
+        "--backend",
+        "pumpkin",
+        "--time-limit",
+        "1",
+        "--prefer",
+        "Banana purple yesterday: finish assembly red as soon as possible",
+        "--prefer",
+        "Leave the scarce parts for later.",
+    ]);
+    let err = text(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains(
+            "I understood: tasks with assembly = red (11 tasks): finish as early as possible, \
+             weight 1 (ignored: \"Banana\", \"purple\", \"yesterday\")"
+        ),
+        "{err}"
+    );
+    assert!(
+        err.contains("I understood: tasks with low_stock = true"),
+        "{err}"
+    );
+    assert_eq!(err.matches("ignored").count(), 1, "{err}");
+}

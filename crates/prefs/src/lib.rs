@@ -28,8 +28,9 @@ pub use expr::Expr;
 #[cfg(feature = "llm")]
 pub use nl::llm::{LlmConfig, LlmError, LlmTranslator};
 pub use nl::{
-    canonical_selector, echo, meaning_of, preference_from_meaning, selector_from_json,
-    selector_to_json, OfflineTranslator, TranslateError, Translation, Translator,
+    canonical_selector, echo, ignored_note, meaning_of, preference_from_meaning,
+    selector_from_json, selector_to_json, OfflineTranslator, TranslateError, Translation,
+    Translator,
 };
 pub use script::{ScriptError, ScriptErrorKind, ScriptLimits};
 pub use template::{Selector, Template};

@@ -3,7 +3,7 @@
 use prefsched_prefs::meaning_of;
 use serde_json::{json, Map, Value};
 
-use crate::{Round, Session};
+use crate::{Round, Session, Stated};
 
 /// `{"makespan", "tasks": [{"id", "agent", "start", "end"}], "penalties": {origin: λ},
 /// "preferences": [{origin, echo, penalty, weight, hard}]}` of a plan of a round (docs/formats.md
@@ -74,10 +74,7 @@ impl Session {
                     "index": u.index, "text": u.text, "translator": u.translator,
                     "before_round": u.before_round, "verdict": u.verdict.as_str(),
                     "error": u.error, "said_at": u.said_at, "answered_at": u.answered_at,
-                    "translation": u.items.iter().map(|it| json!({
-                        "meaning": it.meaning, "echo": it.echo, "tasks": it.tasks,
-                        "size": it.size, "hard_constraints": it.hard_constraints,
-                    })).collect::<Vec<_>>(),
+                    "translation": u.items.iter().map(Stated::to_json).collect::<Vec<_>>(),
                 })
             })
             .collect();

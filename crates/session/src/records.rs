@@ -2,7 +2,7 @@
 //! history. Plain data; `session` changes them, `load` reads them from the store's rows.
 
 use prefsched_model::Problem;
-use prefsched_prefs::{preference_from_meaning, Preference};
+use prefsched_prefs::{ignored_note, preference_from_meaning, Preference};
 use serde_json::{json, Value};
 
 use crate::store::UtteranceRow;
@@ -57,24 +57,38 @@ pub struct Stated {
     pub size: usize,
     /// Hard constraints it adds (scripts).
     pub hard_constraints: usize,
+    /// The words its sentence's translation skipped, when they were most of the sentence
+    /// ([`prefsched_prefs::Translation::ignored`]); empty otherwise and for preferences not
+    /// read from a sentence.
+    pub ignored: Vec<String>,
 }
 
 impl Stated {
     pub(crate) fn to_json(&self) -> Value {
-        json!({
+        let mut v = json!({
             "meaning": self.meaning, "echo": self.echo, "tasks": self.tasks, "size": self.size,
             "hard_constraints": self.hard_constraints,
-        })
+        });
+        if !self.ignored.is_empty() {
+            v["ignored"] = json!(self.ignored);
+        }
+        v
     }
 
-    /// "I understood: …, affects N tasks".
+    /// "I understood: …, affects N tasks", followed by the ignored words when there are any
+    /// (`… (ignored: "banana", "purple")`).
     pub fn summary(&self) -> String {
-        format!(
+        let mut line = format!(
             "I understood: {}, affects {} task{}",
             self.echo,
             self.tasks,
             if self.tasks == 1 { "" } else { "s" }
-        )
+        );
+        if let Some(note) = ignored_note(&self.ignored) {
+            line.push(' ');
+            line.push_str(&note);
+        }
+        line
     }
 }
 
@@ -128,6 +142,11 @@ impl Utterance {
                     tasks: n("tasks"),
                     size: n("size"),
                     hard_constraints: n("hard_constraints"),
+                    ignored: match it.get("ignored") {
+                        None => Vec::new(),
+                        Some(v) => serde_json::from_value(v.clone())
+                            .map_err(|e| format!("ignored: {e}"))?,
+                    },
                     meaning,
                 })
             })

@@ -200,6 +200,7 @@ impl Session {
             tasks: tasks.len(),
             size,
             hard_constraints: hard.len(),
+            ignored: Vec::new(),
         })
     }
 
@@ -232,7 +233,11 @@ impl Session {
                 }
                 t.preferences
                     .into_iter()
-                    .map(|p| self.stated(p, text))
+                    .map(|p| {
+                        let mut stated = self.stated(p, text)?;
+                        stated.ignored.clone_from(&t.ignored);
+                        Ok(stated)
+                    })
                     .collect::<Result<Vec<_>, _>>()
             });
         let (verdict, items, error) = match outcome {
@@ -365,9 +370,11 @@ impl Session {
                 let mut p = it.preference.clone();
                 p.weight = weight.unwrap_or(p.weight);
                 p.hard = hard.unwrap_or(p.hard);
-                self.stated(p, &it.preference.origin)
+                let mut stated = self.stated(p, &it.preference.origin)?;
+                stated.ignored.clone_from(&it.ignored);
+                Ok(stated)
             })
-            .collect::<Result<_, _>>()?;
+            .collect::<Result<_, SessionError>>()?;
         let before = self.rounds.len();
         let entries = self.commit(
             |tx| {

@@ -567,3 +567,36 @@ fn the_bundled_case_study_s_sentences_state_its_latent_preferences() {
         assert_eq!(tasks(got), tasks(&want.template), "{sentence}");
     }
 }
+
+#[test]
+fn ignored_words_are_shown_and_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s.db");
+    let store = Store::open(&path).unwrap();
+    let mut s = store.create(&tiny(), settings(), "words").unwrap();
+    let p = s
+        .say(
+            "Zorp blarg wibble: do the check tasks together",
+            &OfflineTranslator,
+            "offline",
+        )
+        .unwrap();
+    assert_eq!(p.items[0].ignored, ["Zorp", "blarg", "wibble"]);
+    assert!(
+        p.summary()
+            .ends_with(", affects 2 tasks (ignored: \"Zorp\", \"blarg\", \"wibble\")"),
+        "{}",
+        p.summary()
+    );
+    let id = s.id();
+    drop(s);
+    let mut s = store.load(id).unwrap();
+    assert_eq!(s.pending().unwrap(), p, "kept across a reload");
+    s.reject(p.utterance).unwrap();
+    // A clean sentence has none.
+    let q = s
+        .say("Do the check tasks together", &OfflineTranslator, "offline")
+        .unwrap();
+    assert!(q.items[0].ignored.is_empty());
+    assert!(!q.summary().contains("ignored"), "{}", q.summary());
+}

@@ -9,7 +9,11 @@
 //! feature name ("red", "red assembly", "assembly red"), every boolean feature by name
 //! ("inspection tasks") and negated ("non-inspection", "without low stock"), every agent id
 //! ("robot2", "robot 2", "robot two"), the words for the agent kinds ("the robot" when there is
-//! one robot; "the person", "the operator", "my" for the single human agent).
+//! one robot; "the person", "the operator", "my" for the single human agent), and the cell's
+//! own words from the instance's `vocabulary` section (`Problem::vocabulary`): a feature's
+//! phrases count as more names of it ("scarce parts" for low_stock, negated as "without
+//! scarce parts"), a value's phrases as more words for that value ("crimson unit" for
+//! assembly = red, also with the feature's names), multi-word phrases included.
 //!
 //! A phrase of the problem table wins a tie with the fixed table, so an instance whose values
 //! happen to be common words still has them understood as values. A phrase with several
@@ -21,7 +25,7 @@ use std::fmt;
 use prefsched_model::{AgentKind, FeatureValue, Problem};
 
 use super::cues::CUES;
-use super::token::{number_words, parse_number, stem, Token};
+use super::token::{number_words, parse_number, stem, tokenise, Token};
 use crate::Selector;
 
 /// The kinds of preference (the templates).
@@ -314,6 +318,32 @@ const FUNCTION_WORDS: &[&str] = &[
     "any", "for", "with",
 ];
 
+/// Whether a phrase is too common to stand alone as a value (one letter, a function word, a
+/// number): it then matches only as a capital letter inside the sentence.
+fn is_weak(phrase: &str) -> bool {
+    phrase.chars().count() == 1
+        || FUNCTION_WORDS.contains(&phrase)
+        || phrase.chars().all(|c| c.is_ascii_digit() || c == ' ')
+}
+
+/// The phrases of the instance's `vocabulary` as the lexicon compares them: the words the
+/// tokeniser makes of each ("Short-supply" → "short supply"), blank-separated.
+fn vocabulary_phrases(phrases: &[String]) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for p in phrases {
+        let words: Vec<String> = tokenise(p)
+            .into_iter()
+            .filter(|t| !t.punct)
+            .map(|t| t.norm)
+            .collect();
+        let text = words.join(" ");
+        if !text.is_empty() && !out.contains(&text) {
+            out.push(text);
+        }
+    }
+    out
+}
+
 /// The words of a name: split at `_`, `-`, blanks and letter/digit boundaries
 /// ("low_stock" → ["low", "stock"], "robot1" → ["robot", "1"]).
 fn name_words(name: &str) -> Vec<String> {
@@ -404,8 +434,12 @@ impl Lexicon {
 
         // (phrase, meaning, capital) before merging phrases with several meanings.
         let mut raw: Vec<(String, Tag, bool)> = Vec::new();
+        let vocabulary = &problem.vocabulary;
         for f in &features {
-            let names = name_variants(&f.name);
+            // The cell's own names for the feature count like its name ("scarce parts" for
+            // low_stock: "without scarce parts" is then low_stock = false).
+            let mut names = name_variants(&f.name);
+            names.extend(vocabulary_phrases(vocabulary.feature_phrases(&f.name)));
             let feature = |v: FeatureValue| {
                 Tag::Task(Selector::Feature {
                     name: f.name.clone(),
@@ -439,11 +473,16 @@ impl Lexicon {
                 }
             }
             for v in &f.values {
-                let FeatureValue::Str(s) = v else { continue };
-                for vv in name_variants(s) {
-                    let weak = vv.chars().count() == 1
-                        || FUNCTION_WORDS.contains(&vv.as_str())
-                        || vv.chars().all(|c| c.is_ascii_digit() || c == ' ');
+                let own = vocabulary_phrases(vocabulary.value_phrases(&f.name, v));
+                let FeatureValue::Str(s) = v else {
+                    // A boolean or integer value has no words of its own but the cell's.
+                    for vv in own {
+                        raw.push((vv.clone(), feature(v.clone()), is_weak(&vv)));
+                    }
+                    continue;
+                };
+                for vv in name_variants(s).into_iter().chain(own) {
+                    let weak = is_weak(&vv);
                     let tag = feature(v.clone());
                     raw.push((vv.clone(), tag.clone(), weak));
                     for n in &names {
@@ -639,6 +678,7 @@ pub(crate) fn describe_tag(t: &Tag) -> String {
 
 #[cfg(test)]
 mod tests {
+    use super::super::cues::STOP_WORDS;
     use super::*;
 
     #[test]
@@ -659,5 +699,15 @@ mod tests {
             }
         }
         assert!(dups.is_empty(), "{dups:?}");
+    }
+
+    #[test]
+    fn stop_words_are_not_in_the_fixed_table() {
+        let clash: Vec<&str> = STOP_WORDS
+            .iter()
+            .copied()
+            .filter(|w| CUES.iter().any(|(c, _)| phrase(c) == phrase(w)))
+            .collect();
+        assert!(clash.is_empty(), "{clash:?}");
     }
 }

@@ -23,7 +23,11 @@
 //!      are several, part of the name in "robot arm 1"), and for the one human agent "my",
 //!      "the person", "the operator", "the worker"; "I", "me", "we" are the speaker, who is the human agent only when the
 //!      clause names no other tasks ("I'd like the inspection tasks together" is about the
-//!      inspection tasks; "I am not available …" about the human's);
+//!      inspection tasks; "I am not available …" about the human's); and the cell's own
+//!      words from the instance's `vocabulary` section, multi-word phrases included
+//!      (`"low_stock": ["scarce parts"]` makes "leave the scarce parts for later" read as
+//!      "leave the low-stock parts for later", `"assembly=red": ["crimson unit"]` names the
+//!      red tasks);
 //!    - fixed cue words: early ("as soon as possible", "asap", "early", "quickly",
 //!      "prioritise", "first", "before anything else"), late ("as late as possible", "delay",
 //!      "postpone", "defer", "later", "for later", "at the end", "last"), group ("together",
@@ -62,6 +66,17 @@
 //! number that no rule uses; hours and clock times; an ambiguous word; an unknown word inside
 //! a task description ("the final inspection tasks", which would otherwise silently widen the
 //! set to all inspection tasks). Other unknown words are ignored, but listed in every error.
+//!
+//! **Ignored words:** a sentence that is read only by skipping most of what it says is
+//! suspect, so its [`Translation::ignored`] lists the skipped words and every echo ends with
+//! them (`… finish as early as possible, weight 1 (ignored: "banana", "purple",
+//! "yesterday")`). The rule counts the sentence's content: each recognised unit (a phrase
+//! the lexicon matched that means something here — a task set, a kind cue, a time, a
+//! strength or must-word; "as soon as possible" is one unit) and each unknown word, leaving
+//! out the small words (the table's noun-phrase words, fillers and conjunctions, and a short
+//! list of function words and chit-chat such as "about", "hello", "maybe"). When the unknown
+//! words are more than half of that content, they are reported; otherwise none are ("Finish
+//! red first, cheers": one unknown word beside two units, reports nothing).
 
 mod cues;
 mod grammar;
@@ -80,8 +95,13 @@ use crate::{PrefError, Preference, Selector, Template};
 pub struct Translation {
     /// The preferences, in the order the sentence says them (usually one).
     pub preferences: Vec<Preference>,
-    /// The [`echo`] of each preference, to show the person what was understood.
+    /// The [`echo`] of each preference, to show the person what was understood; when words
+    /// were ignored, each ends with their [`ignored_note`].
     pub echo: Vec<String>,
+    /// The words skipped to read the sentence, when they were most of it (the offline rule:
+    /// more unknown words than recognised units, see the [module documentation](self));
+    /// empty for a sentence read without skipping much. As written, each once.
+    pub ignored: Vec<String>,
 }
 
 /// Why a sentence did not become preferences.
@@ -142,18 +162,45 @@ pub struct OfflineTranslator;
 impl Translator for OfflineTranslator {
     fn translate(&self, problem: &Problem, sentence: &str) -> Result<Translation, TranslateError> {
         let lexicon = lexicon::Lexicon::new(problem);
-        let preferences = grammar::translate(&lexicon, sentence)?;
+        let grammar::Reading {
+            preferences,
+            ignored,
+        } = grammar::translate(&lexicon, sentence)?;
         if preferences.is_empty() {
             return Err(TranslateError::NoPreference {
                 sentence: sentence.to_string(),
             });
         }
+        let note = ignored_note(&ignored);
         let echo = preferences
             .iter()
-            .map(|p| echo(problem, p))
+            .map(|p| {
+                echo(problem, p).map(|e| match &note {
+                    Some(n) => format!("{e} {n}"),
+                    None => e,
+                })
+            })
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(Translation { preferences, echo })
+        Ok(Translation {
+            preferences,
+            echo,
+            ignored,
+        })
     }
+}
+
+/// What the echo adds for ignored words, e.g. `(ignored: "banana", "purple", "yesterday")`;
+/// `None` when there are none. Each word is made printable (no control characters, at most
+/// 40 characters).
+pub fn ignored_note(ignored: &[String]) -> Option<String> {
+    if ignored.is_empty() {
+        return None;
+    }
+    let words: Vec<String> = ignored
+        .iter()
+        .map(|w| format!("{:?}", printable(w, 40)))
+        .collect();
+    Some(format!("(ignored: {})", words.join(", ")))
 }
 
 /// Plain-words echo of one preference, e.g. "tasks with low_stock = true (4 tasks): start as

@@ -20,8 +20,9 @@
 //! kinds in one clause, a kind without tasks, tasks without a kind, two values of one feature
 //! or several sets joined by "and" are errors that say what was recognised.
 
+use super::cues::STOP_WORDS;
 use super::lexicon::{describe_selector, Cue, Item, Lexicon, Rel, Tag};
-use super::token::tokenise;
+use super::token::{stem, tokenise};
 use super::TranslateError;
 use crate::{Preference, Selector, Template};
 
@@ -33,13 +34,19 @@ use clauses::{clauses, Modality};
 use phrases::{attach_times, attach_values};
 use reader::Reader;
 
+/// What one sentence says.
+pub(crate) struct Reading {
+    /// Its preferences, in order.
+    pub(crate) preferences: Vec<Preference>,
+    /// The words skipped to read it, when they were most of it ([`ignored_words`]).
+    pub(crate) ignored: Vec<String>,
+}
+
 /// Translate one sentence (selectors are checked against the problem by the caller).
-pub(crate) fn translate(
-    lexicon: &Lexicon,
-    sentence: &str,
-) -> Result<Vec<Preference>, TranslateError> {
+pub(crate) fn translate(lexicon: &Lexicon, sentence: &str) -> Result<Reading, TranslateError> {
     let items = lexicon.lex(&tokenise(sentence));
     let items = attach_times(attach_values(items, lexicon));
+    let ignored = ignored_words(&items);
     let reader = Reader {
         sentence,
         lexicon,
@@ -71,7 +78,10 @@ pub(crate) fn translate(
             }
         }
     }
-    Ok(out)
+    Ok(Reading {
+        preferences: out,
+        ignored,
+    })
 }
 
 /// The nouns that name tasks, as stems.
@@ -116,4 +126,41 @@ fn unknown_words(items: &[Item]) -> Vec<String> {
         }
     }
     out
+}
+
+/// The words skipped to read a sentence, when they were most of it; else none.
+///
+/// The rule: the sentence's *content* is its recognised units — each phrase the lexicon
+/// matched that means something here (a task set, a kind, a time, a strength word…; "as soon
+/// as possible" is one unit) — and its unknown words, leaving out the small words of the
+/// fixed table (noun-phrase words, fillers, conjunctions) and of [`STOP_WORDS`] (function
+/// words and chit-chat such as "about", "hello", "maybe"). When the unknown words are more
+/// than half of that content, they are the ignored words, each once, as written; otherwise
+/// none are reported (a stray word next to a clear preference is no warning sign). A word
+/// said several times counts each time and is listed once.
+pub(super) fn ignored_words(items: &[Item]) -> Vec<String> {
+    let (mut understood, mut skipped) = (0usize, 0usize);
+    let mut unknown: Vec<String> = Vec::new();
+    for it in items {
+        match (&it.tag, it.cue()) {
+            (Tag::Punct | Tag::BadNumber, _) | (_, Some(Cue::Np | Cue::Filler | Cue::Conj)) => {}
+            (Tag::Unknown, _) => {
+                let word = it.text.to_lowercase();
+                if STOP_WORDS.contains(&word.as_str()) || STOP_WORDS.contains(&stem(&word).as_str())
+                {
+                    continue;
+                }
+                skipped += 1;
+                if !unknown.iter().any(|u| u.to_lowercase() == word) {
+                    unknown.push(it.text.clone());
+                }
+            }
+            _ => understood += 1,
+        }
+    }
+    if skipped > understood {
+        unknown
+    } else {
+        Vec::new()
+    }
 }

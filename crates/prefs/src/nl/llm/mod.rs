@@ -424,7 +424,12 @@ impl Translator for LlmTranslator {
             match read {
                 Ok(Answer::Preferences(read)) => {
                     let (preferences, echo) = read.into_iter().unzip();
-                    return Ok(Translation { preferences, echo });
+                    return Ok(Translation {
+                        preferences,
+                        echo,
+                        // The model reads the whole sentence; it reports no skipped words.
+                        ignored: Vec::new(),
+                    });
                 }
                 Ok(Answer::NotUnderstood(reason)) => {
                     return Err(TranslateError::NotUnderstood {

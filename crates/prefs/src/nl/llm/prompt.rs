@@ -106,6 +106,22 @@ pub fn system_prompt(problem: &Problem) -> String {
             shown.join(", ")
         ));
     }
+    if !problem.vocabulary.is_empty() {
+        // The instance's `vocabulary`: the words the cell uses, so the model maps them too.
+        let said: Vec<String> = problem
+            .vocabulary
+            .entries
+            .iter()
+            .map(|e| {
+                let phrases: Vec<String> = e.phrases.iter().map(|p| format!("{p:?}")).collect();
+                format!("{} mean {}", phrases.join(", "), e.target)
+            })
+            .collect();
+        out.push_str(&format!(
+            "- the people's own words (answer with the feature and value): {}\n",
+            said.join("; ")
+        ));
+    }
     let agents: Vec<String> = problem
         .agents
         .iter()
