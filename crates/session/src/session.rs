@@ -202,6 +202,7 @@ impl Session {
             tasks: tasks.len(),
             size,
             hard_constraints: hard.len(),
+            ignored: Vec::new(),
         })
     }
 
@@ -234,7 +235,11 @@ impl Session {
                 }
                 t.preferences
                     .into_iter()
-                    .map(|p| self.stated(p, text))
+                    .map(|p| {
+                        let mut stated = self.stated(p, text)?;
+                        stated.ignored.clone_from(&t.ignored);
+                        Ok(stated)
+                    })
                     .collect::<Result<Vec<_>, _>>()
             });
         let (verdict, items, error) = match outcome {
@@ -367,9 +372,11 @@ impl Session {
                 let mut p = it.preference.clone();
                 p.weight = weight.unwrap_or(p.weight);
                 p.hard = hard.unwrap_or(p.hard);
-                self.stated(p, &it.preference.origin)
+                let mut stated = self.stated(p, &it.preference.origin)?;
+                stated.ignored.clone_from(&it.ignored);
+                Ok(stated)
             })
-            .collect::<Result<_, _>>()?;
+            .collect::<Result<_, SessionError>>()?;
         let before = self.rounds.len();
         let entries = self.commit(
             |tx| {
