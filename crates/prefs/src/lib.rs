@@ -294,10 +294,9 @@ impl CompileTerms for Uncompiled<'_> {
             return Ok(raw);
         }
         let baseline_values = raw.values(ctx.baseline);
-        let (scales, plans) =
-            scale::measure(problem, self.prefs, &baseline_values, ctx, self.known)?;
-        let mut out = raw.with_scales(scales);
-        out.probe_plans = plans;
+        let m = scale::measure(problem, self.prefs, &baseline_values, ctx, self.known)?;
+        let mut out = raw.with_scales(m.scales);
+        out.probe_plans = m.plans;
         Ok(out)
     }
 }

@@ -189,7 +189,7 @@ pub(crate) fn measure(
     baseline_values: &[i64],
     ctx: &CompileContext<'_>,
     known: &[Probed],
-) -> Result<(Vec<Option<Scale>>, Vec<Vec<i64>>), PlanError> {
+) -> Result<Measured, PlanError> {
     let known: HashMap<(&str, i64), &Probed> = known
         .iter()
         .map(|k| ((k.key.as_str(), k.bound), k))
@@ -208,10 +208,10 @@ pub(crate) fn measure(
         } else if let Some(&r) = probed_now.get(&key) {
             r
         } else {
-            let (r, plan) = probe(problem, p, ctx)?;
-            probed_now.insert(key, r);
-            plans.extend(plan);
-            r
+            let r = probe(problem, p, ctx)?;
+            probed_now.insert(key, (r.best, r.source));
+            plans.extend(r.plan);
+            (r.best, r.source)
         };
         let (best, source) = match source {
             ScaleSource::Estimated => (estimate(p, baseline), ScaleSource::Estimated),
@@ -224,7 +224,22 @@ pub(crate) fn measure(
             source,
         }));
     }
-    Ok((out, plans))
+    Ok(Measured { scales: out, plans })
+}
+
+/// What [`measure`] found.
+pub(crate) struct Measured {
+    /// One scale per preference (`None`: enforced).
+    pub(crate) scales: Vec<Option<Scale>>,
+    /// The plans the probes found.
+    pub(crate) plans: Vec<Vec<i64>>,
+}
+
+/// A probe's result.
+struct ProbeResult {
+    best: i64,
+    source: ScaleSource,
+    plan: Option<Vec<i64>>,
 }
 
 /// Scales measured over `plans` alone, where no solver runs (`prefsched select`): for each
@@ -269,7 +284,7 @@ fn probe(
     problem: &Problem,
     p: &Preference,
     ctx: &CompileContext<'_>,
-) -> Result<((i64, ScaleSource), Option<Vec<i64>>), PlanError> {
+) -> Result<ProbeResult, PlanError> {
     let alone = [Preference {
         weight: 1,
         hard: false,
@@ -303,9 +318,17 @@ fn probe(
             } else {
                 ScaleSource::Probe
             };
-            ((v, source), Some(s))
+            ProbeResult {
+                best: v,
+                source,
+                plan: Some(s),
+            }
         }
-        (None, _) => ((0, ScaleSource::Estimated), None),
+        (None, _) => ProbeResult {
+            best: 0,
+            source: ScaleSource::Estimated,
+            plan: None,
+        },
     })
 }
 

@@ -586,6 +586,10 @@ fn ensure_shown(
 /// `settings.shown` plans; the carried pick and the lowest-cost plan are always shown. A stop request ends the current solve and the run,
 /// and the round keeps every plan found (`stopped`); stopped before the first plan, it is
 /// [`SessionError::StoppedBeforeAnyPlan`].
+#[allow(
+    clippy::too_many_arguments,
+    reason = "a round's inputs: the problem, its settings and preferences, its place, backend, stop, carry and listener"
+)]
 pub fn compute_round(
     problem: &Problem,
     settings: &Settings,
