@@ -70,6 +70,35 @@ fn parse_weighting(s: &str) -> Result<Weighting, String> {
     s.parse()
 }
 
+/// One preference on one plan: what the views below show of it.
+struct Row<'a> {
+    preference: &'a Preference,
+    /// λ on the plan.
+    value: i64,
+    scale: Option<prefsched_prefs::Scale>,
+    coefficient: i64,
+    echo: &'a str,
+}
+
+/// Each preference of `compiled` on `starts`, with its echo.
+fn rows<'a>(echoes: &'a [String], compiled: &'a Preferences, starts: &[i64]) -> Vec<Row<'a>> {
+    compiled
+        .items
+        .iter()
+        .zip(compiled.values(starts))
+        .zip(&compiled.scales)
+        .zip(&compiled.coefficients)
+        .zip(echoes)
+        .map(|((((c, value), scale), &coefficient), echo)| Row {
+            preference: &c.preference,
+            value,
+            scale: *scale,
+            coefficient,
+            echo,
+        })
+        .collect()
+}
+
 /// Each preference's line in the person's terms: its satisfaction first ("82 %  finish …"),
 /// the solver's arithmetic only with `details`.
 pub(crate) fn satisfaction_lines(
@@ -78,17 +107,12 @@ pub(crate) fn satisfaction_lines(
     starts: &[i64],
     details: bool,
 ) -> Vec<String> {
-    let values = compiled.values(starts);
-    compiled
-        .items
-        .iter()
-        .zip(&values)
-        .zip(&compiled.scales)
-        .zip(&compiled.coefficients)
-        .zip(echoes)
-        .map(|((((c, &v), scale), &coef), echo)| {
-            let head = match scale {
-                _ if c.preference.enforced() => {
+    rows(echoes, compiled, starts)
+        .into_iter()
+        .map(|r| {
+            let v = r.value;
+            let head = match r.scale {
+                _ if r.preference.enforced() => {
                     if v == 0 {
                         "  met".to_string()
                     } else {
@@ -98,10 +122,10 @@ pub(crate) fn satisfaction_lines(
                 Some(s) => percent(s.satisfaction(v)),
                 None => format!("λ {v}"),
             };
-            let mut line = format!("{head:>6}  {echo}");
+            let mut line = format!("{head:>6}  {}", r.echo);
             if details {
                 line.push_str(&format!("   [λ {v}"));
-                if let Some(s) = scale {
+                if let Some(s) = r.scale {
                     line.push_str(&format!(
                         "; best {} ({}), without preferences {}, span {}",
                         s.best,
@@ -110,8 +134,8 @@ pub(crate) fn satisfaction_lines(
                         s.span()
                     ));
                 }
-                line.push_str(&format!("; coefficient {coef}]"));
-            } else if scale.is_some_and(|s| s.source == ScaleSource::Estimated) {
+                line.push_str(&format!("; coefficient {}]", r.coefficient));
+            } else if r.scale.is_some_and(|s| s.source == ScaleSource::Estimated) {
                 line.push_str("  (scale estimated: its probe found no plan in time)");
             }
             line
@@ -130,28 +154,20 @@ pub(crate) fn preferences_json(
     compiled: &Preferences,
     starts: &[i64],
 ) -> serde_json::Value {
-    let values = compiled.values(starts);
-    serde_json::Value::Array(
-        compiled
-            .items
-            .iter()
-            .zip(&values)
-            .zip(&compiled.scales)
-            .zip(&compiled.coefficients)
-            .zip(echoes)
-            .map(|((((c, &v), scale), &coef), e)| {
-                let p = &c.preference;
-                serde_json::json!({
-                    "origin": p.origin, "echo": e, "penalty": v,
-                    "weight": p.weight, "hard": p.hard, "coefficient": coef,
-                    "satisfaction": scale.map(|s| s.satisfaction(v)),
-                    "best": scale.map(|s| s.best),
-                    "baseline": scale.map(|s| s.baseline),
-                    "scale_source": scale.map(|s| s.source.as_str()),
-                })
+    rows(echoes, compiled, starts)
+        .into_iter()
+        .map(|r| {
+            let (p, scale) = (r.preference, r.scale);
+            serde_json::json!({
+                "origin": p.origin, "echo": r.echo, "penalty": r.value,
+                "weight": p.weight, "hard": p.hard, "coefficient": r.coefficient,
+                "satisfaction": scale.map(|s| s.satisfaction(r.value)),
+                "best": scale.map(|s| s.best),
+                "baseline": scale.map(|s| s.baseline),
+                "scale_source": scale.map(|s| s.source.as_str()),
             })
-            .collect(),
-    )
+        })
+        .collect()
 }
 
 /// The preferences given, with what the translation of each one's sentence skipped.

@@ -213,14 +213,7 @@ impl Baseline {
         bound: i64,
         params: &SolveParams,
     ) -> Result<Baseline, PlanError> {
-        let out = solve_makespan(
-            problem,
-            backend,
-            &MakespanOptions {
-                params: params.clone(),
-                makespan_bound: Some(bound),
-            },
-        )?;
+        let out = preference_free(problem, backend, params, Some(bound))?;
         let schedule = out
             .schedule
             .as_ref()
@@ -252,6 +245,23 @@ impl Baseline {
     }
 }
 
+/// The makespan solve without preferences (within `bound`, if given).
+fn preference_free(
+    problem: &Problem,
+    backend: &dyn Backend,
+    params: &SolveParams,
+    bound: Option<i64>,
+) -> Result<MakespanOutcome, PlanError> {
+    solve_makespan(
+        problem,
+        backend,
+        &MakespanOptions {
+            params: params.clone(),
+            makespan_bound: bound,
+        },
+    )
+}
+
 /// Solve for the optimal makespan without preferences under `params` and derive the bound
 /// and the baseline plan; no schedule found is [`PlanError::NoPlan`].
 pub fn solve_baseline(
@@ -260,14 +270,7 @@ pub fn solve_baseline(
     alpha: f64,
     params: &SolveParams,
 ) -> Result<Baseline, PlanError> {
-    let out = solve_makespan(
-        problem,
-        backend,
-        &MakespanOptions {
-            params: params.clone(),
-            makespan_bound: None,
-        },
-    )?;
+    let out = preference_free(problem, backend, params, None)?;
     Baseline::of(&out, problem, alpha).ok_or(PlanError::NoPlan { status: out.status })
 }
 
