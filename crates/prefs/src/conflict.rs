@@ -48,17 +48,13 @@ impl Conflict {
     /// The conflict in words, quoting each sentence: "These cannot all hold within the bound
     /// 260: “…”; “…”. Together they need a makespan of 301: α ≥ 1.39 would allow it."
     pub fn describe(&self, prefs: &[Preference], echoes: &[String], bound: i64) -> String {
+        let names = crate::whatif::names(prefs, echoes);
         let quoted: Vec<String> = self
             .members
             .iter()
             .map(|&k| {
-                let words = prefs
-                    .get(k)
-                    .map(|p| p.origin.trim())
-                    .filter(|o| !o.is_empty())
-                    .or_else(|| echoes.get(k).map(String::as_str))
-                    .unwrap_or("?");
-                format!("“{words}”")
+                let n = names.get(k).map_or("", |n| n.trim());
+                format!("“{}”", if n.is_empty() { "?" } else { n })
             })
             .collect();
         let one = self.members.len() == 1;

@@ -165,6 +165,19 @@ impl Settings {
         }
     }
 
+    /// Backend parameters of one solve under the seed limit (the bound, probes, what-if
+    /// re-solves and conflict checks derive theirs from these).
+    pub fn seed_params(&self, stop: Option<&prefsched_cp::StopToken>) -> prefsched_cp::SolveParams {
+        let mut params = prefsched_cp::SolveParams {
+            workers: self.workers,
+            seed: self.seed,
+            stop: stop.cloned(),
+            ..prefsched_cp::SolveParams::default()
+        };
+        self.seed_limit.apply(&mut params);
+        params
+    }
+
     /// The selection's configuration for these settings.
     pub fn select_config(&self) -> SelectConfig {
         let mut c = SelectConfig::new(self.features.clone());

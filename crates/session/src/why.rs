@@ -1,7 +1,7 @@
 //! Why a shown plan is what it is: what each preference in force costs it (counterfactual
 //! re-solves without each one, [`prefsched_prefs::whatif`]).
 
-use prefsched_cp::{Backend, SolveParams, Status, StopToken};
+use prefsched_cp::{Backend, Status, StopToken};
 use prefsched_model::Problem;
 use prefsched_plan::Bound;
 use prefsched_prefs::whatif::{describe_without, without_each, WithoutOne};
@@ -46,13 +46,7 @@ pub fn why(
         },
         bound: round.bound,
     };
-    let mut params = SolveParams {
-        workers: round.settings.workers,
-        seed: round.settings.seed,
-        stop: stop.cloned(),
-        ..SolveParams::default()
-    };
-    round.settings.seed_limit.apply(&mut params);
+    let params = round.settings.seed_params(stop);
     let without = without_each(problem, backend, &compiled, &bound, &params, Some(starts))?;
     let makespan = prefsched_plan::makespan(problem, starts);
     let satisfaction = compiled.satisfaction(starts);
@@ -90,12 +84,7 @@ pub fn hard_conflict(
     {
         return Ok(None);
     }
-    let mut params = SolveParams {
-        workers: settings.workers,
-        seed: settings.seed,
-        ..SolveParams::default()
-    };
-    settings.seed_limit.apply(&mut params);
+    let params = settings.seed_params(None);
     let bound = prefsched_plan::solve_bound(problem, backend, settings.alpha, &params)?;
     let compiled = prefsched_prefs::Preferences::compile(problem, &prefs, bound.bound)?;
     Ok(
