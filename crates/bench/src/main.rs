@@ -14,6 +14,8 @@ use prefsched_plan::{
 };
 
 mod balance;
+mod latent;
+mod people;
 mod selection;
 mod table1;
 
@@ -182,6 +184,75 @@ enum Command {
         /// Also measure the variants of `cluster`.
         #[arg(long)]
         variants: bool,
+        /// Also write the report to this file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Capture of the simple preferences not said yet by a round's plans (pool and shown),
+    /// ours against the paper's method (docs/diverse.md).
+    Latent {
+        /// Instance files or folders of them.
+        #[arg(default_values = ["data/case-study.json", "data/instances/t50-low-s1.json", "data/instances/t100-med-s2.json", "data/instances/t150-high-s3.json"])]
+        instances: Vec<PathBuf>,
+        /// Session seeds (one run of each arm per seed), comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "0,1")]
+        seeds: Vec<u64>,
+        /// Rounds of Algorithm 1.
+        #[arg(long, default_value_t = 5)]
+        k: usize,
+        /// Deterministic seconds per diverse round (the demo's budget).
+        #[arg(long, default_value_t = 0.5)]
+        round_dtime: f64,
+        /// Wall seconds per diverse round instead (Table I: 2).
+        #[arg(long)]
+        round_time: Option<f64>,
+        /// Deterministic seconds of the seed solve.
+        #[arg(long, default_value_t = 2.5)]
+        seed_dtime: f64,
+        /// Deterministic seconds of each preference's best-alone solve.
+        #[arg(long, default_value_t = 2.0)]
+        best_dtime: f64,
+        /// Plans shown.
+        #[arg(long, default_value_t = 20)]
+        shown: usize,
+        /// Also write the report to this file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Simulated people with hidden weighted preferences run real sessions (ours and the
+    /// paper's method): they pick the shown plan of least hidden cost and say their costliest
+    /// preference through the offline translator; regret per round against the optimum.
+    People {
+        /// Instance files or folders of them (default: the case study and two small grid
+        /// instances).
+        #[arg(default_values = ["data/case-study.json", "data/instances/t50-low-s1.json", "data/instances/t50-med-s1.json"])]
+        instances: Vec<PathBuf>,
+        /// People per instance.
+        #[arg(long, default_value_t = 8)]
+        people: usize,
+        /// Seed of the hidden preferences.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Rounds of Algorithm 1 per session round.
+        #[arg(long, default_value_t = 5)]
+        k: usize,
+        /// Deterministic seconds per diverse round (CP-SAT's deterministic time runs several
+        /// wall seconds per unit on these models: 0.1 keeps the default run near 25 minutes on
+        /// one core).
+        #[arg(long, default_value_t = 0.1)]
+        round_dtime: f64,
+        /// Deterministic seconds of the seed solves.
+        #[arg(long, default_value_t = 1.0)]
+        seed_dtime: f64,
+        /// Plans shown per round.
+        #[arg(long, default_value_t = 20)]
+        shown: usize,
+        /// Deterministic seconds of each person's optimum solve.
+        #[arg(long, default_value_t = 5.0)]
+        optimum_dtime: f64,
+        /// People run at once (each session has one solver worker).
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
         /// Also write the report to this file.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -360,6 +431,67 @@ fn main() -> Result<()> {
             )?;
             emit(&report, out)
         }
+        Command::Latent {
+            instances: paths,
+            seeds,
+            k,
+            round_dtime,
+            round_time,
+            seed_dtime,
+            best_dtime,
+            shown,
+            out,
+        } => {
+            let list = instance_list(&paths)?;
+            let backend = CpSat::load()?;
+            let round_limit = match round_time {
+                Some(s) => Limit::Wall(Duration::from_secs_f64(s)),
+                None => Limit::Deterministic(round_dtime),
+            };
+            let report = latent::latent(
+                &list,
+                &backend,
+                &latent::LatentConfig {
+                    seeds,
+                    k,
+                    round_limit,
+                    seed_dtime,
+                    best_dtime,
+                    shown,
+                },
+            )?;
+            emit(&report, out)
+        }
+        Command::People {
+            instances: paths,
+            people,
+            seed,
+            k,
+            round_dtime,
+            seed_dtime,
+            shown,
+            optimum_dtime,
+            jobs,
+            out,
+        } => {
+            let list = instance_list(&paths)?;
+            let backend = CpSat::load()?;
+            let report = people::people(
+                &list,
+                &backend,
+                &people::PeopleConfig {
+                    people,
+                    seed,
+                    k,
+                    round_dtime,
+                    seed_dtime,
+                    shown,
+                    optimum_dtime,
+                    jobs,
+                },
+            )?;
+            emit(&report, out)
+        }
     }
 }
 
@@ -412,6 +544,20 @@ pub(crate) fn run_diverse(
         ..DiverseConfig::default()
     };
     Ok(diverse(problem, backend, &config, &NoTerms, &mut |_| {})?)
+}
+
+/// Instances from files and folders of them, named by file stem.
+fn instance_list(paths: &[PathBuf]) -> Result<Vec<(String, Problem)>> {
+    let mut list = Vec::new();
+    for p in paths {
+        if p.is_dir() {
+            list.extend(instances(p)?);
+        } else {
+            let name = p.file_stem().unwrap_or_default().to_string_lossy();
+            list.push((name.into_owned(), load_problem(p)?));
+        }
+    }
+    Ok(list)
 }
 
 fn instances(dir: &Path) -> Result<Vec<(String, Problem)>> {

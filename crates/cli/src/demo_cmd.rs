@@ -182,6 +182,32 @@ pub(crate) fn run(args: &DemoArgs) -> Result<ExitCode> {
 }
 
 /// Print a round's summary; returns what the report needs.
+/// Where a round's time went, per stage (wall seconds).
+fn stages(round: &Round, seconds: f64) -> String {
+    let seed = round.solves.first().map_or(0.0, |s| s.seconds);
+    let diverse: f64 = round.solves.iter().skip(1).map(|s| s.seconds).sum();
+    let mut out = format!(
+        "seed solve {seed:.1} s, {} diverse rounds {diverse:.1} s",
+        round.solves.len().saturating_sub(1)
+    );
+    if !round.aimed.is_empty() {
+        let _ = write!(
+            out,
+            ", {} aimed solves {:.1} s",
+            round.aimed.len(),
+            round.aim_seconds
+        );
+    }
+    let other = (round.solve_seconds - seed - diverse - round.aim_seconds).max(0.0);
+    let _ = write!(
+        out,
+        ", probes and the bound {other:.1} s, choosing the {} shown {:.1} s ({seconds:.1} s in all)",
+        round.shown.len(),
+        round.select_seconds
+    );
+    out
+}
+
 fn summarise(
     problem: &Problem,
     round: &Round,
@@ -204,6 +230,7 @@ fn summarise(
         round.shown.len(),
         seconds
     );
+    println!("  time: {}", stages(round, seconds));
     let spans: Vec<String> = latent
         .iter()
         .zip(&cov.per_pref)
@@ -237,6 +264,47 @@ fn summarise(
             .collect();
         if !met.is_empty() {
             println!("  how well it meets what was said: {}", met.join(", "));
+        }
+        // The trade-offs on show: for each preference said, the shown plan that keeps it at
+        // 80 % or more with the most for the others (else the one that meets it best).
+        if met.len() >= 2 {
+            for k in 0..names.len() {
+                let sat = |j: usize, m: usize| -> Option<f64> {
+                    round.shown[j].satisfaction.get(m).copied().flatten()
+                };
+                let others = |j: usize| -> f64 {
+                    (0..names.len())
+                        .filter(|&m| m != k)
+                        .filter_map(|m| sat(j, m))
+                        .sum()
+                };
+                let n = round.shown.len();
+                let keeps = (0..n)
+                    .filter(|&j| sat(j, k).is_some_and(|x| x >= 0.8))
+                    .max_by(|&a, &b| others(a).total_cmp(&others(b)).then(b.cmp(&a)));
+                let Some(j) = keeps.or_else(|| {
+                    (0..n).filter(|&j| sat(j, k).is_some()).max_by(|&a, &b| {
+                        let (x, y) = (sat(a, k).unwrap_or(0.0), sat(b, k).unwrap_or(0.0));
+                        x.total_cmp(&y).then(b.cmp(&a))
+                    })
+                }) else {
+                    continue;
+                };
+                let all: Vec<String> = (0..names.len())
+                    .filter_map(|m| sat(j, m).map(|y| format!("“{}” {:.0} %", names[m], y * 100.0)))
+                    .collect();
+                let lead = if keeps.is_some() {
+                    "keeps it at 80 % or more with the most for the others"
+                } else {
+                    "meets it best"
+                };
+                println!(
+                    "  for “{}”, #{} {lead}: {}",
+                    names[k],
+                    j + 1,
+                    all.join(", ")
+                );
+            }
         }
         if let Some(t) = round.tension(problem) {
             println!("  {t}");

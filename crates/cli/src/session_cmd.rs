@@ -865,6 +865,12 @@ pub(crate) fn progress(bar: &ProgressBar, round: usize, ev: &RoundEvent) {
             bar.inc(1);
             bar.set_message(format!("round {round}: {plans} plans"));
         }
+        RoundEvent::Aiming { directions } => {
+            bar.inc(1);
+            bar.set_message(format!(
+                "round {round}: aiming at {directions} preferences not said yet"
+            ))
+        }
         RoundEvent::Selecting { plans } => bar.set_message(format!(
             "round {round}: choosing the plans to show among {plans}"
         )),

@@ -17,8 +17,9 @@ mod preferred;
 mod schedule_model;
 
 pub use objective::{
-    makespan_bound, penalty_scale, probe_params, solve_baseline, solve_bound, Baseline, Bound,
-    CompileContext, CompileTerms, NoTerms, ObjectiveTerms, PROBE_DETERMINISTIC, PROBE_WALL_SECONDS,
+    best_start, makespan_bound, penalty_scale, probe_params, solve_baseline, solve_bound, Baseline,
+    Bound, CompileContext, CompileTerms, NoTerms, ObjectiveTerms, PROBE_DETERMINISTIC,
+    PROBE_WALL_SECONDS,
 };
 pub use preferred::{solve_preferred, PreferredOptions, PreferredOutcome};
 

@@ -49,7 +49,7 @@ pub trait ObjectiveTerms {
 
 /// The best of `candidates` (each of the problem's length, within `bound`) under
 /// `W·Σ w·λ + A·t` of `terms`: the warm start of a preference solve.
-pub(crate) fn best_start<'a>(
+pub fn best_start<'a>(
     problem: &Problem,
     terms: &dyn ObjectiveTerms,
     bound: i64,

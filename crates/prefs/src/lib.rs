@@ -21,6 +21,7 @@
 
 pub mod conflict;
 mod expr;
+pub mod latent;
 pub mod nl;
 pub mod scale;
 pub mod script;

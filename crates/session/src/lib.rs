@@ -32,6 +32,7 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+mod aim;
 mod casestudy;
 mod export;
 mod load;
@@ -46,6 +47,7 @@ mod why;
 use std::fmt;
 use std::str::FromStr;
 
+pub use aim::Aimed;
 pub use casestudy::{case_study, case_study_latent, CASE_STUDY_JSON, CASE_STUDY_SENTENCES};
 pub use records::{Event, Pending, PreferenceEntry, Stated, Utterance, Verdict};
 pub use replay::{replay, ReplayReport, RoundReplay};

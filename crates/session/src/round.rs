@@ -14,6 +14,7 @@ use prefsched_prefs::{
 use prefsched_select::{coverage, end_sum, feature_order, members, select, Cost};
 use serde_json::{json, Value};
 
+use crate::aim::{self, AimContext, Aimed};
 use crate::{SessionError, Settings};
 
 /// What a round reports while it runs (for a progress bar or server-sent events).
@@ -43,6 +44,11 @@ pub enum RoundEvent {
         plans: usize,
         /// Seconds of the solve.
         seconds: f64,
+    },
+    /// The aimed solves start: one per latent direction (`crate::aim`).
+    Aiming {
+        /// Directions aimed at.
+        directions: usize,
     },
     /// The plans to show are being chosen among `plans`.
     Selecting {
@@ -143,7 +149,8 @@ pub struct Round {
     pub scales: Vec<Option<Scale>>,
     /// Π_all: start times of every distinct plan found, in the order found.
     pub plans: Vec<Vec<i64>>,
-    /// For each plan, the solve that found it.
+    /// For each plan, the solve that found it (0: the seed solve, 1..=k: a diverse round,
+    /// k + 1: an aimed solve).
     pub found_in: Vec<usize>,
     /// Π_b: indices into `plans`.
     pub best: Vec<usize>,
@@ -156,12 +163,16 @@ pub struct Round {
     pub solves: Vec<SolveSummary>,
     /// What it took over from earlier rounds (stored, so that a replay does the same).
     pub carry: Carry,
+    /// The latent directions its aimed solves targeted, each with its plan (`crate::aim`).
+    pub aimed: Vec<Aimed>,
     /// Whether a stop request ended it early (it keeps what it found).
     pub stopped: bool,
     /// Seconds of the solves.
     pub solve_seconds: f64,
     /// Seconds of the selection.
     pub select_seconds: f64,
+    /// Seconds of the aimed solves (part of `solve_seconds`).
+    pub aim_seconds: f64,
     /// When it ran (Unix seconds).
     pub started_at: i64,
 }
@@ -195,9 +206,11 @@ impl Round {
         Ok(Preferences::compile(problem, &prefs, self.bound)?.with_scales(self.scales.clone()))
     }
 
-    /// The probe results of this round, to reuse in a later one with the same bound.
+    /// The probe results of this round (its preferences' and its aimed directions'), to
+    /// reuse in a later one with the same bound.
     pub fn probed(&self) -> Vec<Probed> {
-        self.preferences
+        let stated = self
+            .preferences
             .iter()
             .zip(&self.scales)
             .filter_map(|(p, s)| {
@@ -207,8 +220,18 @@ impl Round {
                     best: s.best,
                     source: s.source,
                 })
-            })
-            .collect()
+            });
+        let aimed = self
+            .aimed
+            .iter()
+            .filter(|a| !a.key.is_empty())
+            .map(|a| Probed {
+                key: a.key.clone(),
+                bound: self.bound,
+                best: a.best,
+                source: a.source,
+            });
+        stated.chain(aimed).collect()
     }
 
     /// The preferences' words for messages: each one's sentence, else its echo.
@@ -300,6 +323,10 @@ impl Round {
                     "key": p.key, "bound": p.bound, "best": p.best, "source": p.source.as_str(),
                 })).collect::<Vec<_>>(),
             },
+            "aimed": self.aimed.iter().map(|a| json!({
+                "direction": a.direction, "key": a.key, "plan": a.plan, "best": a.best,
+                "source": a.source.as_str(),
+            })).collect::<Vec<_>>(),
             "solves": self.solves.iter().map(|s| json!({
                 "solve": s.solve, "status": s.status, "objective": s.objective,
                 "plans_new": s.plans_new, "seconds": s.seconds, "stopped": s.stopped,
@@ -307,6 +334,7 @@ impl Round {
             "stopped": self.stopped,
             "solve_seconds": self.solve_seconds,
             "select_seconds": self.select_seconds,
+            "aim_seconds": self.aim_seconds,
             "started_at": self.started_at,
         })
     }
@@ -435,6 +463,7 @@ impl Round {
             .collect();
         let scales = stored_scales(meta.get("scales"), preferences.len());
         let carry = stored_carry(meta.get("carry"), n);
+        let aimed = stored_aimed(meta.get("aimed"), plans.len());
         Ok(Round {
             index: int("index")? as usize,
             settings,
@@ -457,9 +486,11 @@ impl Round {
                 .collect(),
             solves,
             carry,
+            aimed,
             stopped: get("stopped")?.as_bool().unwrap_or(false),
             solve_seconds: float(meta, "solve_seconds"),
             select_seconds: float(meta, "select_seconds"),
+            aim_seconds: float(meta, "aim_seconds"),
             started_at: int("started_at")?,
         })
     }
@@ -518,6 +549,27 @@ fn stored_scales(v: Option<&Value>, n: usize) -> Vec<Option<Scale>> {
     let mut out: Vec<Option<Scale>> = a.iter().map(one).collect();
     out.resize(n, None);
     out
+}
+
+/// The stored aimed directions of a round (none for rounds stored before they existed);
+/// entries naming a plan out of range are dropped.
+fn stored_aimed(v: Option<&Value>, plans: usize) -> Vec<Aimed> {
+    let Some(a) = v.and_then(Value::as_array) else {
+        return Vec::new();
+    };
+    a.iter()
+        .filter_map(|x| {
+            Some(Aimed {
+                direction: x.get("direction")?.as_str()?.to_string(),
+                key: x.get("key")?.as_str()?.to_string(),
+                plan: usize::try_from(x.get("plan")?.as_u64()?)
+                    .ok()
+                    .filter(|&p| p < plans)?,
+                best: x.get("best")?.as_i64()?,
+                source: ScaleSource::parse(x.get("source")?.as_str()?)?,
+            })
+        })
+        .collect()
 }
 
 /// The stored carry of a round (empty for rounds stored before carries existed); plans that
@@ -607,8 +659,13 @@ pub fn compute_round(
     config.stop = stop.cloned();
     config.carried = carry.pick.iter().chain(&carry.shown).cloned().collect();
     let prefs: Vec<Preference> = in_force.iter().map(|p| p.preference.clone()).collect();
+    let directions = if settings.aim > 0 {
+        aim::chosen(problem, &settings, &prefs, index)
+    } else {
+        Vec::new()
+    };
     progress(RoundEvent::Started {
-        steps: settings.k + 2,
+        steps: settings.k + 2 + usize::from(!directions.is_empty()),
     });
     let mut on_progress = |ev: Progress| match ev {
         Progress::RoundStarted { round, of } => {
@@ -642,7 +699,6 @@ pub fn compute_round(
         other => other?,
     };
     let compiled = &out.terms;
-    let solve_seconds = started.elapsed().as_secs_f64();
     // Plans by their start times (Π_all is distinct and holds Π_b; the index keeps it so).
     let mut plans: Vec<Vec<i64>> = Vec::with_capacity(out.all.len());
     let mut found_in = Vec::with_capacity(out.all.len());
@@ -659,6 +715,42 @@ pub fn compute_round(
             best.push(i);
         }
     }
+    let aim_started = Instant::now();
+    // Aimed solves: the stated preferences plus each latent direction (crate::aim). Their
+    // plans join Π_all when they keep the bound and the hard preferences.
+    let mut found = if directions.is_empty() || out.stopped {
+        Vec::new()
+    } else {
+        progress(RoundEvent::Aiming {
+            directions: directions.len(),
+        });
+        let mut known = carry.probed.clone();
+        known.extend(compiled.probed());
+        let ctx = AimContext {
+            problem,
+            backend,
+            settings: &settings,
+            stated: &prefs,
+            baseline: &out.baseline,
+            pool: &plans,
+            known: &known,
+            stop,
+        };
+        aim::aim(&ctx, &directions)?
+    };
+    aim::settle(problem, &mut found, &plans, out.bound)?;
+    for s in found.iter().flat_map(|f| &f.plans) {
+        let fits = makespan(problem, s) <= out.bound && compiled.violations(problem, s).is_empty();
+        if fits && !at.contains_key(s.as_slice()) {
+            at.insert(s.as_slice(), plans.len());
+            plans.push(s.clone());
+            found_in.push(settings.k + 1);
+        }
+    }
+    let aimed = aim::stored(&found, &at);
+    let aim_seconds = aim_started.elapsed().as_secs_f64();
+    let solve_seconds = started.elapsed().as_secs_f64();
+    let stopped = out.stopped || stop.is_some_and(StopToken::is_stopped);
     progress(RoundEvent::Selecting { plans: plans.len() });
     let t = Instant::now();
     let costs = plan_costs(problem, &plans, settings.a, compiled, out.bound);
@@ -687,6 +779,24 @@ pub fn compute_round(
             )
             .is_some()
         });
+    keep.extend(kept);
+    // Keep the aimed captures: each plan the cover adds takes its own cluster's place.
+    if !aimed.is_empty() {
+        let weight = aim::direction_weight(&prefs);
+        let kappa = aim::direction_costs(problem, compiled, &found, &plans, weight)?;
+        let slots = selection.chosen.len().saturating_sub(keep.len());
+        for p in aim::cover(&kappa, &keep, slots) {
+            let placed = ensure_shown(
+                &mut selection.chosen,
+                selection.assignment.as_deref(),
+                p,
+                &keep,
+            );
+            if placed.is_some() {
+                keep.push(p);
+            }
+        }
+    }
     let groups = selection.assignment.as_deref().map(members);
     let values: Vec<Vec<i64>> = plans.iter().map(|s| compiled.values(s)).collect();
     // What sets each shown plan apart from the other shown ones, in checkable numbers.
@@ -754,9 +864,11 @@ pub fn compute_round(
             })
             .collect(),
         carry: carry.clone(),
-        stopped: out.stopped,
+        aimed,
+        stopped,
         solve_seconds,
         select_seconds,
+        aim_seconds,
         started_at,
         settings,
     };

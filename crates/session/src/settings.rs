@@ -51,6 +51,13 @@ pub struct Settings {
     /// Carry the last round's pick (or representative) and shown plans into the next round,
     /// so that the shown plans never get worse after the person speaks (on by default).
     pub carry: bool,
+    /// Latent directions aimed at per round after Algorithm 1 (`crate::aim`): one short
+    /// solve each for the stated preferences plus that direction, and shown plans chosen to
+    /// keep what they found. 0: off (the paper's method; sessions stored before aimed solves
+    /// existed read as 0, so that they replay as they ran).
+    pub aim: usize,
+    /// Limit of each aimed solve.
+    pub aim_limit: Limit,
 }
 
 impl Default for Settings {
@@ -72,6 +79,8 @@ impl Default for Settings {
             weighting: Weighting::ScaleFree,
             start: RoundStart::FarHint,
             carry: true,
+            aim: 40,
+            aim_limit: Limit::Deterministic(0.05),
         }
     }
 }
@@ -103,6 +112,7 @@ impl Settings {
     pub fn is_deterministic(&self) -> bool {
         matches!(self.round_limit, Limit::Deterministic(_))
             && matches!(self.seed_limit, Limit::Deterministic(_))
+            && (self.aim == 0 || matches!(self.aim_limit, Limit::Deterministic(_)))
             && self.workers == 1
     }
 
@@ -122,7 +132,13 @@ impl Settings {
                 self.a, self.b
             ));
         }
-        if !limit_ok(self.round_limit) || !limit_ok(self.seed_limit) {
+        if self.aim > 10_000 {
+            return bad(format!(
+                "aimed directions must be at most 10000, got {}",
+                self.aim
+            ));
+        }
+        if !limit_ok(self.round_limit) || !limit_ok(self.seed_limit) || !limit_ok(self.aim_limit) {
             return bad("limits must be positive (and at most a day)".into());
         }
         if !(1..=256).contains(&self.workers) {
@@ -206,10 +222,13 @@ impl Settings {
             "weighting": self.weighting.as_str(),
             "start": self.start.as_str(),
             "carry": self.carry,
+            "aim": self.aim,
+            "aim_limit": limit_json(self.aim_limit),
         })
     }
 
-    /// Settings from [`Settings::to_json`]'s form; missing fields take their defaults.
+    /// Settings from [`Settings::to_json`]'s form; missing fields take their defaults, except
+    /// `aim`, which reads as 0 (settings stored before aimed solves existed ran without them).
     pub fn from_json(v: &Value) -> Result<Settings, SessionError> {
         let bad = |f: &str| SessionError::BadSettings(format!("settings: bad or missing {f:?}"));
         let d = Settings::default();
@@ -271,6 +290,8 @@ impl Settings {
             carry: obj
                 .get("carry")
                 .map_or(Ok(d.carry), |x| x.as_bool().ok_or_else(|| bad("carry")))?,
+            aim: uint("aim", 0)? as usize,
+            aim_limit: limit("aim_limit", d.aim_limit)?,
         })
     }
 }

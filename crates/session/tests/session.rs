@@ -52,7 +52,7 @@ fn a_session_survives_a_reopen_and_continues() {
         assert_eq!(r.index, 0);
         assert!(!r.plans.is_empty() && !r.shown.is_empty());
         assert!(r.preferences.is_empty());
-        assert!(matches!(events[0], RoundEvent::Started { steps: 5 }));
+        assert!(matches!(events[0], RoundEvent::Started { steps: 6 }));
         assert!(matches!(events.last(), Some(RoundEvent::Finished { .. })));
         let p = s
             .say(

@@ -515,6 +515,11 @@ async fn launch_round(st: &AppState, id: SessionId) -> Result<(), Failure> {
             RoundEvent::SolveDone { solve, plans, .. } => {
                 reporter.report(solve + 1, steps, format!("{plans} plans found so far"))
             }
+            RoundEvent::Aiming { directions } => reporter.report(
+                steps.saturating_sub(2),
+                steps,
+                format!("aiming at {directions} preferences not said yet"),
+            ),
             RoundEvent::Selecting { plans } => reporter.report(
                 steps - 1,
                 steps,

@@ -436,15 +436,22 @@ impl Backend for CpSat {
         let resp = proto::CpSolverResponse::decode(bytes.as_slice())
             .map_err(|e| CpError::Library(format!("CP-SAT response did not decode: {e}")))?;
         let reported = resp.objective_value;
+        let info = format!("status {}, {:?}", resp.status, resp.solution_info);
         let result = from_response(model, resp, seconds, stopped);
         model.verify("cpsat", &result)?;
-        // CP-SAT's own objective value must be the model's objective on its solution.
+        // CP-SAT's own objective value must be the model's objective on its solution. The
+        // solution itself passed `verify` above, and `result.objective` is our evaluation of
+        // it. Under very short deterministic limits CP-SAT 9.15 was seen to report a worse
+        // value than that of the solution it returns (0.05 deterministic s on the case study
+        // with three preferences: reported 218291, solution 215035, status FEASIBLE). A
+        // solution better than reported is kept (its value is ours); one worse than reported
+        // is a wrong answer.
         if let Some(o) = result.objective {
-            if (reported - o as f64).abs() > 0.5 {
+            if o as f64 > reported + 0.5 {
                 return Err(CpError::WrongSolution {
                     backend: "cpsat",
                     detail: format!(
-                        "CP-SAT reports objective {reported}, its solution evaluates to {o}"
+                        "CP-SAT reports objective {reported}, its solution evaluates to {o} ({info})"
                     ),
                 });
             }

@@ -60,8 +60,8 @@ pub fn diverse<C: CompileTerms + ?Sized>(
         of: config.k,
     });
     let seed_params = config.params(config.seed_limit, 0);
-    // (t_opt, compiled terms, W, the seed solve's model and result).
-    let (bound, compiled, scale, sm, raw) = if terms.is_empty() {
+    // (the baseline and bound, compiled terms, W, the seed solve's model and result).
+    let (baseline, compiled, scale, sm, raw) = if terms.is_empty() {
         let mut sm = ScheduleModel::new(problem, None);
         sm.use_start_time_strategy();
         sm.model.minimize(LinearExpr::from(sm.makespan) * config.a);
@@ -76,7 +76,7 @@ pub fn diverse<C: CompileTerms + ?Sized>(
         };
         let probe = probe_params(&seed_params);
         let compiled = terms.compile(problem, &baseline.context(backend, &probe))?;
-        (baseline.bound, compiled, 1, sm, raw)
+        (baseline, compiled, 1, sm, raw)
     } else {
         let baseline = solve_baseline(problem, backend, config.alpha, &seed_params)?;
         let probe = probe_params(&seed_params);
@@ -92,8 +92,9 @@ pub fn diverse<C: CompileTerms + ?Sized>(
             sm.hint_starts(h);
         }
         let raw = backend.solve(&sm.model, &seed_params)?;
-        (bound, compiled, scale, sm, raw)
+        (baseline, compiled, scale, sm, raw)
     };
+    let bound = baseline.bound;
     if !raw.status.has_solution() {
         return Err(PlanError::NoPlan { status: raw.status });
     }
@@ -170,6 +171,7 @@ pub fn diverse<C: CompileTerms + ?Sized>(
         rounds,
         stopped: config.stopped(),
         terms: compiled,
+        baseline,
     })
 }
 

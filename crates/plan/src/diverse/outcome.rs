@@ -3,7 +3,7 @@
 use prefsched_cp::Status;
 use prefsched_model::{Problem, Schedule};
 
-use crate::objective::NoTerms;
+use crate::objective::{Baseline, NoTerms};
 
 /// What one solve (round 0 is the seed solve) produced.
 #[derive(Clone, Debug, PartialEq)]
@@ -58,6 +58,9 @@ pub struct DiverseOutcome<T = NoTerms> {
     pub stopped: bool,
     /// The objective terms compiled with `bound` (what every plan of the run was scored by).
     pub terms: T,
+    /// The run's bound and preference-free plan (what the terms were compiled against), for
+    /// solves that follow the run with the same bound and scales.
+    pub baseline: Baseline,
 }
 
 impl Plan {

@@ -1,0 +1,522 @@
+//! Aimed solves: after Algorithm 1, one short solve per latent direction
+//! ([`prefsched_prefs::latent`]) — what the person has said plus that one direction, weighed
+//! scale-free — so that whatever simple preference the person holds but has not said yet, the
+//! round holds a plan near the best for it that keeps what they said. Then the shown plans
+//! are chosen to keep those captures ([`cover`]).
+//!
+//! Why (docs/diverse.md, "Aimed rounds"): the start-time L1 distance of Algorithm 1 rewards
+//! moving many tasks, so a plan that changes where 4 low-stock tasks go counts for little,
+//! and small groups were missed. A direction's solve targets exactly one group statistic
+//! (its first start, its last end, its spread, one group's position relative to another), so
+//! small groups count as much as large ones.
+//!
+//! Each direction's best value alone within the bound is measured once per session (the
+//! first round that aims at it: its "alone" solve is also its probe, [`Probed`]) and reused:
+//! later rounds weigh it against the stated preferences by its range, like a stated one.
+//! Solves are deterministic under [`Settings::aim_limit`] (deterministic time), each on one
+//! worker; two run at once on a machine with two cores, which does not change their results.
+
+use std::collections::HashMap;
+
+use prefsched_cp::{Backend, SolveParams, Status, StopToken};
+use prefsched_model::Problem;
+use prefsched_plan::{best_start, solve_preferred, Baseline, PreferredOptions};
+use prefsched_prefs::latent::Direction;
+use prefsched_prefs::{probe_key, Preference, Preferences, Probed, Scale, ScaleSource, Uncompiled};
+
+use crate::{SessionError, Settings};
+
+/// A direction a round aimed at, as stored with the round.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Aimed {
+    /// The direction in words (its echo).
+    pub direction: String,
+    /// Its [`probe_key`] (empty for an emphasised stated preference).
+    pub key: String,
+    /// The round's plan for it (index into [`crate::Round::plans`]): the best found for
+    /// the stated preferences plus this direction.
+    pub plan: usize,
+    /// Its best value alone within the bound, and where that comes from.
+    pub best: i64,
+    /// Where `best` comes from.
+    pub source: ScaleSource,
+}
+
+/// What one aimed solve targets.
+#[derive(Clone, Debug)]
+pub(crate) enum Target {
+    /// The stated preferences plus a latent direction.
+    Latent(Direction),
+    /// The stated preferences with stated preference `i` counted [`EMPHASIS`] times: the
+    /// trade-off a person sees when that one matters more than they said.
+    Emphasis(usize),
+}
+
+/// How many times an emphasised preference counts.
+pub(crate) const EMPHASIS: i64 = 3;
+
+/// One target's result.
+pub(crate) struct Found {
+    /// The target.
+    pub(crate) target: Target,
+    /// Its echo.
+    pub(crate) echo: String,
+    /// A latent direction's best alone (`None` for an emphasis).
+    pub(crate) probed: Option<Probed>,
+    /// A latent direction's range: the best alone and its value on the run's preference-free
+    /// plan (unused for an emphasis).
+    pub(crate) scale: Scale,
+    /// Plans found: the aimed plan first, then the alone plan when it differs.
+    pub(crate) plans: Vec<Vec<i64>>,
+}
+
+/// What the aimed solves of a round share.
+pub(crate) struct AimContext<'a> {
+    pub(crate) problem: &'a Problem,
+    pub(crate) backend: &'a dyn Backend,
+    pub(crate) settings: &'a Settings,
+    /// The preferences in force.
+    pub(crate) stated: &'a [Preference],
+    /// The run's baseline (bound and preference-free plan).
+    pub(crate) baseline: &'a Baseline,
+    /// Plans already found (warm-start candidates).
+    pub(crate) pool: &'a [Vec<i64>],
+    /// Probe results known (the session's and this round's).
+    pub(crate) known: &'a [Probed],
+    pub(crate) stop: Option<&'a StopToken>,
+}
+
+/// The targets of a round's aimed solves: with two or more soft stated preferences, each one
+/// emphasised; then every latent direction of the problem except those the person has stated
+/// (same kind and tasks), at most `settings.aim`; when there are more, a window that moves
+/// with the round index, so that successive rounds cover them all.
+pub(crate) fn chosen(
+    problem: &Problem,
+    settings: &Settings,
+    stated: &[Preference],
+    round: usize,
+) -> Vec<Target> {
+    let soft: Vec<usize> = (0..stated.len())
+        .filter(|&i| !stated[i].enforced())
+        .collect();
+    let mut out: Vec<Target> = if soft.len() >= 2 {
+        soft.into_iter().map(Target::Emphasis).collect()
+    } else {
+        Vec::new()
+    };
+    out.extend(
+        latent(problem, settings, stated, round)
+            .into_iter()
+            .map(Target::Latent),
+    );
+    out
+}
+
+/// The latent directions of [`chosen`].
+fn latent(
+    problem: &Problem,
+    settings: &Settings,
+    stated: &[Preference],
+    round: usize,
+) -> Vec<Direction> {
+    let said: Vec<String> = stated.iter().map(probe_key).collect();
+    let all: Vec<Direction> = prefsched_prefs::latent::directions(problem)
+        .into_iter()
+        .filter(|d| !said.contains(&probe_key(&d.preference(1))))
+        .collect();
+    if all.len() <= settings.aim {
+        return all;
+    }
+    let start = round.wrapping_mul(settings.aim) % all.len();
+    (0..settings.aim)
+        .map(|i| all[(start + i) % all.len()].clone())
+        .collect()
+}
+
+/// The weight a direction gets next to the stated preferences: their mean weight (1 without
+/// any), so that it counts like one more preference of the same importance.
+pub(crate) fn direction_weight(stated: &[Preference]) -> i64 {
+    let soft: Vec<i64> = stated
+        .iter()
+        .filter(|p| !p.enforced())
+        .map(|p| p.weight)
+        .collect();
+    if soft.is_empty() {
+        return 1;
+    }
+    let sum: i64 = soft.iter().sum();
+    ((sum + soft.len() as i64 / 2) / soft.len() as i64).max(1)
+}
+
+/// Run the aimed solves of `directions` (two at a time where two cores are free); results
+/// in direction order. A stop request skips the directions not started.
+pub(crate) fn aim(ctx: &AimContext<'_>, directions: &[Target]) -> Result<Vec<Found>, SessionError> {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, std::num::NonZeroUsize::get)
+        .clamp(1, 2)
+        .min(directions.len().max(1));
+    let mut results: Vec<Option<Result<Option<Found>, SessionError>>> =
+        (0..directions.len()).map(|_| None).collect();
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|t| {
+                scope.spawn(move || {
+                    (t..directions.len())
+                        .step_by(threads)
+                        .map(|i| {
+                            let r = match &directions[i] {
+                                Target::Latent(d) => one(ctx, d, i),
+                                Target::Emphasis(k) => emphasised(ctx, *k, i),
+                            };
+                            (i, r)
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        for h in handles {
+            // A panic in a solve thread is a bug, not bad input: pass it on.
+            for (i, r) in h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)) {
+                results[i] = Some(r);
+            }
+        }
+    });
+    let mut out = Vec::new();
+    for r in results.into_iter().flatten() {
+        if let Some(f) = r? {
+            out.push(f);
+        }
+    }
+    Ok(out)
+}
+
+/// One direction: its best alone (unless known), then, with stated preferences, the stated
+/// ones plus it. `None` when stopped or when no plan was found in the limit.
+fn one(ctx: &AimContext<'_>, d: &Direction, i: usize) -> Result<Option<Found>, SessionError> {
+    if ctx.stop.is_some_and(StopToken::is_stopped) {
+        return Ok(None);
+    }
+    let problem = ctx.problem;
+    let bound = ctx.baseline.bound.bound;
+    let params = params(ctx, i);
+    let options = |hint: Option<&Vec<i64>>| PreferredOptions {
+        params: params.clone(),
+        a: ctx.settings.a,
+        hint: hint.cloned(),
+    };
+    let pref = d.preference(direction_weight(ctx.stated));
+    let key = probe_key(&pref);
+    let echo = prefsched_prefs::echo(problem, &pref)?;
+    let alone = Preferences::compile(problem, std::slice::from_ref(&pref), bound)?;
+    let pool_best = ctx
+        .pool
+        .iter()
+        .map(|s| alone.values(s)[0])
+        .min()
+        .unwrap_or(i64::MAX);
+    let known = ctx.known.iter().find(|k| k.key == key && k.bound == bound);
+    let mut plans = Vec::new();
+    let probed = match known {
+        Some(k) if !ctx.stated.is_empty() => k.clone(),
+        _ => {
+            let hint = best_start(problem, &alone, bound, ctx.settings.a, ctx.pool);
+            let out = solve_preferred(
+                problem,
+                ctx.backend,
+                &Uncompiled::raw(std::slice::from_ref(&pref)),
+                ctx.baseline,
+                &options(hint),
+            )?;
+            let Some(s) = out.starts else {
+                return Ok(None);
+            };
+            let v = alone.values(&s)[0];
+            plans.push(s);
+            let source = if out.status == Status::Optimal {
+                ScaleSource::Proven
+            } else {
+                ScaleSource::Probe
+            };
+            let (best, source) = match known {
+                Some(k) if k.best <= v.min(pool_best) => (k.best, k.source),
+                _ if pool_best < v => (pool_best, ScaleSource::Plans),
+                _ => (v, source),
+            };
+            Probed {
+                key,
+                bound,
+                best,
+                source,
+            }
+        }
+    };
+    if !ctx.stated.is_empty() {
+        let mut prefs = ctx.stated.to_vec();
+        prefs.push(pref);
+        let mut known = ctx.known.to_vec();
+        known.push(probed.clone());
+        let terms = Uncompiled::new(&prefs).known(&known);
+        let probe = prefsched_plan::probe_params(&params);
+        let combined = prefsched_plan::CompileTerms::compile(
+            &terms,
+            problem,
+            &ctx.baseline.context(ctx.backend, &probe),
+        )?;
+        let hint = best_start(
+            problem,
+            &combined,
+            bound,
+            ctx.settings.a,
+            ctx.pool.iter().chain(&plans),
+        );
+        let out = solve_preferred(problem, ctx.backend, &terms, ctx.baseline, &options(hint))?;
+        if let Some(s) = out.starts {
+            plans.insert(0, s);
+        }
+    }
+    if plans.is_empty() {
+        return Ok(None);
+    }
+    let baseline = alone.values(&ctx.baseline.starts)[0];
+    let scale = Scale {
+        best: probed.best.min(baseline),
+        baseline,
+        source: probed.source,
+    };
+    Ok(Some(Found {
+        target: Target::Latent(d.clone()),
+        echo,
+        probed: Some(probed),
+        scale,
+        plans,
+    }))
+}
+
+/// The parameters of aimed solve `i`.
+fn params(ctx: &AimContext<'_>, i: usize) -> SolveParams {
+    let mut params = SolveParams {
+        workers: 1,
+        seed: ctx.settings.seed.wrapping_add(i as u64),
+        stop: ctx.stop.cloned(),
+        ..SolveParams::default()
+    };
+    ctx.settings.aim_limit.apply(&mut params);
+    params
+}
+
+/// The stated preferences with stated preference `k` counted [`EMPHASIS`] times.
+fn emphasised(ctx: &AimContext<'_>, k: usize, i: usize) -> Result<Option<Found>, SessionError> {
+    if ctx.stop.is_some_and(StopToken::is_stopped) {
+        return Ok(None);
+    }
+    let problem = ctx.problem;
+    let bound = ctx.baseline.bound.bound;
+    let mut prefs = ctx.stated.to_vec();
+    prefs[k].weight = prefs[k].weight.saturating_mul(EMPHASIS);
+    let terms = Uncompiled::new(&prefs).known(ctx.known);
+    let params = params(ctx, i);
+    let probe = prefsched_plan::probe_params(&params);
+    let combined = prefsched_plan::CompileTerms::compile(
+        &terms,
+        problem,
+        &ctx.baseline.context(ctx.backend, &probe),
+    )?;
+    let hint = best_start(problem, &combined, bound, ctx.settings.a, ctx.pool).cloned();
+    let out = solve_preferred(
+        problem,
+        ctx.backend,
+        &terms,
+        ctx.baseline,
+        &PreferredOptions {
+            params,
+            a: ctx.settings.a,
+            hint,
+        },
+    )?;
+    let Some(s) = out.starts else {
+        return Ok(None);
+    };
+    let echo = ctx.stated[k].origin.clone();
+    Ok(Some(Found {
+        target: Target::Emphasis(k),
+        echo: format!("“{echo}” counted {EMPHASIS}×"),
+        probed: None,
+        scale: Scale {
+            best: 0,
+            baseline: 1,
+            source: ScaleSource::Plans,
+        },
+        plans: vec![s],
+    }))
+}
+
+/// The shown plans that keep the aimed captures: starting from the plans already kept
+/// (`keep`), greedily add the plan that most lowers Σ_d min over the chosen plans of κ_d,
+/// κ_d = the scale-free cost of the stated preferences plus direction d (what d's solve
+/// minimised), while a plan lowers it by at least [`COVER_GAIN`] and fewer than `slots` are
+/// added. `costs[d][p]` is κ_d of plan p. Ties go to the lower plan index.
+pub(crate) fn cover(costs: &[Vec<f64>], keep: &[usize], slots: usize) -> Vec<usize> {
+    let n = costs.first().map_or(0, Vec::len);
+    let mut best: Vec<f64> = costs
+        .iter()
+        .map(|c| {
+            keep.iter()
+                .filter_map(|&p| c.get(p).copied())
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    let mut out = Vec::new();
+    while out.len() < slots {
+        let gain = |p: usize| -> f64 {
+            costs
+                .iter()
+                .zip(&best)
+                .map(|(c, &b)| {
+                    let v = c[p];
+                    if b.is_infinite() {
+                        // Nothing chosen covers d yet: any plan is worth its distance from
+                        // the baseline (κ = weight there), at least COVER_GAIN.
+                        (1.0 - v).max(COVER_GAIN)
+                    } else {
+                        (b - v).max(0.0)
+                    }
+                })
+                .sum()
+        };
+        let Some((p, g)) = (0..n)
+            .filter(|p| !keep.contains(p) && !out.contains(p))
+            .map(|p| (p, gain(p)))
+            .fold(None, |acc: Option<(usize, f64)>, (p, g)| match acc {
+                Some((_, bg)) if bg >= g => acc,
+                _ => Some((p, g)),
+            })
+        else {
+            break;
+        };
+        if g < COVER_GAIN {
+            break;
+        }
+        for (c, b) in costs.iter().zip(best.iter_mut()) {
+            *b = b.min(c[p]);
+        }
+        out.push(p);
+    }
+    out
+}
+
+/// The least total gain (in the units of the scale-free cost: a preference left at its
+/// preference-free value costs its weight) for which a plan takes a shown slot from the
+/// clustering.
+pub(crate) const COVER_GAIN: f64 = 0.02;
+
+/// κ_d of every plan for every found direction (rows in `found` order): the scale-free cost
+/// of the stated preferences plus the direction, with the scales measured this round.
+pub(crate) fn direction_costs(
+    problem: &Problem,
+    stated: &Preferences,
+    found: &[Found],
+    plans: &[Vec<i64>],
+    weight: i64,
+) -> Result<Vec<Vec<f64>>, SessionError> {
+    let stated_cost: Vec<f64> = plans.iter().map(|s| stated.scale_free_cost(s)).collect();
+    let mut out = Vec::with_capacity(found.len());
+    for f in found {
+        let row = match &f.target {
+            Target::Latent(d) => {
+                let pref = d.preference(weight);
+                let alone =
+                    Preferences::compile(problem, std::slice::from_ref(&pref), stated.bound)?;
+                plans
+                    .iter()
+                    .zip(&stated_cost)
+                    .map(|(s, &c)| c + weight as f64 * f.scale.cost(alone.values(s)[0]))
+                    .collect()
+            }
+            Target::Emphasis(k) => {
+                let extra = (EMPHASIS - 1) as f64 * stated.items[*k].preference.weight as f64;
+                plans
+                    .iter()
+                    .zip(&stated_cost)
+                    .map(|(s, &c)| {
+                        let v = stated.values(s)[*k];
+                        c + stated.scales[*k].map_or(0.0, |sc| extra * sc.cost(v))
+                    })
+                    .collect()
+            }
+        };
+        out.push(row);
+    }
+    Ok(out)
+}
+
+/// Lower each latent direction's best alone to the best that any of `plans` or of the found
+/// plans reaches (an aimed plan for one direction can beat another's short solve), so that no
+/// plan of the round is "better than the best".
+pub(crate) fn settle(
+    problem: &Problem,
+    found: &mut [Found],
+    plans: &[Vec<i64>],
+    bound: i64,
+) -> Result<(), SessionError> {
+    let extra: Vec<Vec<i64>> = found.iter().flat_map(|f| f.plans.clone()).collect();
+    for f in found.iter_mut() {
+        let (Target::Latent(d), Some(p)) = (&f.target, f.probed.as_mut()) else {
+            continue;
+        };
+        let alone = Preferences::compile(problem, &[d.preference(1)], bound)?;
+        let least = plans.iter().chain(&extra).map(|s| alone.values(s)[0]).min();
+        if let Some(v) = least.filter(|&v| v < p.best) {
+            p.best = v;
+            p.source = ScaleSource::Plans;
+            f.scale.best = f.scale.best.min(v);
+            f.scale.source = ScaleSource::Plans;
+        }
+    }
+    Ok(())
+}
+
+/// What a round stores of its aimed solves: each target in words, with its plan's index in
+/// `at` (a latent direction also with its best alone, reused by later rounds).
+pub(crate) fn stored(found: &[Found], at: &HashMap<&[i64], usize>) -> Vec<Aimed> {
+    found
+        .iter()
+        .filter_map(|f| {
+            let plan = *at.get(f.plans.first()?.as_slice())?;
+            Some(Aimed {
+                direction: f.echo.clone(),
+                key: f
+                    .probed
+                    .as_ref()
+                    .map_or_else(String::new, |p| p.key.clone()),
+                plan,
+                best: f.probed.as_ref().map_or(0, |p| p.best),
+                source: f.probed.as_ref().map_or(ScaleSource::Plans, |p| p.source),
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The cover starts from the kept plans, takes the plan that lowers Σ_d min κ_d most, and
+    /// stops at the slots or when no plan gains `COVER_GAIN`.
+    #[test]
+    fn cover_picks_greedily_from_the_kept_plans() {
+        // Three directions, four plans; plan 0 is kept.
+        let costs = vec![
+            vec![1.0, 0.0, 1.0, 0.5],
+            vec![1.0, 1.0, 0.0, 0.5],
+            vec![0.0, 1.0, 1.0, 0.99],
+        ];
+        // Plans 1, 2 and 3 each gain 1.0 (plan 3: 0.5 + 0.5): the lowest index wins; then
+        // plan 2 gains 1.0 and plan 3 0.5; then plan 3 gains nothing.
+        assert_eq!(cover(&costs, &[0], 3), vec![1, 2]);
+        assert_eq!(cover(&costs, &[0], 1), vec![1]);
+        assert_eq!(cover(&costs, &[0, 1, 2], 3), Vec::<usize>::new());
+        // With nothing kept, every plan counts 1 − κ (at least COVER_GAIN) per direction:
+        // plans 0–2 tie at 1.04, ahead of plan 3 (1.02); ties go to the lower index.
+        assert_eq!(cover(&costs, &[], 1), vec![0]);
+    }
+}
