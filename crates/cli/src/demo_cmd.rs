@@ -78,8 +78,8 @@ pub(crate) fn run(args: &DemoArgs) -> Result<ExitCode> {
         .collect();
     let base = Settings {
         k: 5,
-        round_limit: Limit::Deterministic(0.5),
-        seed_limit: Limit::Deterministic(2.5),
+        round_limit: Limit::Deterministic(0.05),
+        seed_limit: Limit::Deterministic(0.25),
         features,
         ..Settings::default()
     };

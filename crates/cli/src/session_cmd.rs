@@ -29,7 +29,7 @@ pub(crate) struct RoundArgs {
     #[arg(long)]
     pub(crate) k: Option<usize>,
     /// Deterministic time per diverse round, so that replays give the same plans (the seed
-    /// solve gets 5×) [default: 1; demo: 0.5].
+    /// solve gets 5×) [default: 1; demo: 0.05].
     #[arg(long, value_name = "D", value_parser = parse_seconds)]
     pub(crate) round_dtime: Option<f64>,
     /// Plans shown per round [default: 20].

@@ -315,6 +315,8 @@ fn the_demo_tells_the_case_study_story_and_writes_a_self_contained_report() {
         "Round 2 (after P3):",
         "coverage of the latent preferences by the shown plans: P1 red early",
         "representative (the lowest-cost shown plan): #",
+        "time: seed solve",
+        "aimed solves",
         "Picked: schedule",
         "Report: report.html",
     ] {
