@@ -24,10 +24,9 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use prefsched_cp::{Backend, SolveParams};
 use prefsched_model::{FeatureValue, Problem};
-use prefsched_plan::{solve_baseline, solve_preferred, Limit, PreferredOptions, RoundStart};
+use prefsched_plan::{solve_baseline, solve_preferred, Limit, PreferredOptions};
 use prefsched_prefs::latent::{directions, Direction};
 use prefsched_prefs::{probe_key, OfflineTranslator, Preference, Preferences, Selector, Template};
-use prefsched_select::Method;
 use prefsched_session::{Round, Settings, Store, CASE_STUDY_SENTENCES};
 
 /// How a `latent` run goes.
@@ -60,14 +59,7 @@ fn arm_settings(arm: &str, c: &LatentConfig, seed: u64) -> Settings {
         ..Settings::default()
     };
     if arm == "paper" {
-        Settings {
-            weighting: prefsched_prefs::Weighting::Raw,
-            start: RoundStart::Paper,
-            method: Method::Paper,
-            carry: false,
-            aim: 0,
-            ..ours
-        }
+        crate::paper_arm(ours)
     } else {
         ours
     }

@@ -546,6 +546,19 @@ pub(crate) fn run_diverse(
     Ok(diverse(problem, backend, &config, &NoTerms, &mut |_| {})?)
 }
 
+/// The paper's method as session settings, from ours: raw weights, unhinted rounds, Ward
+/// medoids, nothing carried, no aimed solves (the arm the benchmarks compare against).
+pub(crate) fn paper_arm(ours: prefsched_session::Settings) -> prefsched_session::Settings {
+    prefsched_session::Settings {
+        weighting: prefsched_prefs::Weighting::Raw,
+        start: RoundStart::Paper,
+        method: prefsched_select::Method::Paper,
+        carry: false,
+        aim: 0,
+        ..ours
+    }
+}
+
 /// Instances from files and folders of them, named by file stem.
 fn instance_list(paths: &[PathBuf]) -> Result<Vec<(String, Problem)>> {
     let mut list = Vec::new();

@@ -35,10 +35,9 @@ use anyhow::{bail, Context, Result};
 use prefsched_cp::{Backend, SolveParams};
 use prefsched_model::Problem;
 use prefsched_plan::{
-    solve_baseline, solve_preferred, Baseline, Limit, PreferredOptions, RoundStart, SplitMix64,
+    solve_baseline, solve_preferred, Baseline, Limit, PreferredOptions, SplitMix64,
 };
 use prefsched_prefs::{OfflineTranslator, Preference, Preferences, Uncompiled};
-use prefsched_select::Method;
 use prefsched_session::{Session, SessionError, Settings, Store};
 
 use hidden::{candidates, draw_person, instance_seed, sentences};
@@ -100,14 +99,7 @@ impl Arm {
         };
         match self {
             Arm::Ours => ours,
-            Arm::Paper => Settings {
-                weighting: prefsched_prefs::Weighting::Raw,
-                start: RoundStart::Paper,
-                method: Method::Paper,
-                carry: false,
-                aim: 0,
-                ..ours
-            },
+            Arm::Paper => crate::paper_arm(ours),
         }
     }
 }

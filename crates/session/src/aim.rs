@@ -255,22 +255,8 @@ fn one(ctx: &AimContext<'_>, d: &Direction, i: usize) -> Result<Option<Found>, S
         prefs.push(pref);
         let mut known = ctx.known.to_vec();
         known.push(probed.clone());
-        let terms = Uncompiled::new(&prefs).known(&known);
-        let probe = prefsched_plan::probe_params(&params);
-        let combined = prefsched_plan::CompileTerms::compile(
-            &terms,
-            problem,
-            &ctx.baseline.context(ctx.backend, &probe),
-        )?;
-        let hint = best_start(
-            problem,
-            &combined,
-            bound,
-            ctx.settings.a,
-            ctx.pool.iter().chain(&plans),
-        );
-        let out = solve_preferred(problem, ctx.backend, &terms, ctx.baseline, &options(hint))?;
-        if let Some(s) = out.starts {
+        let extra = plans.clone();
+        if let Some(s) = solve_with(ctx, &prefs, &known, params, &extra)? {
             plans.insert(0, s);
         }
     }
@@ -304,26 +290,27 @@ fn params(ctx: &AimContext<'_>, i: usize) -> SolveParams {
     params
 }
 
-/// The stated preferences with stated preference `k` counted [`EMPHASIS`] times.
-fn emphasised(ctx: &AimContext<'_>, k: usize, i: usize) -> Result<Option<Found>, SessionError> {
-    if ctx.stop.is_some_and(StopToken::is_stopped) {
-        return Ok(None);
-    }
-    let problem = ctx.problem;
-    let bound = ctx.baseline.bound.bound;
-    let mut prefs = ctx.stated.to_vec();
-    prefs[k].weight = prefs[k].weight.saturating_mul(EMPHASIS);
-    let terms = Uncompiled::new(&prefs).known(ctx.known);
-    let params = params(ctx, i);
+/// Solve `prefs` (scale-free, reusing `known` probes) within the run's bound under `params`,
+/// hinted with the best of the pool and `extra` under their objective; the plan, if any.
+fn solve_with(
+    ctx: &AimContext<'_>,
+    prefs: &[Preference],
+    known: &[Probed],
+    params: SolveParams,
+    extra: &[Vec<i64>],
+) -> Result<Option<Vec<i64>>, SessionError> {
+    let terms = Uncompiled::new(prefs).known(known);
     let probe = prefsched_plan::probe_params(&params);
     let combined = prefsched_plan::CompileTerms::compile(
         &terms,
-        problem,
+        ctx.problem,
         &ctx.baseline.context(ctx.backend, &probe),
     )?;
-    let hint = best_start(problem, &combined, bound, ctx.settings.a, ctx.pool).cloned();
+    let bound = ctx.baseline.bound.bound;
+    let candidates = ctx.pool.iter().chain(extra);
+    let hint = best_start(ctx.problem, &combined, bound, ctx.settings.a, candidates).cloned();
     let out = solve_preferred(
-        problem,
+        ctx.problem,
         ctx.backend,
         &terms,
         ctx.baseline,
@@ -333,7 +320,17 @@ fn emphasised(ctx: &AimContext<'_>, k: usize, i: usize) -> Result<Option<Found>,
             hint,
         },
     )?;
-    let Some(s) = out.starts else {
+    Ok(out.starts)
+}
+
+/// The stated preferences with stated preference `k` counted [`EMPHASIS`] times.
+fn emphasised(ctx: &AimContext<'_>, k: usize, i: usize) -> Result<Option<Found>, SessionError> {
+    if ctx.stop.is_some_and(StopToken::is_stopped) {
+        return Ok(None);
+    }
+    let mut prefs = ctx.stated.to_vec();
+    prefs[k].weight = prefs[k].weight.saturating_mul(EMPHASIS);
+    let Some(s) = solve_with(ctx, &prefs, ctx.known, params(ctx, i), &[])? else {
         return Ok(None);
     };
     let echo = ctx.stated[k].origin.clone();
