@@ -735,6 +735,7 @@ impl Ui {
                         ScaleSource::Probe => ", best found",
                         ScaleSource::Estimated => ", estimated",
                         ScaleSource::Plans => ", over the plans found",
+                        ScaleSource::Aimed => ", best found by a short solve",
                     },
                     sc.baseline
                 ));

@@ -84,6 +84,10 @@ pub enum ScaleSource {
     /// Measured over a set of plans without a solver (`prefsched select`): the best value
     /// among them, the baseline on the shortest of them ([`over_plans`]).
     Plans,
+    /// The best of a round's short aimed solve (and the plans of its round) for a preference
+    /// not said yet: an upper bound on its best. When the person says it, a probe still runs
+    /// and the lower of the two counts.
+    Aimed,
 }
 
 impl ScaleSource {
@@ -94,6 +98,7 @@ impl ScaleSource {
             ScaleSource::Probe => "probe",
             ScaleSource::Estimated => "estimated",
             ScaleSource::Plans => "plans",
+            ScaleSource::Aimed => "aimed",
         }
     }
 
@@ -104,6 +109,7 @@ impl ScaleSource {
             "probe" => Some(ScaleSource::Probe),
             "estimated" => Some(ScaleSource::Estimated),
             "plans" => Some(ScaleSource::Plans),
+            "aimed" => Some(ScaleSource::Aimed),
             _ => None,
         }
     }
@@ -203,15 +209,26 @@ pub(crate) fn measure(
             continue;
         }
         let key = probe_key(p);
-        let (best, source) = if let Some(k) = known.get(&(key.as_str(), ctx.bound)) {
+        let known_here = known
+            .get(&(key.as_str(), ctx.bound))
+            .filter(|k| k.source != ScaleSource::Aimed);
+        let (best, source) = if let Some(k) = known_here {
             (k.best, k.source)
         } else if let Some(&r) = probed_now.get(&key) {
             r
         } else {
             let r = probe(problem, p, ctx)?;
-            probed_now.insert(key, (r.best, r.source));
+            // A value an aimed solve reached is reachable: the lower of the two counts.
+            let aimed = known.get(&(key.as_str(), ctx.bound)).map(|k| k.best);
+            let (best, source) = match aimed {
+                Some(a) if a < r.best || r.source == ScaleSource::Estimated => {
+                    (a, ScaleSource::Aimed)
+                }
+                _ => (r.best, r.source),
+            };
+            probed_now.insert(key, (best, source));
             plans.extend(r.plan);
-            (r.best, r.source)
+            (best, source)
         };
         let (best, source) = match source {
             ScaleSource::Estimated => (estimate(p, baseline), ScaleSource::Estimated),

@@ -235,11 +235,11 @@ fn one(ctx: &AimContext<'_>, d: &Direction, i: usize) -> Result<Option<Found>, S
             let source = if out.status == Status::Optimal {
                 ScaleSource::Proven
             } else {
-                ScaleSource::Probe
+                ScaleSource::Aimed
             };
             let (best, source) = match known {
                 Some(k) if k.best <= v.min(pool_best) => (k.best, k.source),
-                _ if pool_best < v => (pool_best, ScaleSource::Plans),
+                _ if pool_best < v => (pool_best, ScaleSource::Aimed),
                 _ => (v, source),
             };
             Probed {
@@ -464,9 +464,9 @@ pub(crate) fn settle(
         let least = plans.iter().chain(&extra).map(|s| alone.values(s)[0]).min();
         if let Some(v) = least.filter(|&v| v < p.best) {
             p.best = v;
-            p.source = ScaleSource::Plans;
+            p.source = ScaleSource::Aimed;
             f.scale.best = f.scale.best.min(v);
-            f.scale.source = ScaleSource::Plans;
+            f.scale.source = ScaleSource::Aimed;
         }
     }
     Ok(())
