@@ -253,6 +253,10 @@ enum Command {
         /// People run at once (each session has one solver worker).
         #[arg(long, default_value_t = 1)]
         jobs: usize,
+        /// Latent directions aimed at per round in our arm (default: the session default; 0:
+        /// no aimed solves, to measure what they add).
+        #[arg(long)]
+        aim: Option<usize>,
         /// Also write the report to this file.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -472,6 +476,7 @@ fn main() -> Result<()> {
             shown,
             optimum_dtime,
             jobs,
+            aim,
             out,
         } => {
             let list = instance_list(&paths)?;
@@ -488,6 +493,7 @@ fn main() -> Result<()> {
                     shown,
                     optimum_dtime,
                     jobs,
+                    aim,
                 },
             )?;
             emit(&report, out)

@@ -62,6 +62,8 @@ pub(crate) struct PeopleConfig {
     pub optimum_dtime: f64,
     /// People run at once.
     pub jobs: usize,
+    /// Latent directions per round in our arm (`None`: the session default).
+    pub aim: Option<usize>,
 }
 
 /// Relative tolerance of cost comparisons.
@@ -96,6 +98,10 @@ impl Arm {
             seed_limit: Limit::Deterministic(c.seed_dtime),
             shown: c.shown,
             ..Settings::default()
+        };
+        let ours = Settings {
+            aim: c.aim.unwrap_or(ours.aim),
+            ..ours
         };
         match self {
             Arm::Ours => ours,
@@ -496,6 +502,7 @@ mod tests {
             shown: 4,
             optimum_dtime: 2.0,
             jobs: 2,
+            aim: None,
         };
         let instances = [("tiny".to_string(), prefsched_testkit::tiny())];
         let all = run_instances(&instances, &backend, &c).unwrap();
