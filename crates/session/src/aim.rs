@@ -63,9 +63,8 @@ pub(crate) struct Found {
     pub(crate) echo: String,
     /// A latent direction's best alone (`None` for an emphasis).
     pub(crate) probed: Option<Probed>,
-    /// A latent direction's range: the best alone and its value on the run's preference-free
-    /// plan (unused for an emphasis).
-    pub(crate) scale: Scale,
+    /// A latent direction's value on the run's preference-free plan (0 for an emphasis).
+    pub(crate) baseline: i64,
     /// Plans found: the aimed plan first, then the alone plan when it differs.
     pub(crate) plans: Vec<Vec<i64>>,
 }
@@ -208,12 +207,6 @@ fn one(ctx: &AimContext<'_>, d: &Direction, i: usize) -> Result<Option<Found>, S
     let key = probe_key(&pref);
     let echo = prefsched_prefs::echo(problem, &pref)?;
     let alone = Preferences::compile(problem, std::slice::from_ref(&pref), bound)?;
-    let pool_best = ctx
-        .pool
-        .iter()
-        .map(|s| alone.values(s)[0])
-        .min()
-        .unwrap_or(i64::MAX);
     let known = ctx.known.iter().find(|k| k.key == key && k.bound == bound);
     let mut plans = Vec::new();
     let probed = match known {
@@ -237,9 +230,9 @@ fn one(ctx: &AimContext<'_>, d: &Direction, i: usize) -> Result<Option<Found>, S
             } else {
                 ScaleSource::Aimed
             };
+            // `settle` then lowers it to the best any plan of the round reaches.
             let (best, source) = match known {
-                Some(k) if k.best <= v.min(pool_best) => (k.best, k.source),
-                _ if pool_best < v => (pool_best, ScaleSource::Aimed),
+                Some(k) if k.best <= v => (k.best, k.source),
                 _ => (v, source),
             };
             Probed {
@@ -263,17 +256,11 @@ fn one(ctx: &AimContext<'_>, d: &Direction, i: usize) -> Result<Option<Found>, S
     if plans.is_empty() {
         return Ok(None);
     }
-    let baseline = alone.values(&ctx.baseline.starts)[0];
-    let scale = Scale {
-        best: probed.best.min(baseline),
-        baseline,
-        source: probed.source,
-    };
     Ok(Some(Found {
         target: Target::Latent(d.clone()),
         echo,
         probed: Some(probed),
-        scale,
+        baseline: alone.values(&ctx.baseline.starts)[0],
         plans,
     }))
 }
@@ -338,11 +325,7 @@ fn emphasised(ctx: &AimContext<'_>, k: usize, i: usize) -> Result<Option<Found>,
         target: Target::Emphasis(k),
         echo: format!("“{echo}” counted {EMPHASIS}×"),
         probed: None,
-        scale: Scale {
-            best: 0,
-            baseline: 1,
-            source: ScaleSource::Plans,
-        },
+        baseline: 0,
         plans: vec![s],
     }))
 }
@@ -423,10 +406,13 @@ pub(crate) fn direction_costs(
                 let pref = d.preference(weight);
                 let alone =
                     Preferences::compile(problem, std::slice::from_ref(&pref), stated.bound)?;
+                let scale = f.scale();
                 plans
                     .iter()
                     .zip(&stated_cost)
-                    .map(|(s, &c)| c + weight as f64 * f.scale.cost(alone.values(s)[0]))
+                    .map(|(s, &c)| {
+                        c + scale.map_or(0.0, |sc| weight as f64 * sc.cost(alone.values(s)[0]))
+                    })
                     .collect()
             }
             Target::Emphasis(k) => {
@@ -465,11 +451,21 @@ pub(crate) fn settle(
         if let Some(v) = least.filter(|&v| v < p.best) {
             p.best = v;
             p.source = ScaleSource::Aimed;
-            f.scale.best = f.scale.best.min(v);
-            f.scale.source = ScaleSource::Aimed;
         }
     }
     Ok(())
+}
+
+impl Found {
+    /// A latent direction's range: its best alone and its value on the preference-free plan
+    /// (`None` for an emphasis, whose preferences carry their own scales).
+    fn scale(&self) -> Option<Scale> {
+        self.probed.as_ref().map(|p| Scale {
+            best: p.best.min(self.baseline),
+            baseline: self.baseline,
+            source: p.source,
+        })
+    }
 }
 
 /// What a round stores of its aimed solves: each target in words, with its plan's index in
