@@ -71,20 +71,11 @@ fn bench_preferences(problem: &Problem) -> Vec<(Direction, bool)> {
     let mut out: Vec<(Direction, bool)> =
         directions(problem).into_iter().map(|d| (d, true)).collect();
     let n = problem.tasks.len();
-    let mut majority: Vec<(String, FeatureValue)> = Vec::new();
-    for t in &problem.tasks {
-        for (k, v) in &t.features {
-            let size = problem
-                .tasks
-                .iter()
-                .filter(|u| u.features.get(k) == Some(v))
-                .count();
-            if 2 * size > n && size < n && !majority.contains(&(k.clone(), v.clone())) {
-                majority.push((k.clone(), v.clone()));
-            }
-        }
-    }
-    majority.sort();
+    let majority: Vec<(String, FeatureValue)> = prefsched_prefs::latent::feature_values(problem)
+        .into_iter()
+        .filter(|(_, size)| 2 * size > n && *size < n)
+        .map(|(kv, _)| kv)
+        .collect();
     for (k, v) in majority {
         let s = Selector::Feature {
             name: k.clone(),

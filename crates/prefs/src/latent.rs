@@ -36,28 +36,30 @@ impl Direction {
     }
 }
 
-/// The feature values of the directions: every value of every feature whose tasks are at
-/// least two and at most half of all, sorted.
-fn values(problem: &Problem) -> Vec<(String, FeatureValue)> {
-    let n = problem.tasks.len();
-    let mut out: Vec<(String, FeatureValue)> = Vec::new();
+/// Every feature value of the problem's tasks with how many tasks hold it, sorted.
+pub fn feature_values(problem: &Problem) -> Vec<((String, FeatureValue), usize)> {
+    let mut out: Vec<((String, FeatureValue), usize)> = Vec::new();
     for t in &problem.tasks {
         for (k, v) in &t.features {
-            if !out.contains(&(k.clone(), v.clone())) {
-                out.push((k.clone(), v.clone()));
+            match out.iter_mut().find(|(kv, _)| kv.0 == *k && kv.1 == *v) {
+                Some((_, n)) => *n += 1,
+                None => out.push(((k.clone(), v.clone()), 1)),
             }
         }
     }
     out.sort();
-    out.retain(|(k, v)| {
-        let size = problem
-            .tasks
-            .iter()
-            .filter(|t| t.features.get(k) == Some(v))
-            .count();
-        size >= 2 && 2 * size <= n
-    });
     out
+}
+
+/// The feature values of the directions: every value of every feature whose tasks are at
+/// least two and at most half of all, sorted.
+fn values(problem: &Problem) -> Vec<(String, FeatureValue)> {
+    let n = problem.tasks.len();
+    feature_values(problem)
+        .into_iter()
+        .filter(|(_, size)| *size >= 2 && 2 * size <= n)
+        .map(|(kv, _)| kv)
+        .collect()
 }
 
 fn feature(name: &str, value: &FeatureValue) -> Selector {
