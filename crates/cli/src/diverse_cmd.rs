@@ -212,13 +212,10 @@ fn outcome_json(
         let mut v = serde_json::to_value(plan.schedule(p)).unwrap_or(Value::Null);
         if let Value::Object(m) = &mut v {
             m.insert("round".into(), json!(plan.round));
-            let penalties: serde_json::Map<String, Value> = prefs
-                .items
-                .iter()
-                .zip(prefs.values(&plan.starts))
-                .map(|(c, v)| (c.preference.origin.clone(), json!(v)))
-                .collect();
-            m.insert("penalties".into(), Value::Object(penalties));
+            m.insert(
+                "penalties".into(),
+                crate::prefs_cmd::penalties_json(prefs, &plan.starts),
+            );
             if prefs.scales.iter().any(Option::is_some) {
                 m.insert(
                     "satisfaction".into(),

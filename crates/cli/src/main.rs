@@ -380,13 +380,10 @@ fn solve(
             if let Some(t) = prefsched_prefs::whatif::tension(&r.terms, &starts, &names) {
                 println!("  {t}");
             }
-            let values = r.terms.values(&starts);
-            let penalties: serde_json::Map<String, serde_json::Value> = preferences
-                .iter()
-                .zip(&values)
-                .map(|(pref, v)| (pref.origin.clone(), serde_json::json!(v)))
-                .collect();
-            extra.insert("penalties".into(), serde_json::Value::Object(penalties));
+            extra.insert(
+                "penalties".into(),
+                prefs_cmd::penalties_json(&r.terms, &starts),
+            );
             extra.insert(
                 "preferences".into(),
                 prefs_cmd::preferences_json(&echoes, &r.terms, &starts),
@@ -433,7 +430,7 @@ fn solve(
         )
     );
     if let Some(path) = &json {
-        let mut doc = output::schedule_json(&p, schedule, &out);
+        let mut doc = out.document(&p, schedule);
         if let serde_json::Value::Object(m) = &mut doc {
             m.extend(extra);
         }

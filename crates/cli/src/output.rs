@@ -6,9 +6,6 @@ use std::time::Duration;
 
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use prefsched_model::{Problem, Schedule};
-use prefsched_plan::MakespanOutcome;
-use serde_json::{json, Value};
 
 /// A spinner on stderr while the solver runs (hidden when stderr is not a terminal).
 pub(crate) fn spinner(msg: &str) -> ProgressBar {
@@ -31,25 +28,6 @@ pub(crate) fn terminal_width() -> usize {
         .ok()
         .and_then(|c| c.parse().ok())
         .unwrap_or(100)
-}
-
-/// The schedule document of docs/formats.md with the solve's facts added.
-pub(crate) fn schedule_json(
-    problem: &Problem,
-    schedule: &Schedule,
-    out: &MakespanOutcome,
-) -> Value {
-    let mut doc = serde_json::to_value(schedule).unwrap_or(Value::Null);
-    if let Value::Object(map) = &mut doc {
-        map.insert("instance".into(), json!(problem.name));
-        map.insert("status".into(), json!(out.status.as_str()));
-        map.insert("backend".into(), json!(out.backend));
-        map.insert("lower_bound".into(), json!(out.lower_bound.value()));
-        map.insert("best_bound".into(), json!(out.best_bound));
-        map.insert("seconds".into(), json!(out.seconds));
-        map.insert("penalties".into(), json!({}));
-    }
-    doc
 }
 
 /// Write a file all at once: to a temporary file beside it, then renamed over it, so a

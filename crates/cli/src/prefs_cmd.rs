@@ -148,28 +148,6 @@ pub(crate) fn percent(x: f64) -> String {
     format!("{:.0} %", x * 100.0)
 }
 
-/// Each preference as JSON: its words, satisfaction and the raw numbers behind it.
-pub(crate) fn preferences_json(
-    echoes: &[String],
-    compiled: &Preferences,
-    starts: &[i64],
-) -> serde_json::Value {
-    rows(echoes, compiled, starts)
-        .into_iter()
-        .map(|r| {
-            let (p, scale) = (r.preference, r.scale);
-            serde_json::json!({
-                "origin": p.origin, "echo": r.echo, "penalty": r.value,
-                "weight": p.weight, "hard": p.hard, "coefficient": r.coefficient,
-                "satisfaction": scale.map(|s| s.satisfaction(r.value)),
-                "best": scale.map(|s| s.best),
-                "baseline": scale.map(|s| s.baseline),
-                "scale_source": scale.map(|s| s.source.as_str()),
-            })
-        })
-        .collect()
-}
-
 /// The preferences given, with what the translation of each one's sentence skipped.
 pub(crate) struct Gathered {
     /// Every preference, in order: the file's, the scripts', then the sentences'.
@@ -261,14 +239,7 @@ fn script_preference(problem: &Problem, path: &Path) -> Result<Preference> {
     Ok(p)
 }
 
-/// The plain-words echo of each preference (the text of the "I understood" lines and of the
-/// penalty lines).
-pub(crate) fn echo_lines(problem: &Problem, prefs: &[Preference]) -> Vec<String> {
-    prefs
-        .iter()
-        .map(|p| echo(problem, p).unwrap_or_else(|e| format!("(cannot describe: {e})")))
-        .collect()
-}
+pub(crate) use prefsched_prefs::report::{echo_lines, penalties_json, preferences_json};
 
 /// A JSON file given by the user; unreadable or malformed (with line and column) is bad input.
 pub(crate) fn read_json(path: &Path) -> Result<serde_json::Value> {

@@ -7,9 +7,8 @@ use std::process::ExitCode;
 use anyhow::Result;
 use prefsched_model::{load_plans, Schedule};
 use prefsched_plan::makespan;
-use prefsched_prefs::{Preferences, Weighting};
-use prefsched_select::{feature_order, members, select, Linkage, Method, SelectConfig};
-use serde_json::{json, Value};
+use prefsched_select::{feature_order, members, Linkage, Method, SelectConfig};
+use serde_json::json;
 
 use crate::{bad, load, output, prefs_cmd};
 
@@ -78,30 +77,27 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
         eprintln!("{line}");
     }
     let prefs = gathered.preferences;
-    let terms = Preferences::compile(&p, &prefs, bound).map_err(|e| bad(e.to_string()))?;
-    // No solver runs here: scale-free weights are measured over the plans given (the best
-    // value among them; 0 % on the shortest plan, the first of the file among equals).
-    let terms = match args.prefs.weighting {
-        Weighting::Raw => terms,
-        Weighting::ScaleFree => {
-            let shortest = (0..plans.len())
-                .min_by_key(|&i| (makespan(&p, &plans[i]), i))
-                .unwrap_or(0);
-            let scales = prefsched_prefs::scale::over_plans(&terms, &plans, shortest);
-            terms.with_scales(scales)
-        }
-    };
-    let costs = prefsched_session::plan_costs(&p, &plans, args.a, &terms, bound);
     let mut cfg = SelectConfig::new(args.features.clone());
     cfg.n = args.n;
     cfg.method = args.method;
     cfg.linkage = args.linkage;
     cfg.seed = args.seed;
-    let sel = select(&p, &plans, &costs, &cfg).map_err(|e| bad(e.to_string()))?;
+    let prefsched_session::Showing {
+        terms,
+        costs,
+        selection: sel,
+        descriptions: words,
+    } = prefsched_session::choose_to_show(
+        &p,
+        &plans,
+        bound,
+        &prefs,
+        args.prefs.weighting,
+        args.a,
+        &cfg,
+    )
+    .map_err(|e| bad(e.to_string()))?;
     let groups = sel.assignment.as_ref().map(|a| members(a));
-    let shown: Vec<usize> = sel.chosen.iter().map(|c| c.plan).collect();
-    let words = prefsched_select::describe_plans(&p, &plans, &shown, &args.features, 2)
-        .map_err(|e| bad(e.to_string()))?;
     let echoes = prefs_cmd::echo_lines(&p, &prefs);
     let mut chosen = Vec::new();
     println!(
@@ -117,12 +113,6 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
         };
         let apart = feature_order(&p, &plans, &group, &args.features);
         let schedule = Schedule::from_starts(&p, &plans[c.plan]);
-        let penalties: serde_json::Map<String, Value> = terms
-            .items
-            .iter()
-            .zip(terms.values(&plans[c.plan]))
-            .map(|(t, v)| (t.preference.origin.clone(), json!(v)))
-            .collect();
         let met: Vec<String> = terms
             .satisfaction(&plans[c.plan])
             .iter()
@@ -150,7 +140,7 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
         v["description"] = json!(said);
         v["preferences"] = prefs_cmd::preferences_json(&echoes, &terms, &plans[c.plan]);
         v["cost"] = json!(costs[c.plan].cost);
-        v["penalties"] = Value::Object(penalties);
+        v["penalties"] = prefs_cmd::penalties_json(&terms, &plans[c.plan]);
         chosen.push(v);
     }
     let t = sel.times;

@@ -319,6 +319,26 @@ pub struct MakespanOutcome {
     pub raw: SolveResult,
 }
 
+impl MakespanOutcome {
+    /// The schedule document of docs/formats.md (`makespan`, `tasks`) for `schedule` (this
+    /// solve's, or one solved from it) with this solve's facts: instance, status, backend,
+    /// lower bound, best bound, seconds and an empty `penalties` object.
+    pub fn document(&self, problem: &Problem, schedule: &Schedule) -> serde_json::Value {
+        use serde_json::json;
+        let mut doc = serde_json::to_value(schedule).unwrap_or(serde_json::Value::Null);
+        if let serde_json::Value::Object(map) = &mut doc {
+            map.insert("instance".into(), json!(problem.name));
+            map.insert("status".into(), json!(self.status.as_str()));
+            map.insert("backend".into(), json!(self.backend));
+            map.insert("lower_bound".into(), json!(self.lower_bound.value()));
+            map.insert("best_bound".into(), json!(self.best_bound));
+            map.insert("seconds".into(), json!(self.seconds));
+            map.insert("penalties".into(), json!({}));
+        }
+        doc
+    }
+}
+
 /// Minimise the makespan (eq. 8 with A = 1 and no other terms).
 pub fn solve_makespan(
     problem: &Problem,

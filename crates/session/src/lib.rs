@@ -41,6 +41,7 @@ mod replay;
 mod round;
 mod session;
 mod settings;
+mod showing;
 mod store;
 mod why;
 
@@ -56,6 +57,7 @@ pub use round::{
 };
 pub use session::Session;
 pub use settings::Settings;
+pub use showing::{choose_to_show, Showing};
 pub use store::{Choice, SessionInfo, Store, SCHEMA_VERSION};
 pub use why::{hard_conflict, why, Why};
 

@@ -1,0 +1,54 @@
+//! Preferences on a plan as the person reads them, for every front end (CLI, Python): each
+//! one's echo and, as JSON, its satisfaction with the raw numbers behind it.
+
+use prefsched_model::Problem;
+use serde_json::{json, Value};
+
+use crate::{echo, Preference, Preferences};
+
+/// The plain-words echo of each preference (the text of the "I understood" lines and of the
+/// penalty lines); a preference that cannot be described says why instead.
+pub fn echo_lines(problem: &Problem, prefs: &[Preference]) -> Vec<String> {
+    prefs
+        .iter()
+        .map(|p| echo(problem, p).unwrap_or_else(|e| format!("(cannot describe: {e})")))
+        .collect()
+}
+
+/// Each compiled preference on `starts` as JSON: its origin and words, penalty λ, weight,
+/// hardness, coefficient, and its satisfaction with the best and baseline values it is
+/// measured against (`null` where the preference has no scale). `echoes` as [`echo_lines`].
+pub fn preferences_json(echoes: &[String], compiled: &Preferences, starts: &[i64]) -> Value {
+    compiled
+        .items
+        .iter()
+        .zip(compiled.values(starts))
+        .zip(&compiled.scales)
+        .zip(&compiled.coefficients)
+        .zip(echoes)
+        .map(|((((c, value), scale), coefficient), echo)| {
+            let p = &c.preference;
+            json!({
+                "origin": p.origin, "echo": echo, "penalty": value,
+                "weight": p.weight, "hard": p.hard, "coefficient": coefficient,
+                "satisfaction": scale.map(|s| s.satisfaction(value)),
+                "best": scale.map(|s| s.best),
+                "baseline": scale.map(|s| s.baseline),
+                "scale_source": scale.map(|s| s.source.as_str()),
+            })
+        })
+        .collect()
+}
+
+/// Each preference's penalty λ on `starts`, keyed by its origin (the `penalties` object of
+/// the schedule JSON).
+pub fn penalties_json(compiled: &Preferences, starts: &[i64]) -> Value {
+    Value::Object(
+        compiled
+            .items
+            .iter()
+            .zip(compiled.values(starts))
+            .map(|(c, v)| (c.preference.origin.clone(), json!(v)))
+            .collect(),
+    )
+}

@@ -1,0 +1,572 @@
+//! `Problem`: an instance (agents, tasks with features, the HTN) and what runs on it —
+//! `solve`, `diverse`, `select` — each as the CLI's command of the same name does it.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+use prefsched_cp::{backend_for, Backend, BackendChoice, SolveParams, StopToken};
+use prefsched_model::{
+    feature_to_json, load_problem, lower_bound, parse_problem, Problem, Schedule,
+};
+use prefsched_plan::{
+    diverse, makespan, solve_makespan, solve_preferred, Baseline, DiverseConfig, Limit,
+    MakespanOptions, Plan, PreferredOptions,
+};
+use prefsched_prefs::{report, Preference, Preferences, Uncompiled, Weighting};
+use prefsched_select::{Method, SelectConfig};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyUserWarning};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use serde_json::{json, Value};
+
+use crate::convert::{from_py, to_py};
+use crate::errors::{bad, cp, failure, plan};
+use crate::interrupt;
+use crate::preference::{echoes, gather};
+use crate::schedule::{PyPlanSet, PySchedule};
+
+/// A task-allocation problem: agents (the human and the robots), tasks with an agent, a
+/// duration and features, and the hierarchical task network that orders them.
+///
+/// Load one with `Problem.load(path)`, `Problem.from_json(text)` or `Problem.from_dict(d)`
+/// (the instance format of docs/formats.md); a bad instance raises `BadInput` naming every
+/// problem found, each with its JSON path.
+#[pyclass(frozen, name = "Problem", module = "prefsched")]
+pub(crate) struct PyProblem {
+    pub(crate) problem: Arc<Problem>,
+}
+
+/// The backend a call asks for, with a warning when `auto` falls back to Pumpkin.
+pub(crate) fn backend(py: Python<'_>, name: &str) -> PyResult<Box<dyn Backend>> {
+    let choice: BackendChoice = name
+        .parse()
+        .map_err(|e: String| bad(format!("backend: {e}")))?;
+    let (backend, note) = backend_for(choice).map_err(cp)?;
+    if choice == BackendChoice::Auto && backend.name() == "pumpkin" {
+        let msg = note.unwrap_or_else(|| "backend: pumpkin".into());
+        let msg = std::ffi::CString::new(msg).unwrap_or_default();
+        PyErr::warn(py, &py.get_type::<PyUserWarning>(), &msg, 1)?;
+    }
+    Ok(backend)
+}
+
+/// The CP-SAT library this process loads (a path), or `None` when it does not load (then
+/// `backend="auto"` runs Pumpkin).
+#[pyfunction]
+pub(crate) fn cpsat_library() -> Option<String> {
+    prefsched_cp::cpsat::CpSat::load()
+        .ok()
+        .map(|c| c.library_path().display().to_string())
+}
+
+fn check_alpha(alpha: f64) -> PyResult<()> {
+    if alpha.is_finite() && alpha >= 1.0 {
+        Ok(())
+    } else {
+        Err(bad(format!("alpha must be at least 1, got {alpha}")))
+    }
+}
+
+fn positive_seconds(name: &str, s: Option<f64>) -> PyResult<Option<f64>> {
+    match s {
+        Some(x) if !(x.is_finite() && x > 0.0) => Err(bad(format!(
+            "{name}: {x} is not a positive number of seconds"
+        ))),
+        other => Ok(other),
+    }
+}
+
+/// The facts every run adds to the schedules it returns.
+fn with_preferences(
+    doc: &mut Value,
+    problem: &Problem,
+    prefs: &[Preference],
+    terms: &Preferences,
+    starts: &[i64],
+) {
+    if prefs.is_empty() {
+        return;
+    }
+    let echoes = echoes(problem, prefs);
+    doc["penalties"] = report::penalties_json(terms, starts);
+    doc["preferences"] = report::preferences_json(&echoes, terms, starts);
+}
+
+/// A progress callback's call for one event (errors in the callback are ignored: progress
+/// must never break a solve).
+fn tell(callback: Option<&Py<PyAny>>, event: Value) {
+    if let Some(cb) = callback {
+        Python::attach(|py| {
+            if let Ok(ev) = to_py(py, &event) {
+                let _ = cb.call1(py, (ev,));
+            }
+        });
+    }
+}
+
+impl PyProblem {
+    /// A solved schedule as a Python `Schedule`.
+    fn schedule(&self, schedule: Schedule, doc: Value) -> PySchedule {
+        PySchedule::new(self.problem.clone(), schedule, doc)
+    }
+
+    /// Plans given to `select`: a `PlanSet` (its bound), or a list of `Schedule`s / schedule
+    /// dicts (the bound their documents say, else their largest makespan).
+    fn plans_of(&self, plans: &Bound<'_, PyAny>) -> PyResult<(Vec<Vec<i64>>, Option<i64>)> {
+        if let Ok(set) = plans.extract::<PyRef<'_, PyPlanSet>>() {
+            let py = plans.py();
+            let starts = set
+                .all
+                .iter()
+                .map(|s| s.bind(py).get().starts_vec())
+                .collect::<PyResult<Vec<_>>>()?;
+            return Ok((starts, Some(set.bound)));
+        }
+        let mut out = Vec::new();
+        let mut bounds = Vec::new();
+        let iter = plans
+            .try_iter()
+            .map_err(|_| bad("plans: a PlanSet or a list of schedules"))?;
+        for (k, item) in iter.enumerate() {
+            let item = item?;
+            if let Ok(s) = item.extract::<PyRef<'_, PySchedule>>() {
+                if !Arc::ptr_eq(&s.problem, &self.problem) && s.problem.name != self.problem.name {
+                    return Err(bad(format!(
+                        "plans[{k}]: a schedule of {}, not of {}",
+                        s.problem.name, self.problem.name
+                    )));
+                }
+                out.push(
+                    s.starts_vec()
+                        .map_err(|e| bad(format!("plans[{k}]: {e}")))?,
+                );
+                bounds.push(s.doc.get("bound").and_then(Value::as_i64));
+            } else {
+                let doc = from_py(&item, &format!("plans[{k}]"))?;
+                let text = json!({ "all": [doc.clone()] }).to_string();
+                let set =
+                    prefsched_model::parse_plans(&self.problem, &text, &format!("plans[{k}]"))
+                        .map_err(|e| bad(e.to_string()))?;
+                out.extend(set.plans);
+                bounds.push(doc.get("bound").and_then(Value::as_i64));
+            }
+        }
+        let bound = match bounds.first() {
+            Some(Some(b)) if bounds.iter().all(|x| *x == Some(*b)) => Some(*b),
+            _ => None,
+        };
+        Ok((out, bound))
+    }
+}
+
+#[pymethods]
+impl PyProblem {
+    /// Read an instance file (JSON, docs/formats.md).
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<PyProblem> {
+        let problem = load_problem(&path).map_err(|e| bad(e.to_string()))?;
+        Ok(PyProblem {
+            problem: Arc::new(problem),
+        })
+    }
+
+    /// An instance from its JSON text.
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<PyProblem> {
+        let problem = parse_problem(text, "<json>").map_err(|e| bad(e.to_string()))?;
+        Ok(PyProblem {
+            problem: Arc::new(problem),
+        })
+    }
+
+    /// An instance from a dict (as `json.load` gives it).
+    #[staticmethod]
+    fn from_dict(d: &Bound<'_, PyAny>) -> PyResult<PyProblem> {
+        let value = from_py(d, "instance")?;
+        let problem =
+            parse_problem(&value.to_string(), "<dict>").map_err(|e| bad(e.to_string()))?;
+        Ok(PyProblem {
+            problem: Arc::new(problem),
+        })
+    }
+
+    /// The instance's name.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.problem.name
+    }
+
+    /// The tasks, in order: dicts with `id`, `agent` (its id), `duration` and `features`.
+    #[getter]
+    fn tasks<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let p = &self.problem;
+        let list = PyList::empty(py);
+        for t in &p.tasks {
+            let features: serde_json::Map<String, Value> = t
+                .features
+                .iter()
+                .map(|(k, v)| (k.clone(), feature_to_json(v)))
+                .collect();
+            let v = json!({
+                "id": t.id, "agent": p.agents[t.agent].id, "duration": t.duration,
+                "features": features,
+            });
+            list.append(to_py(py, &v)?)?;
+        }
+        Ok(list)
+    }
+
+    /// The agents: dicts with `id` and `kind` ("human", "robot", …).
+    #[getter]
+    fn agents<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let list = PyList::empty(py);
+        for a in &self.problem.agents {
+            list.append(to_py(py, &json!({"id": a.id, "kind": a.kind.as_str()}))?)?;
+        }
+        Ok(list)
+    }
+
+    /// Each feature's name → its distinct values over the tasks, in first-seen order.
+    #[getter]
+    fn features<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for name in self.problem.feature_names() {
+            let mut values: Vec<Value> = Vec::new();
+            for t in &self.problem.tasks {
+                if let Some(v) = t.features.get(&name).map(feature_to_json) {
+                    if !values.contains(&v) {
+                        values.push(v);
+                    }
+                }
+            }
+            d.set_item(name, to_py(py, &Value::Array(values))?)?;
+        }
+        Ok(d)
+    }
+
+    /// max(critical path, largest agent load): no schedule is shorter.
+    #[getter]
+    fn lower_bound(&self) -> i64 {
+        lower_bound(&self.problem).value()
+    }
+
+    /// The instance as a dict (the instance JSON).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &prefsched_model::problem_to_json(&self.problem))
+    }
+
+    /// A schedule of minimum makespan; with `prefer`, the best plan for the preferences
+    /// within ⌊alpha·t_opt⌋ (scale-free weights: weight 2 means twice as important).
+    ///
+    /// `backend`: "auto" (CP-SAT when its library loads, else Pumpkin with a warning),
+    /// "cpsat" or "pumpkin". `time_limit` in seconds (None: until proven). `workers`: CP-SAT's
+    /// parallel workers (None: 1, as the CLI). Ctrl-C stops the search and returns the best
+    /// schedule so far (`interrupted` is then True).
+    #[pyo3(signature = (time_limit=None, backend="auto", workers=None, seed=0, prefer=None, alpha=1.2))]
+    #[allow(clippy::too_many_arguments, reason = "the Python signature")]
+    fn solve(
+        &self,
+        py: Python<'_>,
+        time_limit: Option<f64>,
+        backend: &str,
+        workers: Option<usize>,
+        seed: u64,
+        prefer: Option<&Bound<'_, PyAny>>,
+        alpha: f64,
+    ) -> PyResult<PySchedule> {
+        check_alpha(alpha)?;
+        let time_limit = positive_seconds("time_limit", time_limit)?;
+        if workers == Some(0) {
+            return Err(bad("workers must be at least 1"));
+        }
+        let p = self.problem.clone();
+        let preferences = gather(&p, prefer)?;
+        let backend = self::backend(py, backend)?;
+        let stop = StopToken::new();
+        let params = SolveParams {
+            time_limit: time_limit.map(Duration::from_secs_f64),
+            workers: workers.unwrap_or(1),
+            seed,
+            stop: Some(stop.clone()),
+            ..SolveParams::default()
+        };
+        let b = backend.as_ref();
+        let run = interrupt::run(py, &stop, || {
+            let out = solve_makespan(
+                &p,
+                b,
+                &MakespanOptions {
+                    params: params.clone(),
+                    makespan_bound: None,
+                },
+            )?;
+            if preferences.is_empty() || out.schedule.is_none() {
+                return Ok((out, None));
+            }
+            let Some(baseline) = Baseline::of(&out, &p, alpha) else {
+                return Ok((out, None));
+            };
+            let options = PreferredOptions {
+                params: params.clone(),
+                hint: Some(baseline.starts.clone()),
+                ..Default::default()
+            };
+            let r = solve_preferred(
+                &p,
+                b,
+                &Uncompiled::new(&preferences).weighted(Weighting::ScaleFree),
+                &baseline,
+                &options,
+            )?;
+            Ok((out, Some(r)))
+        })?;
+        let (out, preferred) = run.value.map_err(|e| plan(e, "solving"))?;
+        let interrupted = run.signal.is_some() || out.raw.stopped;
+        let signalled = run.signal.is_some();
+        let nothing = |status: String| -> PyErr {
+            match run.signal {
+                Some(e) if e.is_instance_of::<PyKeyboardInterrupt>(py) => e,
+                _ => failure(format!("no schedule found ({status})")),
+            }
+        };
+        let Some(schedule) = out.schedule.clone() else {
+            return Err(nothing(out.status.to_string()));
+        };
+        let mut doc = out.document(&p, &schedule);
+        doc["interrupted"] = json!(interrupted);
+        let Some(r) = preferred else {
+            return Ok(self.schedule(schedule, doc));
+        };
+        // Stopped before the preferences' solve found a plan: the best found so far is the
+        // preference-free plan (each preference at 0 %), when it breaks no hard one.
+        let fallback = || -> Option<(Schedule, Vec<i64>)> {
+            use prefsched_plan::ObjectiveTerms;
+            let starts = schedule.starts(&p)?;
+            (signalled && r.terms.violations(&p, &starts).is_empty())
+                .then(|| (schedule.clone(), starts))
+        };
+        let found = match (r.schedule.clone(), r.starts.clone()) {
+            (Some(s), Some(starts)) => Some((s, starts)),
+            _ => fallback(),
+        };
+        let Some((s, starts)) = found else {
+            if r.status == prefsched_cp::Status::Infeasible {
+                use prefsched_prefs::conflict::{check_hard, HardCheck};
+                if let Ok(HardCheck::Conflict(c)) = check_hard(&p, b, &r.terms, &r.bound, &params) {
+                    let echoes = echoes(&p, &preferences);
+                    return Err(failure(c.describe(&preferences, &echoes, r.bound.bound)));
+                }
+            }
+            return Err(nothing(format!(
+                "no schedule meets the preferences within the bound {}: {}",
+                r.bound.bound, r.status
+            )));
+        };
+        with_preferences(&mut doc, &p, &preferences, &r.terms, &starts);
+        if r.schedule.is_some() {
+            doc["status"] = json!(r.status.as_str());
+        } else {
+            doc["status"] = json!(prefsched_cp::Status::Feasible.as_str());
+        }
+        doc["t_opt"] = json!(r.bound.t_opt);
+        doc["bound"] = json!(r.bound.bound);
+        doc["weighting"] = json!(Weighting::ScaleFree.as_str());
+        Ok(self.schedule(s, doc))
+    }
+
+    /// Algorithm 1: the optimal makespan t_opt, then `k` rounds of plans as far as possible
+    /// from the plans chosen so far, all within ⌊alpha·t_opt⌋; with `prefer`, the preferences
+    /// join every round's objective.
+    ///
+    /// `round_time`: wall seconds per round (default 10); `round_dtime`: deterministic time
+    /// per round instead (same seed, same plans; the makespan solve gets 10× as much).
+    /// `progress`: a callable given a dict per finished round (`round`, `of`, `status`,
+    /// `plans`, `seconds`). Ctrl-C stops and returns the plans found so far (`stopped`).
+    #[pyo3(signature = (k=10, alpha=1.2, round_time=None, round_dtime=None, seed=0, prefer=None, backend="auto", workers=None, time_limit=None, progress=None))]
+    #[allow(clippy::too_many_arguments, reason = "the Python signature")]
+    fn diverse(
+        &self,
+        py: Python<'_>,
+        k: usize,
+        alpha: f64,
+        round_time: Option<f64>,
+        round_dtime: Option<f64>,
+        seed: u64,
+        prefer: Option<&Bound<'_, PyAny>>,
+        backend: &str,
+        workers: Option<usize>,
+        time_limit: Option<f64>,
+        progress: Option<Py<PyAny>>,
+    ) -> PyResult<PyPlanSet> {
+        check_alpha(alpha)?;
+        let round_time = positive_seconds("round_time", round_time)?;
+        let round_dtime = positive_seconds("round_dtime", round_dtime)?;
+        let time_limit = positive_seconds("time_limit", time_limit)?;
+        if round_time.is_some() && round_dtime.is_some() {
+            return Err(bad("give round_time or round_dtime, not both"));
+        }
+        if workers == Some(0) {
+            return Err(bad("workers must be at least 1"));
+        }
+        let p = self.problem.clone();
+        let preferences = gather(&p, prefer)?;
+        let backend = self::backend(py, backend)?;
+        let stop = StopToken::new();
+        // The CLI's limits (`prefsched diverse`): one owner, the same defaults.
+        let (round_limit, seed_limit) = match round_dtime {
+            Some(d) => (Limit::Deterministic(d), Limit::Deterministic(10.0 * d)),
+            None => (
+                Limit::Wall(Duration::from_secs_f64(round_time.unwrap_or(10.0))),
+                Limit::Wall(Duration::from_secs_f64(time_limit.unwrap_or(60.0))),
+            ),
+        };
+        let config = DiverseConfig {
+            k,
+            alpha,
+            round_limit,
+            seed_limit,
+            workers: workers.unwrap_or(1),
+            seed,
+            stop: Some(stop.clone()),
+            ..DiverseConfig::default()
+        };
+        let b = backend.as_ref();
+        let cb = progress.as_ref();
+        let run = interrupt::run(py, &stop, || {
+            let mut on_progress = |ev: prefsched_plan::Progress| {
+                if let prefsched_plan::Progress::RoundDone(r) = ev {
+                    tell(
+                        cb,
+                        json!({"round": r.round, "of": k, "status": r.status.as_str(),
+                               "plans": r.plans_total, "seconds": r.seconds}),
+                    );
+                }
+            };
+            diverse(
+                &p,
+                b,
+                &config,
+                &Uncompiled::new(&preferences).weighted(Weighting::ScaleFree),
+                &mut on_progress,
+            )
+        })?;
+        let out = run.value.map_err(|e| plan(e, "diverse plan generation"))?;
+        if out.all.is_empty() {
+            return Err(match run.signal {
+                Some(e) => e,
+                None => failure("no plan found"),
+            });
+        }
+        let status = out.t_opt_status.as_str().to_string();
+        let sched = |x: &Plan| -> PyResult<Py<PySchedule>> {
+            let mut doc = json!({
+                "instance": p.name, "status": status, "backend": b.name(),
+                "round": x.round, "t_opt": out.t_opt, "bound": out.bound,
+                "penalties": {}, "interrupted": out.stopped,
+            });
+            with_preferences(&mut doc, &p, &preferences, &out.terms, &x.starts);
+            Py::new(py, self.schedule(x.schedule(&p), doc))
+        };
+        let rounds: Vec<Value> = out
+            .rounds
+            .iter()
+            .map(|r| {
+                json!({
+                    "round": r.round, "status": r.status.as_str(), "objective": r.objective,
+                    "plans_new": r.plans_new, "best_is_new": r.best_is_new, "seconds": r.seconds,
+                })
+            })
+            .collect();
+        Ok(PyPlanSet {
+            t_opt: out.t_opt,
+            t_opt_status: status.clone(),
+            bound: out.bound,
+            best: out.best.iter().map(&sched).collect::<PyResult<_>>()?,
+            all: out.all.iter().map(&sched).collect::<PyResult<_>>()?,
+            rounds: Value::Array(rounds),
+            stopped: out.stopped,
+            backend: b.name().to_string(),
+        })
+    }
+
+    /// Choose `n` plans to show out of `plans` (a `PlanSet` or a list of `Schedule`s or
+    /// schedule dicts): graph2vec embeddings of the schedule graphs over `features` (None:
+    /// every feature), clustered; `method` "cluster" (default), "paper" (Ward + medoids),
+    /// "topk" (lowest cost) or "random". The same seed gives the same plans. Each chosen
+    /// schedule says what sets it apart (`description`) and its preferences' satisfaction.
+    #[pyo3(signature = (plans, features=None, n=20, method="cluster", seed=0, prefer=None))]
+    #[allow(clippy::too_many_arguments, reason = "the Python signature")]
+    fn select(
+        &self,
+        py: Python<'_>,
+        plans: &Bound<'_, PyAny>,
+        features: Option<Vec<String>>,
+        n: usize,
+        method: &str,
+        seed: u64,
+        prefer: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Vec<PySchedule>> {
+        let p = self.problem.clone();
+        let (starts, bound) = self.plans_of(plans)?;
+        if starts.is_empty() {
+            return Err(bad("plans: no plans"));
+        }
+        if n == 0 {
+            return Err(bad("n must be at least 1"));
+        }
+        let method: Method = method
+            .parse()
+            .map_err(|e: prefsched_select::SelectError| bad(format!("method: {e}")))?;
+        let bound =
+            bound.unwrap_or_else(|| starts.iter().map(|s| makespan(&p, s)).max().unwrap_or(0));
+        let preferences = gather(&p, prefer)?;
+        let features = features.unwrap_or_else(|| p.feature_names());
+        let mut cfg = SelectConfig::new(features);
+        cfg.n = n;
+        cfg.method = method;
+        cfg.seed = seed;
+        let showing = py.detach(|| {
+            prefsched_session::choose_to_show(
+                &p,
+                &starts,
+                bound,
+                &preferences,
+                Weighting::ScaleFree,
+                1,
+                &cfg,
+            )
+        });
+        let showing = showing.map_err(|e| bad(e.to_string()))?;
+        let echoes = echoes(&p, &preferences);
+        showing
+            .selection
+            .chosen
+            .iter()
+            .enumerate()
+            .map(|(k, c)| {
+                let s = &starts[c.plan];
+                let mut doc = json!({
+                    "instance": p.name, "index": c.plan, "cluster_size": c.cluster_size,
+                    "description": showing.descriptions.get(k), "bound": bound,
+                    "cost": showing.costs[c.plan].cost, "method": method.as_str(),
+                    "penalties": report::penalties_json(&showing.terms, s),
+                });
+                if !preferences.is_empty() {
+                    doc["preferences"] = report::preferences_json(&echoes, &showing.terms, s);
+                }
+                Ok(self.schedule(Schedule::from_starts(&p, s), doc))
+            })
+            .collect()
+    }
+
+    fn __repr__(&self) -> String {
+        let p = &self.problem;
+        format!(
+            "<prefsched.Problem {}: {} tasks, {} agents>",
+            p.name,
+            p.tasks.len(),
+            p.agents.len()
+        )
+    }
+}

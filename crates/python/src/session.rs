@@ -1,0 +1,307 @@
+//! `Session`: the elicitation loop of the terminal session (`prefsched session`) over the same
+//! SQLite file — run a round, say a sentence (confirmed at once, as `y` at the prompt), pick a
+//! plan, export — so a session started in Python can be continued in the terminal or the web.
+
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex, MutexGuard};
+
+use prefsched_cp::{backend_for, StopToken};
+use prefsched_session::{Session, SessionError, SessionId, Settings, Store};
+use pyo3::prelude::*;
+use serde_json::{json, Value};
+
+use crate::convert::{from_py, to_py};
+use crate::errors::{bad, failure, session};
+use crate::interrupt;
+use crate::preference::{translator_named, PyPreference};
+use crate::problem::PyProblem;
+use crate::schedule::PySchedule;
+
+/// One person's loop, stored in a SQLite file: `Session(db_path, problem)` starts a new one,
+/// `Session(db_path, id=N)` opens a stored one; `db_path=":memory:"` keeps it in memory only.
+///
+/// `settings`: a dict of the session settings (docs/formats.md: `k`, `alpha`, `round_limit`,
+/// `shown`, `features`, `backend`, `aim`, …; the rest keep their defaults).
+#[pyclass(frozen, name = "Session", module = "prefsched")]
+pub(crate) struct PySession {
+    inner: Mutex<Session>,
+    problem: Arc<prefsched_model::Problem>,
+    translator: String,
+}
+
+impl PySession {
+    fn lock(&self) -> PyResult<MutexGuard<'_, Session>> {
+        self.inner
+            .lock()
+            .map_err(|_| failure("the session is unusable after an earlier failure"))
+    }
+
+    /// The shown plans of round `r` as `Schedule`s (with description and satisfaction).
+    fn shown_of(&self, s: &Session, r: usize) -> PyResult<Vec<PySchedule>> {
+        let round = s
+            .rounds()
+            .get(r)
+            .ok_or_else(|| bad(format!("no round {r}")))?;
+        round
+            .shown
+            .iter()
+            .map(|sh| {
+                let mut doc = s
+                    .schedule_json(r, sh.plan)
+                    .ok_or_else(|| failure(format!("round {r} has no plan {}", sh.plan)))?;
+                doc["description"] = json!(sh.description);
+                doc["cluster_size"] = json!(sh.cluster_size);
+                doc["kept"] = json!(sh.kept);
+                doc["cost"] = json!(sh.cost);
+                doc["status"] = json!(round.t_opt_status);
+                if let Some(Value::Array(prefs)) = doc.get_mut("preferences") {
+                    for (p, sat) in prefs.iter_mut().zip(&sh.satisfaction) {
+                        p["satisfaction"] = json!(sat);
+                    }
+                }
+                let schedule = round
+                    .schedule(&self.problem, sh.plan)
+                    .ok_or_else(|| failure(format!("round {r} has no plan {}", sh.plan)))?;
+                Ok(PySchedule::new(self.problem.clone(), schedule, doc))
+            })
+            .collect()
+    }
+}
+
+/// The settings of a new session: the defaults, with the fields given replacing theirs
+/// (an unknown field is bad input, so a typo is not silently ignored).
+fn settings_from(given: Option<&Bound<'_, PyAny>>) -> PyResult<Settings> {
+    let mut v = Settings::default().to_json();
+    if let Some(given) = given.filter(|g| !g.is_none()) {
+        let given = from_py(given, "settings")?;
+        let Value::Object(fields) = given else {
+            return Err(bad("settings: a dict of session settings"));
+        };
+        let known: Vec<String> = v
+            .as_object()
+            .map(|o| o.keys().cloned().collect())
+            .unwrap_or_default();
+        for (k, x) in fields {
+            if !known.contains(&k) {
+                return Err(bad(format!(
+                    "settings: unknown field {k:?}; the fields are: {}",
+                    known.join(", ")
+                )));
+            }
+            v[k] = x;
+        }
+    }
+    Settings::from_json(&v).map_err(session)
+}
+
+#[pymethods]
+impl PySession {
+    #[new]
+    #[pyo3(signature = (db_path, problem=None, id=None, name="python", settings=None, translator="offline"))]
+    fn new(
+        db_path: PathBuf,
+        problem: Option<&PyProblem>,
+        id: Option<i64>,
+        name: &str,
+        settings: Option<&Bound<'_, PyAny>>,
+        translator: &str,
+    ) -> PyResult<PySession> {
+        translator_named(translator)?;
+        let store = if db_path.as_os_str() == ":memory:" {
+            Store::in_memory()
+        } else {
+            Store::open(&db_path)
+        }
+        .map_err(session)?;
+        let s = match (problem, id) {
+            (Some(p), None) => store
+                .create(&p.problem, settings_from(settings)?, name)
+                .map_err(session)?,
+            (None, Some(id)) => {
+                if settings.is_some_and(|s| !s.is_none()) {
+                    return Err(bad(
+                        "settings: a stored session keeps its own settings; give them only with problem=",
+                    ));
+                }
+                store.load(SessionId(id)).map_err(session)?
+            }
+            (Some(_), Some(_)) => {
+                return Err(bad(
+                    "give problem= to start a new session or id= to open a stored one, not both",
+                ))
+            }
+            (None, None) => {
+                return Err(bad(
+                    "give problem= to start a new session or id= to open a stored one",
+                ))
+            }
+        };
+        let problem = Arc::new(s.problem().clone());
+        Ok(PySession {
+            inner: Mutex::new(s),
+            problem,
+            translator: translator.to_string(),
+        })
+    }
+
+    /// The session's id in its database (open it again with `Session(db_path, id=…)`).
+    #[getter]
+    fn id(&self) -> PyResult<i64> {
+        Ok(self.lock()?.id().0)
+    }
+
+    /// The session's problem.
+    #[getter]
+    fn problem(&self) -> PyProblem {
+        PyProblem {
+            problem: self.problem.clone(),
+        }
+    }
+
+    /// How many rounds have run.
+    #[getter]
+    fn rounds(&self) -> PyResult<usize> {
+        Ok(self.lock()?.rounds().len())
+    }
+
+    /// The plans shown by the last round (empty before the first).
+    #[getter]
+    fn shown(&self) -> PyResult<Vec<PySchedule>> {
+        let s = self.lock()?;
+        match s.rounds().len() {
+            0 => Ok(Vec::new()),
+            n => self.shown_of(&s, n - 1),
+        }
+    }
+
+    /// The preferences in force: dicts with `origin` (the sentence), `echo`, `weight`, `hard`.
+    #[getter]
+    fn preferences<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let s = self.lock()?;
+        let list: Vec<Value> = s
+            .active()
+            .map(|e| {
+                json!({"origin": e.preference.origin, "echo": e.echo,
+                       "weight": e.preference.weight, "hard": e.preference.hard})
+            })
+            .collect();
+        to_py(py, &Value::Array(list))
+    }
+
+    /// Run the next round with the preferences in force (Algorithm 1, aimed solves, then the
+    /// selection) and store it; returns the plans shown. Ctrl-C ends the round early, keeping
+    /// what it found. `progress`: a callable given a dict per step (`round`, `event`).
+    #[pyo3(signature = (progress=None))]
+    fn run_round(&self, py: Python<'_>, progress: Option<Py<PyAny>>) -> PyResult<Vec<PySchedule>> {
+        let mut s = self.lock()?;
+        let (backend, _) = backend_for(s.settings().backend).map_err(crate::errors::cp)?;
+        let stop = StopToken::new();
+        let index = s.rounds().len();
+        let b = backend.as_ref();
+        let cb = progress.as_ref();
+        let session_ref: &mut Session = &mut s;
+        let run = interrupt::run(py, &stop, || {
+            let mut on_event = |ev: prefsched_session::RoundEvent| {
+                if let Some(cb) = cb {
+                    let text = format!("{ev:?}");
+                    Python::attach(|py| {
+                        if let Ok(ev) = to_py(py, &json!({"round": index, "event": text})) {
+                            let _ = cb.call1(py, (ev,));
+                        }
+                    });
+                }
+            };
+            session_ref
+                .run_round(b, Some(&stop), &mut on_event)
+                .map(|_| ())
+        })?;
+        match (run.value, run.signal) {
+            (Err(SessionError::StoppedBeforeAnyPlan), Some(sig)) => return Err(sig),
+            (r, _) => r.map_err(session)?,
+        }
+        self.shown_of(&s, index)
+    }
+
+    /// Say what you want, in plain words: the sentence is translated, echoed and added to the
+    /// preferences in force for the next round (the terminal's "sentence, then y"). `weight`
+    /// and `hard` replace what the sentence says when given (None: as the sentence says —
+    /// weight 1 and soft unless it says otherwise). Returns what was understood; a sentence
+    /// with no preference in it raises `BadInput` and changes nothing in force.
+    #[pyo3(signature = (sentence, weight=None, hard=None))]
+    fn say(
+        &self,
+        py: Python<'_>,
+        sentence: &str,
+        weight: Option<i64>,
+        hard: Option<bool>,
+    ) -> PyResult<PyPreference> {
+        if weight.is_some_and(|w| w < 1) {
+            return Err(bad("weight must be at least 1"));
+        }
+        let translator = translator_named(&self.translator)?;
+        let mut s = self.lock()?;
+        let name = self.translator.clone();
+        let session_ref: &mut Session = &mut s;
+        let pending = py
+            .detach(|| session_ref.say(sentence, translator.as_ref(), &name))
+            .map_err(session)?;
+        s.confirm(pending.utterance, weight, hard)
+            .map_err(session)?;
+        let items: Vec<_> = pending.items.iter().map(|i| i.preference.clone()).collect();
+        let echoes: Vec<String> = pending.items.iter().map(|i| i.echo.clone()).collect();
+        let items = items
+            .into_iter()
+            .map(|mut p| {
+                if let Some(w) = weight {
+                    p.weight = w;
+                }
+                if let Some(h) = hard {
+                    p.hard = h;
+                }
+                p
+            })
+            .collect();
+        Ok(PyPreference {
+            sentence: sentence.to_string(),
+            items,
+            echoes,
+        })
+    }
+
+    /// Pick plan `i` of the last round's shown plans (0-based, as the list `run_round`
+    /// returned; the terminal's `pick N` counts from 1) as the final schedule; returns it.
+    fn pick(&self, i: usize) -> PyResult<PySchedule> {
+        let mut s = self.lock()?;
+        let Some(r) = s.rounds().len().checked_sub(1) else {
+            return Err(bad("pick: no round has run yet"));
+        };
+        let shown = &s.rounds()[r].shown;
+        let Some(plan) = shown.get(i).map(|sh| sh.plan) else {
+            return Err(bad(format!(
+                "pick: no shown plan {i} (round {r} shows {}, numbered from 0)",
+                shown.len()
+            )));
+        };
+        s.pick(r, plan).map_err(session)?;
+        let mut picked = self.shown_of(&s, r)?;
+        Ok(picked.swap_remove(i))
+    }
+
+    /// The whole session as a dict (the terminal's `export FILE` document): instance,
+    /// settings, utterances, preferences, rounds, the chosen schedule and the history.
+    fn export<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let s = self.lock()?;
+        to_py(py, &s.export_json())
+    }
+
+    fn __repr__(&self) -> PyResult<String> {
+        let s = self.lock()?;
+        Ok(format!(
+            "<prefsched.Session {} of {}: {} rounds, {} preferences>",
+            s.id(),
+            self.problem.name,
+            s.rounds().len(),
+            s.active().count()
+        ))
+    }
+}

@@ -1,0 +1,60 @@
+//! Choosing the plans to show out of a given set, outside a session (`prefsched select`, the
+//! Python package's `Problem.select`): the preferences compiled for the set's bound and
+//! weighed over the plans themselves (no solver runs), each plan's cost, the selection and
+//! what sets each chosen plan apart in words.
+
+use prefsched_model::Problem;
+use prefsched_plan::makespan;
+use prefsched_prefs::{Preference, Preferences, Weighting};
+use prefsched_select::{describe_plans, select, Cost, SelectConfig, Selection};
+
+use crate::{plan_costs, SessionError};
+
+/// What [`choose_to_show`] chose, with what it was measured by.
+#[derive(Clone, Debug)]
+pub struct Showing {
+    /// The preferences compiled for the bound, scale-free weights measured over the plans.
+    pub terms: Preferences,
+    /// Each plan's cost (A·t + W·Σ c·λ).
+    pub costs: Vec<Cost>,
+    /// The chosen plans (indices into the plans given), each with its cluster.
+    pub selection: Selection,
+    /// Per chosen plan, what sets it apart from the other chosen ones, in words.
+    pub descriptions: Vec<String>,
+}
+
+/// Choose `cfg.n` plans of `plans` to show. `bound` is the makespan bound of the run the
+/// plans came from (the horizon of "as late as possible"); scale-free weights are measured
+/// over the plans given (the best value among them; 0 % on the shortest plan, the first among
+/// equals), since no solver runs here.
+pub fn choose_to_show(
+    problem: &Problem,
+    plans: &[Vec<i64>],
+    bound: i64,
+    preferences: &[Preference],
+    weighting: Weighting,
+    a: i64,
+    cfg: &SelectConfig,
+) -> Result<Showing, SessionError> {
+    let terms = Preferences::compile(problem, preferences, bound)?;
+    let terms = match weighting {
+        Weighting::Raw => terms,
+        Weighting::ScaleFree => {
+            let shortest = (0..plans.len())
+                .min_by_key(|&i| (makespan(problem, &plans[i]), i))
+                .unwrap_or(0);
+            let scales = prefsched_prefs::scale::over_plans(&terms, plans, shortest);
+            terms.with_scales(scales)
+        }
+    };
+    let costs = plan_costs(problem, plans, a, &terms, bound);
+    let selection = select(problem, plans, &costs, cfg)?;
+    let shown: Vec<usize> = selection.chosen.iter().map(|c| c.plan).collect();
+    let descriptions = describe_plans(problem, plans, &shown, &cfg.embed.features, 2)?;
+    Ok(Showing {
+        terms,
+        costs,
+        selection,
+        descriptions,
+    })
+}

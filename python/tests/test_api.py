@@ -1,0 +1,303 @@
+"""The Python API of prefsched (python/prefsched, crates/python): every call, on real solvers."""
+
+from __future__ import annotations
+
+import json
+import threading
+import _thread
+from pathlib import Path
+
+import pytest
+
+import prefsched
+
+ROOT = Path(__file__).resolve().parents[2]
+DATA = ROOT / "data"
+CASE_STUDY = DATA / "case-study.json"
+RED = "Finish the red assembly as early as possible"
+LOW = "Leave the low-stock parts for as late as possible"
+# Short deterministic rounds: same seed, same plans.
+QUICK = dict(k=3, round_dtime=0.05, seed=0)
+
+
+@pytest.fixture(scope="module")
+def problem() -> prefsched.Problem:
+    return prefsched.Problem.load(CASE_STUDY)
+
+
+@pytest.fixture(scope="module")
+def plans(problem: prefsched.Problem) -> prefsched.PlanSet:
+    return problem.diverse(**QUICK)
+
+
+def assert_valid(problem: prefsched.Problem, s: prefsched.Schedule) -> None:
+    """An independent look at a schedule from Python: every task once, its duration, one task
+    at a time per agent, the HTN's sequences and precedences kept, the makespan its last end."""
+    tasks = {t["id"]: t for t in problem.tasks}
+    doc = s.to_dict()
+    rows = doc["tasks"]
+    assert sorted(r["id"] for r in rows) == sorted(tasks)
+    by_agent: dict[str, list[tuple[int, int]]] = {}
+    for r in rows:
+        t = tasks[r["id"]]
+        assert r["agent"] == t["agent"]
+        assert r["start"] >= 0 and r["end"] - r["start"] == t["duration"]
+        if t["duration"] > 0:
+            by_agent.setdefault(r["agent"], []).append((r["start"], r["end"]))
+    for lane in by_agent.values():
+        lane.sort()
+        for (_, end), (start, _) in zip(lane, lane[1:]):
+            assert end <= start, f"overlap on a lane: {lane}"
+    assert s.makespan == max(r["end"] for r in rows)
+    assert s.starts == {r["id"]: r["start"] for r in rows}
+    inst = problem.to_dict()
+    for a, b in inst.get("precedences", []):
+        assert s.ends[a] <= s.starts[b], f"{a} before {b}"
+
+    def leaves(node):
+        if isinstance(node, str):
+            return [node]
+        return [x for c in node["children"] for x in leaves(c)]
+
+    def check(node):
+        if isinstance(node, str):
+            return
+        kids = node["children"]
+        if node["type"] == "sequential":
+            for x, y in zip(kids, kids[1:]):
+                assert max(s.ends[t] for t in leaves(x)) <= min(s.starts[t] for t in leaves(y))
+        for c in kids:
+            check(c)
+
+    if "htn" in inst:
+        check(inst["htn"])
+
+
+def test_errors_form_one_hierarchy():
+    assert issubclass(prefsched.BadInput, prefsched.Error)
+    assert issubclass(prefsched.SolverUnavailable, prefsched.Error)
+    assert issubclass(prefsched.Error, Exception)
+
+
+def test_load_and_properties(problem):
+    assert problem.name == "case-study"
+    assert len(problem.tasks) == 44
+    assert {a["kind"] for a in problem.agents} == {"human", "robot"}
+    assert set(problem.features) == {"assembly", "inspection", "low_stock"}
+    assert "red" in problem.features["assembly"]
+    assert sorted(problem.features["low_stock"]) == [False, True]
+    assert problem.lower_bound <= 217
+    first = problem.tasks[0]
+    assert set(first) == {"id", "agent", "duration", "features"}
+
+
+def test_from_json_and_from_dict_read_the_same_problem(problem):
+    text = CASE_STUDY.read_text()
+    a = prefsched.Problem.from_json(text)
+    b = prefsched.Problem.from_dict(json.loads(text))
+    c = prefsched.Problem.from_dict(problem.to_dict())
+    for other in (a, b, c):
+        assert other.tasks == problem.tasks
+        assert other.agents == problem.agents
+        assert other.lower_bound == problem.lower_bound
+
+
+def test_solve_proves_the_optimal_makespan(problem):
+    s = problem.solve()
+    assert s.makespan == 217
+    assert s.status == "optimal"
+    assert not s.interrupted
+    assert_valid(problem, s)
+    doc = s.to_dict()
+    assert doc["makespan"] == 217 and doc["status"] == "optimal"
+    assert json.loads(s.to_json()) == doc
+
+
+@pytest.mark.parametrize("backend", ["cpsat", "pumpkin"])
+def test_both_backends_prove_the_same_optimum(problem, backend):
+    s = problem.solve(backend=backend, time_limit=60)
+    assert s.makespan == 217 and s.status == "optimal"
+    assert s.to_dict()["backend"] == backend
+    assert_valid(problem, s)
+
+
+def test_solve_with_preferences_reports_satisfaction(problem):
+    red = prefsched.translate(problem, RED)
+    s = problem.solve(prefer=[red, LOW], time_limit=20)
+    assert_valid(problem, s)
+    doc = s.to_dict()
+    assert s.makespan <= doc["bound"] == int(1.2 * 217)
+    assert set(s.satisfaction) == {RED, LOW}
+    assert set(s.penalties) == {RED, LOW}
+    for p in s.preferences:
+        assert p["penalty"] == s.penalties[p["origin"]]
+        sat = p["satisfaction"]
+        assert sat is not None and sat <= 1.0 + 1e-9
+        # satisfaction = (baseline − λ) / (baseline − best): the numbers behind it.
+        if p["baseline"] != p["best"]:
+            expect = (p["baseline"] - p["penalty"]) / (p["baseline"] - p["best"])
+            assert abs(sat - expect) < 1e-9
+    # Red as early as possible alone: its best within the bound.
+    alone = problem.solve(prefer=[RED], time_limit=20)
+    assert alone.satisfaction[RED] == pytest.approx(1.0)
+
+
+def test_prefer_accepts_meaning_dicts(problem):
+    s = problem.solve(prefer=[{"kind": "late", "tasks": {"low_stock": True}}], time_limit=20)
+    assert list(s.satisfaction) == ["prefer[0]"]
+    assert s.satisfaction["prefer[0]"] == pytest.approx(1.0)
+
+
+def test_translate_echoes_and_gives_the_meaning(problem):
+    p = prefsched.translate(problem, RED)
+    assert "assembly = red" in p.echo and "early" in p.echo
+    assert p.meaning["kind"] == "early"
+    assert p.meaning["tasks"] == {"assembly": "red"}
+    assert p.weight == 1 and not p.hard
+    assert p.sentence == RED
+
+
+@pytest.mark.parametrize("nonsense", [")", "   ", "...!?", "\u200b\u200b", "the and of it"])
+def test_nonsense_is_refused(problem, nonsense):
+    with pytest.raises(prefsched.BadInput, match="no preference|could not understand|empty"):
+        prefsched.translate(problem, nonsense)
+    with pytest.raises(prefsched.BadInput):
+        problem.solve(prefer=[nonsense])
+
+
+def test_bad_arguments_are_bad_input(problem, plans):
+    with pytest.raises(prefsched.BadInput, match="translator"):
+        prefsched.translate(problem, RED, translator="oracle")
+    with pytest.raises(prefsched.BadInput, match="alpha"):
+        problem.solve(alpha=0.5)
+    with pytest.raises(prefsched.BadInput, match="backend"):
+        problem.solve(backend="gurobi")
+    with pytest.raises(prefsched.BadInput, match="time_limit"):
+        problem.solve(time_limit=-1)
+    with pytest.raises(prefsched.BadInput, match="not one string"):
+        problem.solve(prefer=RED)
+    with pytest.raises(prefsched.BadInput, match="round_time or round_dtime"):
+        problem.diverse(round_time=1, round_dtime=1)
+    with pytest.raises(prefsched.BadInput, match="method"):
+        problem.select(plans, method="best")
+    with pytest.raises(prefsched.BadInput, match="feature"):
+        problem.select(plans, features=["colour"])
+    with pytest.raises(prefsched.BadInput, match="color_by"):
+        plans.best[0].gantt_svg(color_by="colour")
+
+
+def test_diverse_returns_checked_plans_within_the_bound(problem, plans):
+    assert plans.t_opt == 217 and plans.t_opt_status == "optimal"
+    assert plans.bound == int(1.2 * 217)
+    assert len(plans.rounds) == QUICK["k"] + 1
+    assert len(plans) == len(plans.all) >= len(plans.best) >= 2
+    starts = [tuple(sorted(s.starts.items())) for s in plans]
+    assert len(set(starts)) == len(starts), "distinct plans"
+    for s in plans:
+        assert s.makespan <= plans.bound
+        assert_valid(problem, s)
+    assert plans[0].makespan == plans.all[0].makespan
+    assert plans[-1].starts == plans.all[-1].starts
+    with pytest.raises(IndexError):
+        plans[len(plans)]
+
+
+def test_diverse_is_deterministic_with_a_deterministic_budget(problem, plans):
+    again = problem.diverse(**QUICK)
+    assert [s.starts for s in again] == [s.starts for s in plans]
+
+
+def test_diverse_reports_progress(problem):
+    seen = []
+    problem.diverse(k=2, round_dtime=0.05, progress=seen.append)
+    assert [e["round"] for e in seen] == [0, 1, 2]
+    assert all(e["of"] == 2 and e["plans"] >= 1 for e in seen)
+
+
+def test_select_is_deterministic_and_describes_each_plan(problem):
+    many = problem.diverse(k=6, round_dtime=0.05, seed=0)
+    assert len(many) >= 20
+    a = problem.select(many, n=20, seed=0)
+    b = problem.select(many, n=20, seed=0)
+    assert len(a) == 20
+    assert [s.starts for s in a] == [s.starts for s in b]
+    for s in a:
+        assert_valid(problem, s)
+        assert s.description
+        assert s.makespan <= many.bound
+    # A plain list of schedules or of schedule dicts selects the same plans.
+    c = problem.select(many.all, n=20, seed=0)
+    d = problem.select([s.to_dict() for s in many.all], n=20, seed=0)
+    assert [s.starts for s in c] == [s.starts for s in a]
+    assert [s.starts for s in d] == [s.starts for s in a]
+
+
+def test_select_with_preferences_leads_with_satisfaction(problem, plans):
+    chosen = problem.select(plans, n=3, method="topk", prefer=[RED])
+    assert len(chosen) == 3
+    for s in chosen:
+        assert set(s.satisfaction) == {RED}
+    best = max(s.satisfaction[RED] for s in plans_with(problem, plans, RED))
+    assert chosen[0].satisfaction[RED] == pytest.approx(best)
+
+
+def plans_with(problem, plans, sentence):
+    return problem.select(plans, n=len(plans), method="topk", prefer=[sentence])
+
+
+def test_bad_plans_are_bad_input(problem, plans):
+    with pytest.raises(prefsched.BadInput, match="no plans"):
+        problem.select([])
+    broken = plans.best[0].to_dict()
+    broken["tasks"] = broken["tasks"][1:]
+    with pytest.raises(prefsched.BadInput):
+        problem.select([broken])
+    with pytest.raises(prefsched.BadInput):
+        problem.select([{"tasks": "nope"}])
+    with pytest.raises(prefsched.BadInput):
+        problem.select(42)
+
+
+def test_gantt_svg_and_pandas(problem, plans):
+    s = plans.best[0]
+    svg = s.gantt_svg()
+    assert svg.lstrip().startswith("<svg") or "<svg" in svg[:200]
+    assert "red" in s.gantt_svg(color_by="assembly")
+    pd = pytest.importorskip("pandas")
+    df = s.to_pandas()
+    assert isinstance(df, pd.DataFrame)
+    assert len(df) == len(problem.tasks)
+    assert {"task", "agent", "start", "end", "duration", "assembly", "low_stock"} <= set(df.columns)
+    assert (df["end"] - df["start"] == df["duration"]).all()
+    assert df["end"].max() == s.makespan
+
+
+def test_ctrl_c_returns_the_plans_found_so_far():
+    big = prefsched.Problem.load(DATA / "instances" / "t150-high-s1.json")
+    timer = threading.Timer(2.0, _thread.interrupt_main)
+    timer.start()
+    try:
+        out = big.diverse(k=200, round_time=30)
+    finally:
+        timer.cancel()
+    assert out.stopped
+    assert len(out) >= 1
+    for s in out:
+        assert_valid(big, s)
+        assert s.interrupted
+
+
+def test_ctrl_c_stops_a_solve_and_returns_the_best_so_far():
+    problem = prefsched.Problem.load(CASE_STUDY)
+    three = [RED, LOW, "Let me do all my inspections in one go"]
+    timer = threading.Timer(2.0, _thread.interrupt_main)
+    timer.start()
+    try:
+        s = problem.solve(prefer=three, time_limit=300)
+    finally:
+        timer.cancel()
+    assert s.interrupted
+    assert s.status == "feasible"
+    assert_valid(problem, s)
+    assert s.makespan <= s.to_dict()["bound"]
+    assert set(s.satisfaction) == set(three)

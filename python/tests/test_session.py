@@ -1,0 +1,103 @@
+"""prefsched.Session: the terminal session's loop from Python, stored in SQLite."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+import prefsched
+
+ROOT = Path(__file__).resolve().parents[2]
+CASE_STUDY = ROOT / "data" / "case-study.json"
+RED = "Finish the red assembly as early as possible"
+SETTINGS = {
+    "k": 2,
+    "round_limit": {"deterministic": 0.05},
+    "seed_limit": {"deterministic": 0.5},
+    "aim": 4,
+    "shown": 5,
+}
+
+
+@pytest.fixture(scope="module")
+def problem() -> prefsched.Problem:
+    return prefsched.Problem.load(CASE_STUDY)
+
+
+def test_a_whole_loop(tmp_path: Path, problem):
+    db = tmp_path / "sessions.db"
+    s = prefsched.Session(db, problem, settings=SETTINGS)
+    assert s.rounds == 0 and s.shown == []
+    events = []
+    shown = s.run_round(progress=events.append)
+    assert 1 <= len(shown) <= 5 and s.rounds == 1
+    assert events and all(e["round"] == 0 for e in events)
+    for plan in shown:
+        assert plan.description
+        assert plan.makespan <= int(1.2 * 217)
+    said = s.say(RED)
+    assert "assembly = red" in said.echo
+    assert s.preferences[0]["origin"] == RED
+    shown = s.run_round()
+    assert s.rounds == 2
+    for plan in shown:
+        sat = plan.satisfaction[RED]
+        assert sat is not None and sat <= 1.0 + 1e-9
+    picked = s.pick(0)
+    assert picked.starts == shown[0].starts
+    doc = s.export()
+    assert doc["chosen"]["schedule"]["makespan"] == picked.makespan
+    assert doc["chosen"]["schedule"]["tasks"] == picked.to_dict()["tasks"]
+    assert [u["text"] for u in doc["utterances"]] == [RED]
+    assert len(doc["rounds"]) == 2
+    json.dumps(doc)
+
+    # The same session, opened again by id: what was stored.
+    again = prefsched.Session(db, id=s.id)
+    assert again.rounds == 2
+    assert [p.starts for p in again.shown] == [p.starts for p in shown]
+    assert again.export()["chosen"] == doc["chosen"]
+
+
+def test_a_session_in_memory(problem):
+    s = prefsched.Session(":memory:", problem, settings=SETTINGS)
+    assert len(s.run_round()) >= 1
+    assert s.export()["rounds"]
+
+
+def test_weight_and_hard_replace_what_the_sentence_says(tmp_path: Path, problem):
+    s = prefsched.Session(tmp_path / "s.db", problem, settings=SETTINGS)
+    p = s.say(RED, weight=3)
+    assert p.weight == 3
+    assert s.preferences[0]["weight"] == 3
+    d = s.say("The red assembly must be finished by 150", hard=True)
+    assert d.hard and s.preferences[1]["hard"]
+
+
+def test_session_bad_input(tmp_path: Path, problem):
+    db = tmp_path / "s.db"
+    with pytest.raises(prefsched.BadInput, match="problem= .* or id="):
+        prefsched.Session(db)
+    with pytest.raises(prefsched.BadInput, match="not both"):
+        prefsched.Session(db, problem, id=1)
+    with pytest.raises(prefsched.BadInput, match="no session 99"):
+        prefsched.Session(db, id=99)
+    with pytest.raises(prefsched.BadInput, match="unknown field"):
+        prefsched.Session(db, problem, settings={"rounds": 3})
+    with pytest.raises(prefsched.BadInput, match="k must be at most"):
+        prefsched.Session(db, problem, settings={"k": 5000})
+    s = prefsched.Session(db, problem, settings=SETTINGS)
+    with pytest.raises(prefsched.BadInput, match="no round"):
+        s.pick(0)
+    with pytest.raises(prefsched.BadInput):
+        s.say(")")
+    assert s.preferences == []
+    s.run_round()
+    with pytest.raises(prefsched.BadInput, match="no shown plan 99"):
+        s.pick(99)
+    not_a_db = tmp_path / "text.db"
+    not_a_db.write_text("hello, this is not SQLite" * 100)
+    with pytest.raises(prefsched.BadInput):
+        prefsched.Session(not_a_db, problem)
