@@ -6,9 +6,13 @@ Run it on the same machine, right after the Rust benchmark, to get a same-machin
     python3 -m venv /tmp/venv && /tmp/venv/bin/pip install ortools==9.15.6755
     /tmp/venv/bin/python scripts/reference_makespan.py data/instances
 
+or let the benchmark run it after each of its own solves (`prefsched-bench makespan … --python
+/tmp/venv/bin/python`), which calls `--one FILE` (`-`: the instance JSON on standard input) and
+reads the JSON line it prints: {"status", "makespan", "seconds"}.
+
 Model (as the reference figures describe it): an interval per task, s_j >= e_i for every
 precedence pair (explicit and HTN-derived), NoOverlap per agent, t = max e_i, minimise t; one
-worker; horizon = sum of durations. Prints one line per instance and the geometric mean of the
+worker unless --workers; horizon = sum of durations. Prints one line per instance and the geometric mean of the
 solve wall time (median of --repeat runs).
 """
 import argparse
@@ -32,7 +36,7 @@ def htn_pairs(node, out):
     return [leaf for k in kids for leaf in k]
 
 
-def solve(inst, seed=0):
+def solve(inst, seed=0, workers=1, time_limit=None):
     m = cp_model.CpModel()
     tasks = {t["id"]: t for t in inst["tasks"]}
     horizon = sum(t["duration"] for t in inst["tasks"])
@@ -52,28 +56,48 @@ def solve(inst, seed=0):
     m.AddMaxEquality(mk, list(end.values()))
     m.Minimize(mk)
     s = cp_model.CpSolver()
-    s.parameters.num_workers = 1
+    s.parameters.num_workers = workers
     s.parameters.random_seed = seed
+    if time_limit is not None:
+        s.parameters.max_time_in_seconds = time_limit
     status = s.Solve(m)
-    return s.StatusName(status), int(s.ObjectiveValue()), s.WallTime()
+    found = status in (cp_model.OPTIMAL, cp_model.FEASIBLE)
+    return s.StatusName(status), (int(s.ObjectiveValue()) if found else None), s.WallTime()
+
+
+def natural(p):
+    """t50 before t100 before t150, then by name (other names: by name)."""
+    head = p.stem.split("-")[0]
+    return (int(head[1:]) if head[:1] == "t" and head[1:].isdigit() else 0, p.stem)
 
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("dir")
+    ap.add_argument("dir", nargs="?")
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--time-limit", type=float, default=None)
+    ap.add_argument("--one", help="solve this instance file (- for standard input) once, print JSON")
     args = ap.parse_args()
-    files = sorted(pathlib.Path(args.dir).glob("*.json"),
-                   key=lambda p: (int(p.stem.split("-")[0][1:]), p.stem))
+    if args.one:
+        text = sys.stdin.read() if args.one == "-" else pathlib.Path(args.one).read_text()
+        status, makespan, seconds = solve(json.loads(text), workers=args.workers,
+                                          time_limit=args.time_limit)
+        print(json.dumps({"status": status, "makespan": makespan, "seconds": seconds}))
+        return 0
+    if not args.dir:
+        ap.error("give a folder of instances, or --one FILE")
+    files = sorted(pathlib.Path(args.dir).glob("*.json"), key=natural)
     times = []
     for f in files:
         inst = json.loads(f.read_text())
-        runs = [solve(inst) for _ in range(args.repeat)]
+        runs = [solve(inst, workers=args.workers, time_limit=args.time_limit)
+                for _ in range(args.repeat)]
         t = statistics.median(r[2] for r in runs)
         times.append(t)
         print(f"| {f.stem} | {runs[0][0]} | {runs[0][1]} | {t:.3f} |", flush=True)
     gm = math.exp(sum(math.log(max(t, 1e-6)) for t in times) / len(times))
-    print(f"\ngeometric-mean seconds to proof (Python CP-SAT, 1 worker): {gm:.4f}")
+    print(f"\ngeometric-mean seconds to proof (Python CP-SAT, {args.workers} worker(s)): {gm:.4f}")
 
 
 if __name__ == "__main__":

@@ -113,12 +113,20 @@ def test_solve_proves_the_optimal_makespan(problem):
     assert json.loads(s.to_json()) == doc
 
 
-@pytest.mark.parametrize("backend", ["cpsat", "pumpkin"])
+@pytest.mark.parametrize("backend", ["cpsat", "pumpkin", "portfolio"])
 def test_both_backends_prove_the_same_optimum(problem, backend):
-    s = problem.solve(backend=backend, time_limit=60)
+    s = problem.solve(backend=backend, time_limit=60, workers=2)
     assert s.makespan == 217 and s.status == "optimal"
-    assert s.to_dict()["backend"] == backend
+    doc = s.to_dict()
+    assert doc["backend"] == backend
+    assert doc["solver"] in ({"cpsat", "pumpkin"} if backend == "portfolio" else {backend})
     assert_valid(problem, s)
+
+
+def test_auto_is_the_portfolio_for_one_solve(problem):
+    doc = problem.solve().to_dict()
+    assert doc["backend"] == "portfolio"
+    assert doc["solver"] in {"cpsat", "pumpkin"}
 
 
 def test_solve_with_preferences_reports_satisfaction(problem):

@@ -1,20 +1,18 @@
 //! `prefsched-bench`: harnesses that reproduce the paper's measurements and write tables.
 #![forbid(unsafe_code)]
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
-use prefsched_cp::{cpsat::CpSat, pumpkin::Pumpkin, Backend, SolveParams, Status};
+use prefsched_cp::{cpsat::CpSat, pumpkin::Pumpkin, Backend};
 use prefsched_model::{load_problem, Problem};
-use prefsched_plan::{
-    diverse, solve_makespan, DiverseConfig, Limit, MakespanOptions, NoTerms, RoundStart, TieBreak,
-};
+use prefsched_plan::{diverse, DiverseConfig, Limit, NoTerms, RoundStart, TieBreak};
 
 mod balance;
 mod latent;
+mod makespan;
 mod people;
 mod selection;
 mod table1;
@@ -28,19 +26,33 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Prove the optimal makespan of every instance in DIR with each backend.
+    /// Prove the optimal makespan of every instance with each solver, beside the Python
+    /// CP-SAT reference (`--python`): instance JSON folders/files and job-shop files
+    /// (JSPLIB / OR-Library, Taillard).
     Makespan {
-        /// Folder of instance JSON files.
-        dir: PathBuf,
+        /// Folders or files of instances (`.json`) and job-shop files (anything else).
+        #[arg(required = true)]
+        paths: Vec<PathBuf>,
         /// Per-solve time limit in seconds.
         #[arg(long, default_value_t = 60.0)]
         time_limit: f64,
-        /// Workers per solve (1 = one core, as the reference).
+        /// Workers per solve (every solver, the reference included, gets as many).
         #[arg(long, default_value_t = 1)]
         workers: usize,
         /// Repetitions per solve; the median time is reported.
         #[arg(long, default_value_t = 3)]
         repeat: usize,
+        /// Our solvers, comma-separated: portfolio, cpsat, pumpkin; `cpsat:VARIANT` for a model
+        /// variant (nostrategy, plain, plain-nostrategy: docs/makespan-benchmark.md).
+        #[arg(long, default_value = "cpsat,pumpkin")]
+        solvers: String,
+        /// The portfolio's split of the workers: shared (default), head, head=SECONDS, over.
+        #[arg(long, default_value = "shared")]
+        split: String,
+        /// A Python with ortools==9.15.6755: runs scripts/reference_makespan.py on each
+        /// instance right after ours.
+        #[arg(long)]
+        python: Option<PathBuf>,
         /// Also write the table to this file.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -266,13 +278,24 @@ enum Command {
 fn main() -> Result<()> {
     match Cli::parse().command {
         Command::Makespan {
-            dir,
+            paths,
             time_limit,
             workers,
             repeat,
+            solvers,
+            split,
+            python,
             out,
         } => {
-            let table = makespan_table(&dir, time_limit, workers, repeat.max(1))?;
+            let settings = makespan::Settings {
+                time_limit,
+                workers: workers.max(1),
+                repeat: repeat.max(1),
+                solvers: solvers.split(',').map(|x| x.trim().to_string()).collect(),
+                split: makespan::parse_split(&split)?,
+                python,
+            };
+            let table = makespan::table(&paths, &settings)?;
             emit(&table, out)
         }
         Command::Table1 {
@@ -616,119 +639,4 @@ fn natural_key(p: &Path) -> (usize, String) {
         .and_then(|d| d.parse().ok())
         .unwrap_or(0);
     (n, name)
-}
-
-struct Run {
-    status: Status,
-    makespan: Option<i64>,
-    seconds: f64,
-}
-
-fn run(
-    problem: &Problem,
-    backend: &dyn Backend,
-    params: &SolveParams,
-    repeat: usize,
-) -> Result<Run> {
-    let opts = MakespanOptions {
-        params: params.clone(),
-        makespan_bound: None,
-    };
-    let mut times = Vec::new();
-    let mut last = None;
-    for _ in 0..repeat {
-        let out = solve_makespan(problem, backend, &opts)?;
-        times.push(out.seconds);
-        last = Some(out);
-    }
-    times.sort_by(f64::total_cmp);
-    let out = last.expect("repeat ≥ 1");
-    Ok(Run {
-        status: out.status,
-        makespan: out.schedule.map(|s| s.makespan),
-        seconds: times[times.len() / 2],
-    })
-}
-
-fn geomean(xs: &[f64]) -> f64 {
-    (xs.iter().map(|x| x.max(1e-6).ln()).sum::<f64>() / xs.len().max(1) as f64).exp()
-}
-
-fn makespan_table(dir: &Path, time_limit: f64, workers: usize, repeat: usize) -> Result<String> {
-    let cpsat = CpSat::load()?;
-    let backends: [&dyn Backend; 2] = [&cpsat, &Pumpkin];
-    let params = SolveParams {
-        time_limit: Some(Duration::from_secs_f64(time_limit)),
-        workers,
-        ..SolveParams::default()
-    };
-    let mut t = String::new();
-    writeln!(
-        t,
-        "| instance | n | pairs (full) | pairs (reduced) | lower bound | optimum | cpsat | cpsat s | pumpkin | pumpkin s | pumpkin/cpsat |"
-    )?;
-    writeln!(t, "|---|---|---|---|---|---|---|---|---|---|---|")?;
-    let mut times = [Vec::new(), Vec::new()];
-    let mut proven = [0usize; 2];
-    let insts = instances(dir)?;
-    for (name, p) in &insts {
-        let runs: Vec<Run> = backends
-            .iter()
-            .map(|b| run(p, *b, &params, repeat))
-            .collect::<Result<_>>()?;
-        for (k, r) in runs.iter().enumerate() {
-            times[k].push(r.seconds);
-            proven[k] += usize::from(r.status == Status::Optimal);
-        }
-        if runs[0].status == Status::Optimal
-            && runs[1].status == Status::Optimal
-            && runs[0].makespan != runs[1].makespan
-        {
-            bail!(
-                "{name}: the backends disagree on the optimum: {:?} vs {:?}",
-                runs[0].makespan,
-                runs[1].makespan
-            );
-        }
-        let opt = runs
-            .iter()
-            .find(|r| r.status == Status::Optimal)
-            .and_then(|r| r.makespan);
-        writeln!(
-            t,
-            "| {name} | {} | {} | {} | {} | {} | {} | {:.3} | {} | {:.3} | {:.2} |",
-            p.tasks.len(),
-            p.precedence_count_full,
-            p.precedences.len(),
-            prefsched_model::lower_bound(p).value(),
-            opt.map_or("-".into(), |m| m.to_string()),
-            runs[0].status,
-            runs[0].seconds,
-            runs[1].status,
-            runs[1].seconds,
-            runs[1].seconds / runs[0].seconds.max(1e-6),
-        )?;
-        eprintln!(
-            "{name}: cpsat {} {:.3}s, pumpkin {} {:.3}s",
-            runs[0].status, runs[0].seconds, runs[1].status, runs[1].seconds
-        );
-    }
-    let ratios: Vec<f64> = times[1]
-        .iter()
-        .zip(&times[0])
-        .map(|(p, c)| p / c.max(1e-6))
-        .collect();
-    writeln!(t)?;
-    writeln!(
-        t,
-        "Proven optimal: cpsat {}/{n}, pumpkin {}/{n}. Geometric-mean seconds to proof: cpsat {:.4}, pumpkin {:.4}; geometric-mean ratio pumpkin/cpsat {:.2}. {workers} worker(s), median of {repeat} runs, machine with {} cores.",
-        proven[0],
-        proven[1],
-        geomean(&times[0]),
-        geomean(&times[1]),
-        geomean(&ratios),
-        std::thread::available_parallelism().map_or(0, |n| n.get()),
-        n = insts.len(),
-    )?;
-    Ok(t)
 }

@@ -84,7 +84,7 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
         b: args.b,
         round_limit,
         seed_limit,
-        workers: args.solver.workers as usize,
+        workers: args.solver.workers(),
         seed: args.solver.seed,
         start: args.start,
         stop: Some(stop),
@@ -231,7 +231,7 @@ fn outcome_json(
         "settings": {
             "k": args.k, "alpha": args.alpha, "a": args.a, "b": args.b,
             "round_time": args.round_time, "round_dtime": args.round_dtime,
-            "start": format!("{:?}", args.start), "workers": args.solver.workers, "seed": args.solver.seed,
+            "start": format!("{:?}", args.start), "workers": args.solver.workers(), "seed": args.solver.seed,
         },
         "t_opt": out.t_opt,
         "t_opt_status": out.t_opt_status.as_str(),

@@ -6,6 +6,7 @@
 
 mod demo_cmd;
 mod diverse_cmd;
+mod import_cmd;
 mod output;
 mod prefs_cmd;
 mod select_cmd;
@@ -55,20 +56,26 @@ pub(crate) struct SolverArgs {
     /// Time limit in seconds (Ctrl-C also stops and keeps the best schedule so far).
     #[arg(long, value_name = "S", value_parser = parse_seconds)]
     pub(crate) time_limit: Option<f64>,
-    /// Parallel workers (CP-SAT only; Pumpkin is single-threaded).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..))]
-    pub(crate) workers: u16,
+    /// Parallel workers (CP-SAT only; Pumpkin is single-threaded). Default 1, except `solve`:
+    /// every core (the portfolio of `--backend auto` races CP-SAT and Pumpkin on them).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    pub(crate) workers: Option<u16>,
     /// Random seed.
     #[arg(long, default_value_t = 0)]
     pub(crate) seed: u64,
 }
 
 impl SolverArgs {
+    /// Workers asked for, else 1.
+    pub(crate) fn workers(&self) -> usize {
+        self.workers.map_or(1, usize::from)
+    }
+
     /// The backend parameters these arguments ask for (limits, workers, seed, a stop token).
     pub(crate) fn params(&self, stop: Option<StopToken>) -> SolveParams {
         SolveParams {
             time_limit: self.time_limit.map(Duration::from_secs_f64),
-            workers: self.workers as usize,
+            workers: self.workers(),
             seed: self.seed,
             stop,
             ..SolveParams::default()
@@ -131,6 +138,9 @@ enum Command {
         #[command(flatten)]
         solver: SolverArgs,
     },
+    /// Turn a job-shop benchmark file (JSPLIB / OR-Library, Taillard) into instance JSON.
+    #[command(subcommand)]
+    Import(import_cmd::ImportKind),
     /// Only check an instance file; print every problem found.
     Validate {
         /// Instance JSON file.
@@ -199,6 +209,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Serve(args) => serve_cmd::run(&args),
         Command::Session(args) => session_cmd::run(&args),
         Command::Demo(args) => demo_cmd::run(&args),
+        Command::Import(kind) => import_cmd::run(&kind),
         Command::Explain {
             instance,
             schedule,
@@ -291,19 +302,26 @@ fn solve(
         eprintln!("{line}");
     }
     let preferences = gathered.preferences;
-    let (backend, note) = backend_for(solver.backend)?;
+    // One optimisation: `auto` is the portfolio, on every core unless told otherwise.
+    let (backend, note) = prefsched_cp::solve_backend_for(solver.backend)?;
     if let Some(note) = note {
         eprintln!("{note}");
     }
-    if solver.workers > 1 && !backend.capabilities().parallel {
+    let workers = solver.workers.map_or_else(
+        || std::thread::available_parallelism().map_or(1, usize::from),
+        usize::from,
+    );
+    if workers > 1 && !backend.capabilities().parallel {
         eprintln!(
-            "note: the {} backend is single-threaded; --workers {} is ignored",
+            "note: the {} backend is single-threaded; --workers {workers} is ignored",
             backend.name(),
-            solver.workers
         );
     }
     let stop = ctrl_c_token();
-    let params = solver.params(Some(stop.clone()));
+    let params = SolveParams {
+        workers,
+        ..solver.params(Some(stop.clone()))
+    };
     let spinner = output::spinner(&format!("solving {} with {}", p.name, backend.name()));
     let out = solve_makespan(
         &p,
@@ -318,7 +336,11 @@ fn solve(
     println!("{}", describe(&p));
     println!(
         "backend {}  status {}{}  makespan {}  lower bound {}  best bound {}  time {:.3} s",
-        out.backend,
+        if out.backend == out.raw.solver || out.raw.solver.is_empty() {
+            out.backend.to_string()
+        } else {
+            format!("{} ({})", out.backend, out.raw.solver)
+        },
         out.status,
         if out.raw.stopped {
             " (interrupted)"

@@ -60,13 +60,32 @@ per_backend! {
 
 #[test]
 fn auto_backend_says_which_it_uses_and_falls_back_to_pumpkin() {
-    let out = run(&["solve", case_study().to_str().unwrap()]);
+    // `solve` with `auto`: the portfolio of CP-SAT and Pumpkin, which names the winner.
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("out.json");
+    let out = run(&[
+        "solve",
+        case_study().to_str().unwrap(),
+        "--workers",
+        "2",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
     assert!(out.status.success());
     assert!(
-        text(&out.stderr).contains("backend: cpsat"),
+        text(&out.stderr).contains("backend: portfolio"),
         "{}",
         text(&out.stderr)
     );
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(doc["backend"], "portfolio");
+    assert!(
+        doc["solver"] == "cpsat" || doc["solver"] == "pumpkin",
+        "{doc}"
+    );
+    assert!(text(&out.stdout).contains("backend portfolio ("));
+    assert!(text(&out.stdout).contains("makespan 217"));
     let out = bin()
         .args(["solve", case_study().to_str().unwrap()])
         .env("PREFSCHED_ORTOOLS_LIB", "/nonexistent/libortools.so.9")

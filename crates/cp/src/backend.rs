@@ -32,6 +32,8 @@ pub enum BackendChoice {
     CpSat,
     /// Pumpkin.
     Pumpkin,
+    /// CP-SAT and Pumpkin racing ([`crate::portfolio`]).
+    Portfolio,
 }
 
 impl BackendChoice {
@@ -41,6 +43,7 @@ impl BackendChoice {
             BackendChoice::Auto => "auto",
             BackendChoice::CpSat => "cpsat",
             BackendChoice::Pumpkin => "pumpkin",
+            BackendChoice::Portfolio => "portfolio",
         }
     }
 }
@@ -52,16 +55,23 @@ impl std::str::FromStr for BackendChoice {
             "auto" => Ok(BackendChoice::Auto),
             "cpsat" | "cp-sat" => Ok(BackendChoice::CpSat),
             "pumpkin" => Ok(BackendChoice::Pumpkin),
+            "portfolio" => Ok(BackendChoice::Portfolio),
             _ => Err(format!(
-                "unknown backend {s:?}: expected auto, cpsat or pumpkin"
+                "unknown backend {s:?}: expected auto, cpsat, pumpkin or portfolio"
             )),
         }
     }
 }
 
-/// The backend for a choice, and for `Auto` why it was picked (a line for stderr).
+/// The backend for a choice, and for `Auto` why it was picked (a line for stderr). `Auto` is
+/// CP-SAT here (rounds, sessions and the web run deterministic solves, where a race's winner
+/// would depend on timing); [`solve_backend_for`] is the one for a single optimisation.
 pub fn backend_for(choice: BackendChoice) -> Result<(Box<dyn Backend>, Option<String>), CpError> {
     match choice {
+        BackendChoice::Portfolio => Ok((
+            Box::new(crate::portfolio::Portfolio::new(cpsat::CpSat::load()?)),
+            None,
+        )),
         BackendChoice::CpSat => Ok((Box::new(cpsat::CpSat::load()?), None)),
         BackendChoice::Pumpkin => Ok((Box::new(pumpkin::Pumpkin), None)),
         BackendChoice::Auto => match cpsat::CpSat::load() {
@@ -74,5 +84,27 @@ pub fn backend_for(choice: BackendChoice) -> Result<(Box<dyn Backend>, Option<St
                 Some(format!("backend: pumpkin (CP-SAT unavailable: {e})")),
             )),
         },
+    }
+}
+
+/// The backend for one optimisation (`prefsched solve`, Python's `Problem.solve`): `Auto` is
+/// the portfolio of CP-SAT and Pumpkin when CP-SAT loads (it races only with two or more
+/// workers and a wall-clock limit, see [`crate::portfolio`]), else Pumpkin; the other choices
+/// as [`backend_for`].
+pub fn solve_backend_for(
+    choice: BackendChoice,
+) -> Result<(Box<dyn Backend>, Option<String>), CpError> {
+    match choice {
+        BackendChoice::Auto => match cpsat::CpSat::load() {
+            Ok(b) => Ok((
+                Box::new(crate::portfolio::Portfolio::new(b)),
+                Some("backend: portfolio (CP-SAT and Pumpkin race; the first proof wins)".into()),
+            )),
+            Err(e) => Ok((
+                Box::new(pumpkin::Pumpkin),
+                Some(format!("backend: pumpkin (CP-SAT unavailable: {e})")),
+            )),
+        },
+        other => backend_for(other),
     }
 }

@@ -32,9 +32,10 @@ mod error;
 mod expr;
 mod model;
 mod params;
+pub mod portfolio;
 pub mod pumpkin;
 
-pub use backend::{backend_for, Backend, BackendChoice, Capabilities};
+pub use backend::{backend_for, solve_backend_for, Backend, BackendChoice, Capabilities};
 pub use error::CpError;
 pub use expr::LinearExpr;
 pub use model::{

@@ -311,6 +311,11 @@ impl Model {
         self.strategy = Some(strategy);
     }
 
+    /// Remove the search strategy (the backend's own search decides).
+    pub fn clear_strategy(&mut self) {
+        self.strategy = None;
+    }
+
     /// The variables, indexed by [`IntVar::index`].
     pub fn vars(&self) -> &[VarInfo] {
         &self.vars

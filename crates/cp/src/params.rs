@@ -120,6 +120,9 @@ pub struct SolveResult {
     /// [`crate::Model::assumptions`]) of a subset of them that is infeasible on its own, where
     /// the backend finds one (`None`: not reported).
     pub core: Option<Vec<usize>>,
+    /// The backend that produced it ("cpsat", "pumpkin"; for a portfolio, the one whose
+    /// result it kept).
+    pub solver: &'static str,
 }
 
 impl SolveResult {
@@ -143,6 +146,7 @@ impl SolveResult {
             deterministic_time: None,
             stopped: false,
             core: None,
+            solver: "",
         }
     }
 }

@@ -64,6 +64,14 @@ impl Backend for Pumpkin {
     }
 
     fn solve(&self, model: &Model, params: &SolveParams) -> Result<SolveResult, CpError> {
+        let mut r = self.run(model, params)?;
+        r.solver = "pumpkin";
+        Ok(r)
+    }
+}
+
+impl Pumpkin {
+    fn run(&self, model: &Model, params: &SolveParams) -> Result<SolveResult, CpError> {
         // No assumption interface here: they are constraints, and no core comes back.
         let fixed;
         let model = if model.assumptions().is_empty() {

@@ -19,8 +19,8 @@ pub use check::{check, Violation};
 pub use graph::{lower_bound, topological_order, LowerBound};
 pub use htn::htn_precedences;
 pub use io::{
-    feature_to_json, load_plans, load_problem, parse_plans, parse_problem, problem_to_json,
-    Diagnostic, LoadError, PlanSet, MAX_DURATION,
+    feature_to_json, load_plans, load_problem, parse_jobshop, parse_plans, parse_problem,
+    problem_to_json, Diagnostic, JobShop, JobShopFormat, LoadError, PlanSet, MAX_DURATION,
 };
 pub use problem::{Agent, AgentKind, FeatureValue, HtnNode, Problem, Task};
 pub use schedule::{Schedule, ScheduledTask};

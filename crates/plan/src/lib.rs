@@ -29,6 +29,7 @@ pub use diverse::{
 };
 
 pub use schedule_model::{
-    greedy_schedule, heads_and_tails, list_schedule, makespan, solve_makespan, MakespanOptions,
-    MakespanOutcome, PlanError, ScheduleModel,
+    greedy_schedule, heads_and_tails, list_schedule, makespan, solve_makespan,
+    solve_makespan_variant, MakespanOptions, MakespanOutcome, ModelVariant, PlanError,
+    ScheduleModel,
 };

@@ -76,10 +76,31 @@ impl ScheduleModel {
     /// [`lower_bound`]; `t = max e_i` is posted over tasks without successors only (the others
     /// end before a successor does).
     pub fn new(problem: &Problem, makespan_bound: Option<i64>) -> ScheduleModel {
+        ScheduleModel::build(problem, makespan_bound, true)
+    }
+
+    /// The paper's plain model (what the Python reference builds): start domains [0, H] with
+    /// H = Σ durations (or the bound), `t ≥ 0`, `t = max e_i` over every task. For measuring
+    /// what the tightening of [`ScheduleModel::new`] buys (docs/makespan-benchmark.md).
+    pub fn plain(problem: &Problem, makespan_bound: Option<i64>) -> ScheduleModel {
+        ScheduleModel::build(problem, makespan_bound, false)
+    }
+
+    fn build(problem: &Problem, makespan_bound: Option<i64>, tightened: bool) -> ScheduleModel {
         let n = problem.tasks.len();
         let durations: Vec<i64> = problem.tasks.iter().map(|t| t.duration).collect();
-        let horizon = makespan_bound.unwrap_or_else(|| greedy_schedule(problem).makespan);
-        let (heads, tails) = heads_and_tails(problem);
+        let horizon = makespan_bound.unwrap_or_else(|| {
+            if tightened {
+                greedy_schedule(problem).makespan
+            } else {
+                durations.iter().sum()
+            }
+        });
+        let (heads, tails) = if tightened {
+            heads_and_tails(problem)
+        } else {
+            (vec![0; n], vec![0; n])
+        };
         let mut model = Model::new();
         let starts: Vec<IntVar> = (0..n)
             .map(|i| {
@@ -87,7 +108,11 @@ impl ScheduleModel {
                 model.new_int(heads[i], hi, format!("s_{}", problem.tasks[i].id))
             })
             .collect();
-        let lb = lower_bound(problem).value().min(horizon);
+        let lb = if tightened {
+            lower_bound(problem).value().min(horizon)
+        } else {
+            0
+        };
         let makespan = model.new_int(lb, horizon, "makespan");
         let mut has_succ = vec![false; n];
         for &(a, b) in &problem.precedences {
@@ -99,7 +124,7 @@ impl ScheduleModel {
                 i64::MAX,
             );
         }
-        let sinks: Vec<usize> = (0..n).filter(|&i| !has_succ[i]).collect();
+        let sinks: Vec<usize> = (0..n).filter(|&i| !tightened || !has_succ[i]).collect();
         for &i in &sinks {
             // t − s_i ≥ p_i
             model.add_linear(
@@ -321,7 +346,8 @@ pub struct MakespanOutcome {
 
 impl MakespanOutcome {
     /// The schedule document of docs/formats.md (`makespan`, `tasks`) for `schedule` (this
-    /// solve's, or one solved from it) with this solve's facts: instance, status, backend,
+    /// solve's, or one solved from it) with this solve's facts: instance, status, backend (and
+    /// `solver`, the one whose result was kept: a portfolio's winner),
     /// lower bound, best bound, seconds and an empty `penalties` object.
     pub fn document(&self, problem: &Problem, schedule: &Schedule) -> serde_json::Value {
         use serde_json::json;
@@ -330,6 +356,7 @@ impl MakespanOutcome {
             map.insert("instance".into(), json!(problem.name));
             map.insert("status".into(), json!(self.status.as_str()));
             map.insert("backend".into(), json!(self.backend));
+            map.insert("solver".into(), json!(self.raw.solver));
             map.insert("lower_bound".into(), json!(self.lower_bound.value()));
             map.insert("best_bound".into(), json!(self.best_bound));
             map.insert("seconds".into(), json!(self.seconds));
@@ -339,14 +366,49 @@ impl MakespanOutcome {
     }
 }
 
+/// Which makespan model and search a solve uses: ours (tightened domains, greedy horizon,
+/// the start-time strategy) or the variants the makespan benchmark measures against it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ModelVariant {
+    /// Start domains from precedence heads and tails, the greedy horizon, `t ≥` lower bound.
+    pub tightened: bool,
+    /// The fixed start-time decision strategy ([`ScheduleModel::use_start_time_strategy`]).
+    pub start_strategy: bool,
+}
+
+impl ModelVariant {
+    /// What [`solve_makespan`] uses.
+    pub const OURS: ModelVariant = ModelVariant {
+        tightened: true,
+        start_strategy: true,
+    };
+}
+
 /// Minimise the makespan (eq. 8 with A = 1 and no other terms).
 pub fn solve_makespan(
     problem: &Problem,
     backend: &dyn Backend,
     options: &MakespanOptions,
 ) -> Result<MakespanOutcome, PlanError> {
-    let mut sm = ScheduleModel::new(problem, options.makespan_bound);
-    sm.use_start_time_strategy();
+    solve_makespan_variant(problem, backend, options, ModelVariant::OURS)
+}
+
+/// [`solve_makespan`] with another model or search ([`ModelVariant`]); every schedule is
+/// checked the same way.
+pub fn solve_makespan_variant(
+    problem: &Problem,
+    backend: &dyn Backend,
+    options: &MakespanOptions,
+    variant: ModelVariant,
+) -> Result<MakespanOutcome, PlanError> {
+    let mut sm = if variant.tightened {
+        ScheduleModel::new(problem, options.makespan_bound)
+    } else {
+        ScheduleModel::plain(problem, options.makespan_bound)
+    };
+    if variant.start_strategy {
+        sm.use_start_time_strategy();
+    }
     sm.model.minimize(sm.makespan);
     let raw = backend.solve(&sm.model, &options.params)?;
     let checked = |values: &[i64]| -> Result<Schedule, PlanError> {

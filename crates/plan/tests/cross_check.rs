@@ -170,3 +170,47 @@ per_backend! {
         });
     }
 }
+
+/// The portfolio (CP-SAT and Pumpkin racing on two workers, each split of the workers, the
+/// head start cut to 1 ms so the hinted second phase runs too) proves the same optimum as each
+/// backend alone and the brute force.
+#[test]
+fn the_portfolio_returns_the_optimum_of_each_backend_alone() {
+    use prefsched_cp::portfolio::{Portfolio, Split};
+    let cpsat = prefsched_testkit::cpsat();
+    let portfolios: Vec<Portfolio> = [
+        Split::HEAD,
+        Split::HeadStart(Duration::from_millis(1)),
+        Split::Shared,
+        Split::Oversubscribed,
+    ]
+    .into_iter()
+    .map(|s| Portfolio::with_split(cpsat.clone(), s))
+    .collect();
+    let params = SolveParams {
+        time_limit: Some(Duration::from_secs(10)),
+        workers: 2,
+        ..SolveParams::default()
+    };
+    let opts = MakespanOptions {
+        params,
+        makespan_bound: None,
+    };
+    proptest!(ProptestConfig { cases: 48, ..ProptestConfig::default() }, |((agents, tasks, pairs) in instance())| {
+        let p = to_problem(agents, &tasks, &pairs);
+        let expected = brute_force(&p);
+        let alone: Vec<i64> = [&cpsat as &dyn prefsched_cp::Backend, &prefsched_testkit::pumpkin()]
+            .iter()
+            .map(|b| solve_makespan(&p, *b, &opts).unwrap().schedule.unwrap().makespan)
+            .collect();
+        prop_assert_eq!(&alone, &vec![expected, expected]);
+        for portfolio in &portfolios {
+            let out = solve_makespan(&p, portfolio, &opts).unwrap();
+            prop_assert_eq!(out.status, Status::Optimal);
+            prop_assert!(out.raw.solver == "cpsat" || out.raw.solver == "pumpkin");
+            let s = out.schedule.unwrap();
+            prop_assert!(check(&p, &s, None).is_empty());
+            prop_assert_eq!(s.makespan, expected);
+        }
+    });
+}

@@ -5,7 +5,9 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
 
-use prefsched_cp::{backend_for, Backend, BackendChoice, SolveParams, StopToken};
+use prefsched_cp::{
+    backend_for, solve_backend_for, Backend, BackendChoice, SolveParams, StopToken,
+};
 use prefsched_model::{
     feature_to_json, load_problem, lower_bound, parse_problem, Problem, Schedule,
 };
@@ -37,12 +39,18 @@ pub(crate) struct PyProblem {
     pub(crate) problem: Arc<Problem>,
 }
 
-/// The backend a call asks for, with a warning when `auto` falls back to Pumpkin.
-pub(crate) fn backend(py: Python<'_>, name: &str) -> PyResult<Box<dyn Backend>> {
+/// The backend a call asks for (for one optimisation, `solve`: `auto` is the portfolio), with
+/// a warning when `auto` falls back to Pumpkin.
+pub(crate) fn backend(py: Python<'_>, name: &str, one_solve: bool) -> PyResult<Box<dyn Backend>> {
     let choice: BackendChoice = name
         .parse()
         .map_err(|e: String| bad(format!("backend: {e}")))?;
-    let (backend, note) = backend_for(choice).map_err(cp)?;
+    let (backend, note) = if one_solve {
+        solve_backend_for(choice)
+    } else {
+        backend_for(choice)
+    }
+    .map_err(cp)?;
     if choice == BackendChoice::Auto && backend.name() == "pumpkin" {
         let msg = note.unwrap_or_else(|| "backend: pumpkin".into());
         let msg = std::ffi::CString::new(msg).unwrap_or_default();
@@ -259,9 +267,10 @@ impl PyProblem {
     /// A schedule of minimum makespan; with `prefer`, the best plan for the preferences
     /// within ⌊alpha·t_opt⌋ (scale-free weights: weight 2 means twice as important).
     ///
-    /// `backend`: "auto" (CP-SAT when its library loads, else Pumpkin with a warning),
-    /// "cpsat" or "pumpkin". `time_limit` in seconds (None: until proven). `workers`: CP-SAT's
-    /// parallel workers (None: 1, as the CLI). Ctrl-C stops the search and returns the best
+    /// `backend`: "auto" (the portfolio: CP-SAT and Pumpkin race, the first proof wins; Pumpkin
+    /// alone with a warning when the CP-SAT library does not load), "cpsat", "pumpkin" or
+    /// "portfolio". `time_limit` in seconds (None: until proven). `workers`: threads (None:
+    /// every core, as `prefsched solve`). Ctrl-C stops the search and returns the best
     /// schedule so far (`interrupted` is then True).
     #[pyo3(signature = (time_limit=None, backend="auto", workers=None, seed=0, prefer=None, alpha=1.2))]
     #[allow(clippy::too_many_arguments, reason = "the Python signature")]
@@ -282,11 +291,13 @@ impl PyProblem {
         }
         let p = self.problem.clone();
         let preferences = gather(&p, prefer)?;
-        let backend = self::backend(py, backend)?;
+        let backend = self::backend(py, backend, true)?;
         let stop = StopToken::new();
         let params = SolveParams {
             time_limit: time_limit.map(Duration::from_secs_f64),
-            workers: workers.unwrap_or(1),
+            // As `prefsched solve`: every core unless told otherwise.
+            workers: workers
+                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from)),
             seed,
             stop: Some(stop.clone()),
             ..SolveParams::default()
@@ -411,7 +422,7 @@ impl PyProblem {
         }
         let p = self.problem.clone();
         let preferences = gather(&p, prefer)?;
-        let backend = self::backend(py, backend)?;
+        let backend = self::backend(py, backend, false)?;
         let stop = StopToken::new();
         // The CLI's limits (`prefsched diverse`): one owner, the same defaults.
         let (round_limit, seed_limit) = match round_dtime {

@@ -375,6 +375,14 @@ impl Backend for CpSat {
     }
 
     fn solve(&self, model: &Model, params: &SolveParams) -> Result<SolveResult, CpError> {
+        let mut r = self.run(model, params)?;
+        r.solver = "cpsat";
+        Ok(r)
+    }
+}
+
+impl CpSat {
+    fn run(&self, model: &Model, params: &SolveParams) -> Result<SolveResult, CpError> {
         let (model_bytes, param_bytes) = encode(model, params)?;
         let len = |b: &[u8]| {
             c_int::try_from(b.len())

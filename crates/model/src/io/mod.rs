@@ -2,6 +2,7 @@
 //!
 //! Domain types stay plain data; everything that knows about JSON lives here.
 
+mod jobshop;
 mod validate;
 
 use std::fmt;
@@ -16,6 +17,7 @@ use crate::htn::{htn_pair_count, HtnPairIndex};
 use crate::problem::{FeatureValue, HtnNode, Problem};
 use crate::schedule::{Schedule, ScheduledTask};
 
+pub use jobshop::{parse_jobshop, JobShop, JobShopFormat};
 pub use validate::MAX_DURATION;
 
 /// One problem found while validating an instance.
@@ -65,6 +67,16 @@ pub enum LoadError {
         file: String,
         /// All problems found, in document order.
         diagnostics: Vec<Diagnostic>,
+    },
+    /// A job-shop text file (OR-Library or Taillard format) that does not read.
+    #[error("{file}:{line}: not a job-shop file: {message}")]
+    JobShop {
+        /// The file label.
+        file: String,
+        /// 1-based line of the error.
+        line: usize,
+        /// What is wrong.
+        message: String,
     },
     /// The JSON is not a valid set of plans of the problem.
     #[error("{file}: invalid plans:{}", list_diagnostics(diagnostics))]
