@@ -614,15 +614,16 @@ fn instances(dir: &Path) -> Result<Vec<(String, Problem)>> {
     }
     files
         .into_iter()
-        .map(|f| {
-            let name = f
-                .file_stem()
-                .unwrap_or_default()
-                .to_string_lossy()
-                .into_owned();
-            Ok((name, load_problem(&f)?))
-        })
+        .map(|f| Ok((stem(&f), load_problem(&f)?)))
         .collect()
+}
+
+/// A file's stem as text (its instance name).
+pub(crate) fn stem(p: &Path) -> String {
+    p.file_stem()
+        .unwrap_or_default()
+        .to_string_lossy()
+        .into_owned()
 }
 
 /// Sort t50 before t100 before t150, then by name.

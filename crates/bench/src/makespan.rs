@@ -76,11 +76,7 @@ fn instances(paths: &[PathBuf]) -> Result<Vec<(String, Problem, String)>> {
                 .filter(|f| f.is_file() && !f.ends_with("optima.json") && !f.ends_with("README.md"))
                 .collect();
             here.sort_by_key(|f| {
-                let stem = f
-                    .file_stem()
-                    .unwrap_or_default()
-                    .to_string_lossy()
-                    .into_owned();
+                let stem = crate::stem(f);
                 let grid =
                     stem.starts_with('t') && stem[1..].starts_with(|c: char| c.is_ascii_digit());
                 (
@@ -100,11 +96,7 @@ fn instances(paths: &[PathBuf]) -> Result<Vec<(String, Problem, String)>> {
     files
         .into_iter()
         .map(|f| {
-            let name = f
-                .file_stem()
-                .unwrap_or_default()
-                .to_string_lossy()
-                .into_owned();
+            let name = crate::stem(&f);
             let label = f.display().to_string();
             if f.extension().is_some_and(|x| x == "json") {
                 let text = std::fs::read_to_string(&f)?;

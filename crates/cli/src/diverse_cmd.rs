@@ -9,7 +9,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use prefsched_cp::backend_for;
 use prefsched_model::metrics::{normalised_l1, stats};
 use prefsched_model::Problem;
-use prefsched_plan::{diverse, DiverseConfig, DiverseOutcome, Limit, Plan, Progress, RoundStart};
+use prefsched_plan::{diverse, DiverseConfig, DiverseOutcome, Plan, Progress, RoundStart};
 use prefsched_prefs::Preferences;
 use serde_json::{json, Value};
 
@@ -68,15 +68,8 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
         eprintln!("{note}");
     }
     let stop = ctrl_c_token();
-    let (round_limit, seed_limit) = match args.round_dtime {
-        Some(d) => (Limit::Deterministic(d), Limit::Deterministic(10.0 * d)),
-        None => (
-            Limit::Wall(Duration::from_secs_f64(args.round_time.unwrap_or(10.0))),
-            Limit::Wall(Duration::from_secs_f64(
-                args.solver.time_limit.unwrap_or(60.0),
-            )),
-        ),
-    };
+    let (round_limit, seed_limit) =
+        DiverseConfig::limits(args.round_time, args.round_dtime, args.solver.time_limit);
     let config = DiverseConfig {
         k: args.k,
         alpha: args.alpha,

@@ -13,6 +13,9 @@ use prefsched_prefs::{
 
 use crate::{bad, output};
 
+use prefsched_prefs::report::rows;
+pub(crate) use prefsched_prefs::report::{echo_lines, penalties_json, preferences_json};
+
 /// Which translator reads `--prefer` sentences.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub(crate) enum TranslatorChoice {
@@ -68,35 +71,6 @@ pub(crate) struct PrefArgs {
 
 fn parse_weighting(s: &str) -> Result<Weighting, String> {
     s.parse()
-}
-
-/// One preference on one plan: what the views below show of it.
-struct Row<'a> {
-    preference: &'a Preference,
-    /// λ on the plan.
-    value: i64,
-    scale: Option<prefsched_prefs::Scale>,
-    coefficient: i64,
-    echo: &'a str,
-}
-
-/// Each preference of `compiled` on `starts`, with its echo.
-fn rows<'a>(echoes: &'a [String], compiled: &'a Preferences, starts: &[i64]) -> Vec<Row<'a>> {
-    compiled
-        .items
-        .iter()
-        .zip(compiled.values(starts))
-        .zip(&compiled.scales)
-        .zip(&compiled.coefficients)
-        .zip(echoes)
-        .map(|((((c, value), scale), &coefficient), echo)| Row {
-            preference: &c.preference,
-            value,
-            scale: *scale,
-            coefficient,
-            echo,
-        })
-        .collect()
 }
 
 /// Each preference's line in the person's terms: its satisfaction first ("82 %  finish …"),
@@ -238,8 +212,6 @@ fn script_preference(problem: &Problem, path: &Path) -> Result<Preference> {
     echo(problem, &p).map_err(|e| bad(format!("{}: {e}", path.display())))?;
     Ok(p)
 }
-
-pub(crate) use prefsched_prefs::report::{echo_lines, penalties_json, preferences_json};
 
 /// A JSON file given by the user; unreadable or malformed (with line and column) is bad input.
 pub(crate) fn read_json(path: &Path) -> Result<serde_json::Value> {

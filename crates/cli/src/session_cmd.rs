@@ -123,16 +123,10 @@ pub(crate) struct SessionArgs {
 
 /// A session error that is the user's doing (exit code 2), or another failure.
 pub(crate) fn session_error(e: SessionError) -> anyhow::Error {
-    match e {
-        SessionError::UnknownSession(_)
-        | SessionError::BadInstance(_)
-        | SessionError::BadSettings(_)
-        | SessionError::BadInput(_)
-        | SessionError::NotUnderstood(_)
-        | SessionError::Preference(_)
-        | SessionError::Corrupt(_)
-        | SessionError::SchemaTooNew { .. } => bad(e.to_string()),
-        other => anyhow::Error::new(other),
+    if e.is_bad_input() {
+        bad(e.to_string())
+    } else {
+        anyhow::Error::new(e)
     }
 }
 

@@ -15,10 +15,23 @@ pub fn echo_lines(problem: &Problem, prefs: &[Preference]) -> Vec<String> {
         .collect()
 }
 
-/// Each compiled preference on `starts` as JSON: its origin and words, penalty λ, weight,
-/// hardness, coefficient, and its satisfaction with the best and baseline values it is
-/// measured against (`null` where the preference has no scale). `echoes` as [`echo_lines`].
-pub fn preferences_json(echoes: &[String], compiled: &Preferences, starts: &[i64]) -> Value {
+/// One compiled preference on one plan: what every view shows of it.
+#[derive(Clone, Copy, Debug)]
+pub struct Row<'a> {
+    /// The preference.
+    pub preference: &'a Preference,
+    /// λ on the plan.
+    pub value: i64,
+    /// Its achievable range (`None`: hard, or raw weighting).
+    pub scale: Option<crate::Scale>,
+    /// Its coefficient in the objective.
+    pub coefficient: i64,
+    /// Its echo.
+    pub echo: &'a str,
+}
+
+/// Each preference of `compiled` on `starts`, with its echo (`echoes` as [`echo_lines`]).
+pub fn rows<'a>(echoes: &'a [String], compiled: &'a Preferences, starts: &[i64]) -> Vec<Row<'a>> {
     compiled
         .items
         .iter()
@@ -26,12 +39,28 @@ pub fn preferences_json(echoes: &[String], compiled: &Preferences, starts: &[i64
         .zip(&compiled.scales)
         .zip(&compiled.coefficients)
         .zip(echoes)
-        .map(|((((c, value), scale), coefficient), echo)| {
-            let p = &c.preference;
+        .map(|((((c, value), scale), &coefficient), echo)| Row {
+            preference: &c.preference,
+            value,
+            scale: *scale,
+            coefficient,
+            echo,
+        })
+        .collect()
+}
+
+/// Each compiled preference on `starts` as JSON: its origin and words, penalty λ, weight,
+/// hardness, coefficient, and its satisfaction with the best and baseline values it is
+/// measured against (`null` where the preference has no scale). `echoes` as [`echo_lines`].
+pub fn preferences_json(echoes: &[String], compiled: &Preferences, starts: &[i64]) -> Value {
+    rows(echoes, compiled, starts)
+        .into_iter()
+        .map(|r| {
+            let (p, scale) = (r.preference, r.scale);
             json!({
-                "origin": p.origin, "echo": echo, "penalty": value,
-                "weight": p.weight, "hard": p.hard, "coefficient": coefficient,
-                "satisfaction": scale.map(|s| s.satisfaction(value)),
+                "origin": p.origin, "echo": r.echo, "penalty": r.value,
+                "weight": p.weight, "hard": p.hard, "coefficient": r.coefficient,
+                "satisfaction": scale.map(|s| s.satisfaction(r.value)),
                 "best": scale.map(|s| s.best),
                 "baseline": scale.map(|s| s.baseline),
                 "scale_source": scale.map(|s| s.source.as_str()),

@@ -57,15 +57,10 @@ pub(crate) fn plan(e: PlanError, what: &str) -> PyErr {
 
 /// A session error, classified as the terminal session does.
 pub(crate) fn session(e: SessionError) -> PyErr {
+    if e.is_bad_input() {
+        return bad(e.to_string());
+    }
     match e {
-        SessionError::UnknownSession(_)
-        | SessionError::BadInstance(_)
-        | SessionError::BadSettings(_)
-        | SessionError::BadInput(_)
-        | SessionError::NotUnderstood(_)
-        | SessionError::Preference(_)
-        | SessionError::Corrupt(_)
-        | SessionError::SchemaTooNew { .. } => bad(e.to_string()),
         SessionError::Backend(c) => cp(c),
         SessionError::Plan(p) => plan(p, "round"),
         other => failure(other.to_string()),

@@ -12,8 +12,8 @@ use prefsched_model::{
     feature_to_json, load_problem, lower_bound, parse_problem, Problem, Schedule,
 };
 use prefsched_plan::{
-    diverse, makespan, solve_makespan, solve_preferred, Baseline, DiverseConfig, Limit,
-    MakespanOptions, Plan, PreferredOptions,
+    diverse, makespan, solve_makespan, solve_preferred, Baseline, DiverseConfig, MakespanOptions,
+    Plan, PreferredOptions,
 };
 use prefsched_prefs::{report, Preference, Preferences, Uncompiled, Weighting};
 use prefsched_select::{Method, SelectConfig};
@@ -73,6 +73,14 @@ fn check_alpha(alpha: f64) -> PyResult<()> {
         Ok(())
     } else {
         Err(bad(format!("alpha must be at least 1, got {alpha}")))
+    }
+}
+
+fn check_workers(workers: Option<usize>) -> PyResult<()> {
+    if workers == Some(0) {
+        Err(bad("workers must be at least 1"))
+    } else {
+        Ok(())
     }
 }
 
@@ -286,9 +294,7 @@ impl PyProblem {
     ) -> PyResult<PySchedule> {
         check_alpha(alpha)?;
         let time_limit = positive_seconds("time_limit", time_limit)?;
-        if workers == Some(0) {
-            return Err(bad("workers must be at least 1"));
-        }
+        check_workers(workers)?;
         let p = self.problem.clone();
         let preferences = gather(&p, prefer)?;
         let backend = self::backend(py, backend, true)?;
@@ -417,21 +423,13 @@ impl PyProblem {
         if round_time.is_some() && round_dtime.is_some() {
             return Err(bad("give round_time or round_dtime, not both"));
         }
-        if workers == Some(0) {
-            return Err(bad("workers must be at least 1"));
-        }
+        check_workers(workers)?;
         let p = self.problem.clone();
         let preferences = gather(&p, prefer)?;
         let backend = self::backend(py, backend, false)?;
         let stop = StopToken::new();
         // The CLI's limits (`prefsched diverse`): one owner, the same defaults.
-        let (round_limit, seed_limit) = match round_dtime {
-            Some(d) => (Limit::Deterministic(d), Limit::Deterministic(10.0 * d)),
-            None => (
-                Limit::Wall(Duration::from_secs_f64(round_time.unwrap_or(10.0))),
-                Limit::Wall(Duration::from_secs_f64(time_limit.unwrap_or(60.0))),
-            ),
-        };
+        let (round_limit, seed_limit) = DiverseConfig::limits(round_time, round_dtime, time_limit);
         let config = DiverseConfig {
             k,
             alpha,

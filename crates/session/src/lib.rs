@@ -65,6 +65,25 @@ pub use why::{hard_conflict, why, Why};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct SessionId(pub i64);
 
+impl SessionError {
+    /// Whether the error is in what was given (an unknown session, a bad instance, setting,
+    /// sentence, preference, round or plan, a file that is no session database or is too
+    /// new): what the CLI exits 2 for and Python raises as `BadInput`.
+    pub fn is_bad_input(&self) -> bool {
+        matches!(
+            self,
+            SessionError::UnknownSession(_)
+                | SessionError::BadInstance(_)
+                | SessionError::BadSettings(_)
+                | SessionError::BadInput(_)
+                | SessionError::NotUnderstood(_)
+                | SessionError::Preference(_)
+                | SessionError::Corrupt(_)
+                | SessionError::SchemaTooNew { .. }
+        )
+    }
+}
+
 impl fmt::Display for SessionId {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}", self.0)

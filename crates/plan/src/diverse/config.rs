@@ -151,6 +151,23 @@ impl Default for DiverseConfig {
 }
 
 impl DiverseConfig {
+    /// The round and seed-solve limits of a run (`prefsched diverse`, Python's
+    /// `Problem.diverse`): a deterministic time per round gives the seed solve 10× as much;
+    /// otherwise wall seconds per round (default 10) and for the seed solve (default 60).
+    pub fn limits(
+        round_seconds: Option<f64>,
+        round_deterministic: Option<f64>,
+        seed_seconds: Option<f64>,
+    ) -> (Limit, Limit) {
+        match round_deterministic {
+            Some(d) => (Limit::Deterministic(d), Limit::Deterministic(10.0 * d)),
+            None => (
+                Limit::Wall(Duration::from_secs_f64(round_seconds.unwrap_or(10.0))),
+                Limit::Wall(Duration::from_secs_f64(seed_seconds.unwrap_or(60.0))),
+            ),
+        }
+    }
+
     /// The backend parameters of solve `round` (0: the seed solve) under `limit`: the run's
     /// workers, pool size and stop token, and a seed of its own per solve.
     pub(super) fn params(&self, limit: Limit, round: usize) -> SolveParams {
