@@ -311,7 +311,7 @@ fn solve(
         || std::thread::available_parallelism().map_or(1, usize::from),
         usize::from,
     );
-    if workers > 1 && !backend.capabilities().parallel {
+    if solver.workers.is_some() && workers > 1 && !backend.capabilities().parallel {
         eprintln!(
             "note: the {} backend is single-threaded; --workers {workers} is ignored",
             backend.name(),
