@@ -30,10 +30,17 @@ pub(crate) fn run<T: Send>(
 ) -> PyResult<Interrupted<T>> {
     let (joined, signal) = py.detach(|| {
         std::thread::scope(|s| {
+            // The worker wakes the caller when it is done, so a short call returns at once
+            // rather than at the next poll.
+            let caller = std::thread::current();
             let handle = std::thread::Builder::new()
                 .name("prefsched-solve".into())
                 .stack_size(STACK)
-                .spawn_scoped(s, work);
+                .spawn_scoped(s, move || {
+                    let out = work();
+                    caller.unpark();
+                    out
+                });
             let handle = match handle {
                 Ok(h) => h,
                 Err(e) => return (Err(format!("cannot start the solver thread: {e}")), None),
