@@ -22,7 +22,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use prefsched_cp::{backend_for, BackendChoice, SolveParams, StopToken};
 use prefsched_model::{load_problem, lower_bound, Problem};
-use prefsched_plan::{solve_makespan, Baseline, MakespanOptions, PlanError};
+use prefsched_plan::{Baseline, PlanError};
 use prefsched_render::{text_gantt, ColorKey, TextOptions};
 
 /// An error in what the user gave us (exit code 2).
@@ -307,10 +307,9 @@ fn solve(
     if let Some(note) = note {
         eprintln!("{note}");
     }
-    let workers = solver.workers.map_or_else(
-        || std::thread::available_parallelism().map_or(1, usize::from),
-        usize::from,
-    );
+    let workers = solver
+        .workers
+        .map_or_else(prefsched_cp::all_cores, usize::from);
     if solver.workers.is_some() && workers > 1 && !backend.capabilities().parallel {
         eprintln!(
             "note: the {} backend is single-threaded; --workers {workers} is ignored",
@@ -322,17 +321,19 @@ fn solve(
         workers,
         ..solver.params(Some(stop.clone()))
     };
+    // The makespan, then (with preferences) the best plan for them within ⌊α·t_opt⌋ of it,
+    // hinted with the makespan plan: the preferences are compiled and, scale-free, probed
+    // against that bound inside (plan's one rule).
     let spinner = output::spinner(&format!("solving {} with {}", p.name, backend.name()));
-    let out = solve_makespan(
+    let solved = prefsched_plan::solve_then_preferred(
         &p,
         backend.as_ref(),
-        &MakespanOptions {
-            params: params.clone(),
-            makespan_bound: None,
-        },
+        &prefsched_prefs::Uncompiled::new(&preferences).weighted(prefs.weighting),
+        alpha,
+        &params,
     );
     spinner.finish_and_clear();
-    let out = out.context("solving")?;
+    let (out, preferred_outcome) = planned(solved, "solving")?;
     println!("{}", describe(&p));
     println!(
         "backend {}  status {}{}  makespan {}  lower bound {}  best bound {}  time {:.3} s",
@@ -356,27 +357,8 @@ fn solve(
     );
     let mut extra = serde_json::Map::new();
     let preferred;
-    let schedule = match (&out.schedule, preferences.is_empty()) {
-        (Some(_), false) => {
-            // The run's bound and preference-free plan: ⌊α·t_opt⌋ of the makespan just
-            // solved (plan's one rule; the preferences are compiled and, scale-free, probed
-            // against it inside `solve_preferred`).
-            let baseline = Baseline::of(&out, &p, alpha).context("the schedule found")?;
-            let options = prefsched_plan::PreferredOptions {
-                params: params.clone(),
-                hint: Some(baseline.starts.clone()),
-                ..Default::default()
-            };
-            let spinner = output::spinner("solving with the preferences");
-            let r = prefsched_plan::solve_preferred(
-                &p,
-                backend.as_ref(),
-                &prefsched_prefs::Uncompiled::new(&preferences).weighted(prefs.weighting),
-                &baseline,
-                &options,
-            );
-            spinner.finish_and_clear();
-            let r = planned(r, "solving with the preferences")?;
+    let schedule = match preferred_outcome {
+        Some(r) => {
             println!(
                 "with preferences: status {}  makespan {}  (bound {} = ⌊{alpha}·{}⌋)  time {:.3} s",
                 r.status,
@@ -388,7 +370,16 @@ fn solve(
                 r.seconds
             );
             let Some(starts) = r.starts.clone() else {
-                report_no_plan(&p, backend.as_ref(), &preferences, &r, &params);
+                let spinner = output::spinner("looking for the conflicting preferences");
+                let why = prefsched_prefs::conflict::why_no_plan(
+                    &p,
+                    backend.as_ref(),
+                    &preferences,
+                    &r,
+                    &params,
+                );
+                spinner.finish_and_clear();
+                eprintln!("error: {why}");
                 return Ok(ExitCode::from(1));
             };
             let echoes = prefs_cmd::echo_lines(&p, &preferences);
@@ -420,7 +411,7 @@ fn solve(
             preferred = r.schedule;
             preferred.as_ref()
         }
-        (s, _) => s.as_ref(),
+        None => out.schedule.as_ref(),
     };
     let Some(schedule) = schedule else {
         eprintln!(
@@ -601,32 +592,6 @@ fn explain(
     Ok(ExitCode::SUCCESS)
 }
 
-/// Why no plan meets the preferences: a minimal set of conflicting hard preferences in words
-/// (with the smallest α that would allow them), else the solver's status.
-fn report_no_plan(
-    p: &Problem,
-    backend: &dyn prefsched_cp::Backend,
-    preferences: &[prefsched_prefs::Preference],
-    r: &prefsched_plan::PreferredOutcome<prefsched_prefs::Preferences>,
-    params: &SolveParams,
-) {
-    use prefsched_prefs::conflict::{check_hard, HardCheck};
-    if r.status == prefsched_cp::Status::Infeasible {
-        let spinner = output::spinner("looking for the conflicting preferences");
-        let checked = check_hard(p, backend, &r.terms, &r.bound, params);
-        spinner.finish_and_clear();
-        if let Ok(HardCheck::Conflict(c)) = checked {
-            let echoes = prefs_cmd::echo_lines(p, preferences);
-            eprintln!("error: {}", c.describe(preferences, &echoes, r.bound.bound));
-            return;
-        }
-    }
-    eprintln!(
-        "error: no schedule meets the preferences within the bound {} ({})",
-        r.bound.bound, r.status
-    );
-}
-
 /// The result of a run of `plan`: preferences that do not compile for the run's bound are bad
 /// input (exit 2); any other failure is the run's, under `what`.
 pub(crate) fn planned<T>(r: Result<T, PlanError>, what: &'static str) -> Result<T> {
@@ -638,9 +603,5 @@ pub(crate) fn planned<T>(r: Result<T, PlanError>, what: &'static str) -> Result<
 
 /// α must be a finite number ≥ 1.
 pub(crate) fn check_alpha(alpha: f64) -> Result<()> {
-    if alpha.is_finite() && alpha >= 1.0 {
-        Ok(())
-    } else {
-        Err(bad(format!("--alpha must be at least 1, got {alpha}")))
-    }
+    prefsched_plan::check_alpha(alpha).map_err(|e| bad(format!("--alpha {e}")))
 }

@@ -42,4 +42,4 @@ pub use model::{
     eval, BoolVar, Constraint, DecisionStrategy, IntVar, Interval, Lit, Model, VarInfo,
     VarSelection,
 };
-pub use params::{SolveParams, SolveResult, Status, StopToken};
+pub use params::{all_cores, SolveParams, SolveResult, Status, StopToken};

@@ -96,6 +96,12 @@ impl std::fmt::Display for Status {
     }
 }
 
+/// Workers for "every core": the machine's available parallelism (1 when unknown). The
+/// default of a single optimisation (`prefsched solve`, Python's `Problem.solve`).
+pub fn all_cores() -> usize {
+    std::thread::available_parallelism().map_or(1, usize::from)
+}
+
 /// What a solve returned.
 #[derive(Clone, Debug)]
 pub struct SolveResult {

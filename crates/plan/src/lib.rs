@@ -17,11 +17,13 @@ mod preferred;
 mod schedule_model;
 
 pub use objective::{
-    best_start, makespan_bound, penalty_scale, probe_params, solve_baseline, solve_bound, Baseline,
-    Bound, CompileContext, CompileTerms, NoTerms, ObjectiveTerms, PROBE_DETERMINISTIC,
-    PROBE_WALL_SECONDS,
+    best_start, check_alpha, makespan_bound, penalty_scale, probe_params, solve_baseline,
+    solve_bound, Baseline, Bound, CompileContext, CompileTerms, NoTerms, ObjectiveTerms,
+    PROBE_DETERMINISTIC, PROBE_WALL_SECONDS,
 };
-pub use preferred::{solve_preferred, PreferredOptions, PreferredOutcome};
+pub use preferred::{
+    solve_preferred, solve_then_preferred, PreferredOptions, PreferredOutcome, SolvedThenPreferred,
+};
 
 pub use diverse::{
     diverse, justify, DiverseConfig, DiverseOutcome, Limit, Plan, Progress, RoundReport,

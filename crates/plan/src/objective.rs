@@ -284,6 +284,16 @@ pub fn solve_bound(
     solve_baseline(problem, backend, alpha, params).map(|b| b.bound)
 }
 
+/// Whether α is a bound factor a run accepts (a finite number ≥ 1); the error says what is
+/// wrong, for the caller to prefix with the flag or argument that gave it.
+pub fn check_alpha(alpha: f64) -> Result<(), String> {
+    if alpha.is_finite() && alpha >= 1.0 {
+        Ok(())
+    } else {
+        Err(format!("must be at least 1, got {alpha}"))
+    }
+}
+
 /// `⌊α·t⌋`, computed in exact decimal steps so that 1.2·217 = 260 (not 260.4 → 260 by luck).
 pub fn makespan_bound(alpha: f64, t: i64) -> i64 {
     // α is given with at most a few decimals; round it to 1e-6 to avoid 1.2 = 1.19999…

@@ -10,7 +10,7 @@ use crate::objective::{
     best_start, preference_model, probe_params, verify_objective, Baseline, Bound, CompileTerms,
     ObjectiveTerms,
 };
-use crate::PlanError;
+use crate::{solve_makespan, MakespanOptions, MakespanOutcome, PlanError};
 
 /// How to solve with preferences.
 #[derive(Clone, Debug)]
@@ -114,4 +114,40 @@ pub fn solve_preferred<C: CompileTerms + ?Sized>(
         out.starts = Some(starts);
     }
     Ok(out)
+}
+
+/// The makespan solve and, with terms, the preference solve after it.
+pub type SolvedThenPreferred<T> = (MakespanOutcome, Option<PreferredOutcome<T>>);
+
+/// The makespan solve, then — with terms, when it found a plan — the preference solve within
+/// ⌊α·t_opt⌋ of that makespan, warm-started from the makespan plan (the run's baseline): what
+/// `prefsched solve --prefer` and Python's `Problem.solve(prefer=…)` run.
+pub fn solve_then_preferred<C: CompileTerms + ?Sized>(
+    problem: &prefsched_model::Problem,
+    backend: &dyn Backend,
+    terms: &C,
+    alpha: f64,
+    params: &SolveParams,
+) -> Result<SolvedThenPreferred<C::Terms>, PlanError> {
+    let out = solve_makespan(
+        problem,
+        backend,
+        &MakespanOptions {
+            params: params.clone(),
+            makespan_bound: None,
+        },
+    )?;
+    if terms.is_empty() {
+        return Ok((out, None));
+    }
+    let Some(baseline) = Baseline::of(&out, problem, alpha) else {
+        return Ok((out, None));
+    };
+    let options = PreferredOptions {
+        params: params.clone(),
+        hint: Some(baseline.starts.clone()),
+        ..Default::default()
+    };
+    let preferred = solve_preferred(problem, backend, terms, &baseline, &options)?;
+    Ok((out, Some(preferred)))
 }

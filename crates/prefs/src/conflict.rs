@@ -254,6 +254,31 @@ fn needed_makespan(
     })
 }
 
+/// Why a preference solve found no plan, in words: a minimal set of conflicting hard
+/// preferences (with the smallest α that would allow it) when the solve proved infeasibility
+/// and one is found, else the bound and the solver's status. What `prefsched solve` and
+/// Python's `Problem.solve` report.
+pub fn why_no_plan(
+    problem: &Problem,
+    backend: &dyn Backend,
+    preferences: &[Preference],
+    outcome: &prefsched_plan::PreferredOutcome<Preferences>,
+    params: &SolveParams,
+) -> String {
+    if outcome.status == Status::Infeasible {
+        if let Ok(HardCheck::Conflict(c)) =
+            check_hard(problem, backend, &outcome.terms, &outcome.bound, params)
+        {
+            let echoes = crate::report::echo_lines(problem, preferences);
+            return c.describe(preferences, &echoes, outcome.bound.bound);
+        }
+    }
+    format!(
+        "no schedule meets the preferences within the bound {} ({})",
+        outcome.bound.bound, outcome.status
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

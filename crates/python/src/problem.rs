@@ -11,10 +11,7 @@ use prefsched_cp::{
 use prefsched_model::{
     feature_to_json, load_problem, lower_bound, parse_problem, Problem, Schedule,
 };
-use prefsched_plan::{
-    diverse, makespan, solve_makespan, solve_preferred, Baseline, DiverseConfig, MakespanOptions,
-    Plan, PreferredOptions,
-};
+use prefsched_plan::{diverse, makespan, solve_then_preferred, DiverseConfig, Plan};
 use prefsched_prefs::{report, Preference, Preferences, Uncompiled, Weighting};
 use prefsched_select::{Method, SelectConfig};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyUserWarning};
@@ -69,11 +66,7 @@ pub(crate) fn cpsat_library() -> Option<String> {
 }
 
 fn check_alpha(alpha: f64) -> PyResult<()> {
-    if alpha.is_finite() && alpha >= 1.0 {
-        Ok(())
-    } else {
-        Err(bad(format!("alpha must be at least 1, got {alpha}")))
-    }
+    prefsched_plan::check_alpha(alpha).map_err(|e| bad(format!("alpha {e}")))
 }
 
 fn check_workers(workers: Option<usize>) -> PyResult<()> {
@@ -144,29 +137,19 @@ impl PyProblem {
         let iter = plans
             .try_iter()
             .map_err(|_| bad("plans: a PlanSet or a list of schedules"))?;
+        // A `Schedule` goes through the same reading and checking as a schedule dict, by its
+        // task ids against this problem (it may be of another problem object).
         for (k, item) in iter.enumerate() {
             let item = item?;
-            if let Ok(s) = item.extract::<PyRef<'_, PySchedule>>() {
-                if !Arc::ptr_eq(&s.problem, &self.problem) && s.problem.name != self.problem.name {
-                    return Err(bad(format!(
-                        "plans[{k}]: a schedule of {}, not of {}",
-                        s.problem.name, self.problem.name
-                    )));
-                }
-                out.push(
-                    s.starts_vec()
-                        .map_err(|e| bad(format!("plans[{k}]: {e}")))?,
-                );
-                bounds.push(s.doc.get("bound").and_then(Value::as_i64));
-            } else {
-                let doc = from_py(&item, &format!("plans[{k}]"))?;
-                let text = json!({ "all": [doc.clone()] }).to_string();
-                let set =
-                    prefsched_model::parse_plans(&self.problem, &text, &format!("plans[{k}]"))
-                        .map_err(|e| bad(e.to_string()))?;
-                out.extend(set.plans);
-                bounds.push(doc.get("bound").and_then(Value::as_i64));
-            }
+            let doc = match item.extract::<PyRef<'_, PySchedule>>() {
+                Ok(s) => s.doc.clone(),
+                Err(_) => from_py(&item, &format!("plans[{k}]"))?,
+            };
+            let text = json!({ "all": [&doc] }).to_string();
+            let set = prefsched_model::parse_plans(&self.problem, &text, &format!("plans[{k}]"))
+                .map_err(|e| bad(e.to_string()))?;
+            out.extend(set.plans);
+            bounds.push(doc.get("bound").and_then(Value::as_i64));
         }
         let bound = match bounds.first() {
             Some(Some(b)) if bounds.iter().all(|x| *x == Some(*b)) => Some(*b),
@@ -302,53 +285,27 @@ impl PyProblem {
         let params = SolveParams {
             time_limit: time_limit.map(Duration::from_secs_f64),
             // As `prefsched solve`: every core unless told otherwise.
-            workers: workers
-                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from)),
+            workers: workers.unwrap_or_else(prefsched_cp::all_cores),
             seed,
             stop: Some(stop.clone()),
             ..SolveParams::default()
         };
         let b = backend.as_ref();
+        let terms = Uncompiled::new(&preferences).weighted(Weighting::ScaleFree);
         let run = interrupt::run(py, &stop, || {
-            let out = solve_makespan(
-                &p,
-                b,
-                &MakespanOptions {
-                    params: params.clone(),
-                    makespan_bound: None,
-                },
-            )?;
-            if preferences.is_empty() || out.schedule.is_none() {
-                return Ok((out, None));
-            }
-            let Some(baseline) = Baseline::of(&out, &p, alpha) else {
-                return Ok((out, None));
-            };
-            let options = PreferredOptions {
-                params: params.clone(),
-                hint: Some(baseline.starts.clone()),
-                ..Default::default()
-            };
-            let r = solve_preferred(
-                &p,
-                b,
-                &Uncompiled::new(&preferences).weighted(Weighting::ScaleFree),
-                &baseline,
-                &options,
-            )?;
-            Ok((out, Some(r)))
+            solve_then_preferred(&p, b, &terms, alpha, &params)
         })?;
         let (out, preferred) = run.value.map_err(|e| plan(e, "solving"))?;
         let interrupted = run.signal.is_some() || out.raw.stopped;
         let signalled = run.signal.is_some();
-        let nothing = |status: String| -> PyErr {
-            match run.signal {
-                Some(e) if e.is_instance_of::<PyKeyboardInterrupt>(py) => e,
-                _ => failure(format!("no schedule found ({status})")),
-            }
-        };
+        // Nothing found before Ctrl-C: the KeyboardInterrupt itself.
+        let ctrl_c = run
+            .signal
+            .filter(|e| e.is_instance_of::<PyKeyboardInterrupt>(py));
         let Some(schedule) = out.schedule.clone() else {
-            return Err(nothing(out.status.to_string()));
+            return Err(
+                ctrl_c.unwrap_or_else(|| failure(format!("no schedule found ({})", out.status)))
+            );
         };
         let mut doc = out.document(&p, &schedule);
         doc["interrupted"] = json!(interrupted);
@@ -368,17 +325,13 @@ impl PyProblem {
             _ => fallback(),
         };
         let Some((s, starts)) = found else {
-            if r.status == prefsched_cp::Status::Infeasible {
-                use prefsched_prefs::conflict::{check_hard, HardCheck};
-                if let Ok(HardCheck::Conflict(c)) = check_hard(&p, b, &r.terms, &r.bound, &params) {
-                    let echoes = echoes(&p, &preferences);
-                    return Err(failure(c.describe(&preferences, &echoes, r.bound.bound)));
-                }
+            if let Some(e) = ctrl_c {
+                return Err(e);
             }
-            return Err(nothing(format!(
-                "no schedule meets the preferences within the bound {}: {}",
-                r.bound.bound, r.status
-            )));
+            let why = py.detach(|| {
+                prefsched_prefs::conflict::why_no_plan(&p, b, &preferences, &r, &params)
+            });
+            return Err(failure(why));
         };
         with_preferences(&mut doc, &p, &preferences, &r.terms, &starts);
         if r.schedule.is_some() {
