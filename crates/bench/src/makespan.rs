@@ -130,12 +130,11 @@ fn ours(
         times.push(out.seconds);
         last = Some(out);
     }
-    times.sort_by(f64::total_cmp);
     let out = last.context("repeat ≥ 1")?;
     Ok(Run {
         status: out.status.as_str().to_string(),
         makespan: out.schedule.map(|s| s.makespan),
-        seconds: times[times.len() / 2],
+        seconds: median(times),
     })
 }
 
@@ -174,13 +173,18 @@ fn reference(python: &Path, json: &str, s: &Settings) -> Result<Run> {
         times.push(v["seconds"].as_f64().unwrap_or(f64::NAN));
         last = Some(v);
     }
-    times.sort_by(f64::total_cmp);
     let v = last.context("repeat ≥ 1")?;
     Ok(Run {
         status: v["status"].as_str().unwrap_or("?").to_lowercase(),
         makespan: v["makespan"].as_i64(),
-        seconds: times[times.len() / 2],
+        seconds: median(times),
     })
+}
+
+/// The median of the times of repeated runs (the upper one of an even count).
+fn median(mut times: Vec<f64>) -> f64 {
+    times.sort_by(f64::total_cmp);
+    times[times.len() / 2]
 }
 
 fn geomean(xs: &[f64]) -> f64 {

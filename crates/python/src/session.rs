@@ -235,8 +235,8 @@ impl PySession {
         weight: Option<i64>,
         hard: Option<bool>,
     ) -> PyResult<PyPreference> {
-        if weight.is_some_and(|w| w < 1) {
-            return Err(bad("weight must be at least 1"));
+        if let Some(w) = weight {
+            prefsched_session::check_weight(w).map_err(session)?;
         }
         let translator = translator_named(&self.translator)?;
         let mut s = self.lock()?;
@@ -245,26 +245,19 @@ impl PySession {
         let pending = py
             .detach(|| session_ref.say(sentence, translator.as_ref(), &name))
             .map_err(session)?;
-        s.confirm(pending.utterance, weight, hard)
+        let added = s
+            .confirm(pending.utterance, weight, hard)
             .map_err(session)?;
-        let items: Vec<_> = pending.items.iter().map(|i| i.preference.clone()).collect();
-        let echoes: Vec<String> = pending.items.iter().map(|i| i.echo.clone()).collect();
-        let items = items
-            .into_iter()
-            .map(|mut p| {
-                if let Some(w) = weight {
-                    p.weight = w;
-                }
-                if let Some(h) = hard {
-                    p.hard = h;
-                }
-                p
-            })
+        // What is now in force, as the session stored it (weight and hard applied).
+        let entries: Vec<_> = s
+            .preferences()
+            .iter()
+            .filter(|e| added.contains(&e.index))
             .collect();
         Ok(PyPreference {
             sentence: sentence.to_string(),
-            items,
-            echoes,
+            items: entries.iter().map(|e| e.preference.clone()).collect(),
+            echoes: entries.iter().map(|e| e.echo.clone()).collect(),
         })
     }
 

@@ -55,7 +55,7 @@ pub use replay::{replay, ReplayReport, RoundReplay};
 pub use round::{
     compute_round, plan_costs, Carry, InForce, Round, RoundEvent, Shown, SolveSummary,
 };
-pub use session::Session;
+pub use session::{check_weight, Session};
 pub use settings::Settings;
 pub use showing::{choose_to_show, Showing};
 pub use store::{Choice, SessionInfo, Store, SCHEMA_VERSION};

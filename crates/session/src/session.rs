@@ -41,7 +41,9 @@ pub struct Session {
     pub(crate) history: Vec<Event>,
 }
 
-fn check_weight(weight: i64) -> Result<(), SessionError> {
+/// Whether a weight is one a preference may have (a whole number from 1 to 1,000,000): what
+/// [`Session::confirm`] and every front end check.
+pub fn check_weight(weight: i64) -> Result<(), SessionError> {
     if (1..=MAX_WEIGHT).contains(&weight) {
         Ok(())
     } else {

@@ -64,11 +64,20 @@ pub struct JobShop {
     pub jobs: Vec<Vec<(usize, i64)>>,
 }
 
-/// Numbers of a text with the line each is on, from line `from` (0-based) on; `#` starts a
-/// comment to the end of the line.
-fn numbers(text: &str, file: &str, from: usize) -> Result<Vec<(i64, usize)>, LoadError> {
+/// Numbers of the lines `lines` (0-based, end excluded) of a text, with the line each is on;
+/// `#` starts a comment to the end of the line.
+fn numbers(
+    text: &str,
+    file: &str,
+    lines: std::ops::Range<usize>,
+) -> Result<Vec<(i64, usize)>, LoadError> {
     let mut out = Vec::new();
-    for (i, line) in text.lines().enumerate().skip(from) {
+    for (i, line) in text
+        .lines()
+        .enumerate()
+        .skip(lines.start)
+        .take(lines.end.saturating_sub(lines.start))
+    {
         let line = line.split('#').next().unwrap_or("");
         for word in line.split_whitespace() {
             let n = word
@@ -78,6 +87,19 @@ fn numbers(text: &str, file: &str, from: usize) -> Result<Vec<(i64, usize)>, Loa
         }
     }
     Ok(out)
+}
+
+/// The shop of `jobs` × `machines` operations, operation `k` = job · machines + position
+/// read by `op(k)`.
+fn shop(
+    jobs: usize,
+    machines: usize,
+    op: impl Fn(usize) -> Result<(usize, i64), LoadError>,
+) -> Result<JobShop, LoadError> {
+    let jobs = (0..jobs)
+        .map(|j| (0..machines).map(|o| op(j * machines + o)).collect())
+        .collect::<Result<_, _>>()?;
+    Ok(JobShop { machines, jobs })
 }
 
 fn err(file: &str, line: usize, message: String) -> LoadError {
@@ -153,142 +175,127 @@ fn take<'a>(
 
 /// Read a job-shop file.
 pub fn parse_jobshop(text: &str, file: &str, format: JobShopFormat) -> Result<JobShop, LoadError> {
-    let last_line = text.lines().count().max(1);
-    let format = match format {
-        JobShopFormat::Auto if text.lines().any(|l| l.trim().eq_ignore_ascii_case("times")) => {
-            JobShopFormat::Taillard
-        }
-        JobShopFormat::Auto => JobShopFormat::OrLibrary,
-        f => f,
+    let taillard = match format {
+        JobShopFormat::Auto => text.lines().any(|l| l.trim().eq_ignore_ascii_case("times")),
+        f => f == JobShopFormat::Taillard,
     };
-    match format {
-        JobShopFormat::Taillard => {
-            let line_of = |word: &str| {
-                text.lines()
-                    .position(|l| l.trim().eq_ignore_ascii_case(word))
-            };
-            let (Some(times), Some(mach)) = (line_of("times"), line_of("machines")) else {
-                return Err(err(
-                    file,
-                    last_line,
-                    "a Taillard file has a \"Times\" line and a \"Machines\" line".into(),
-                ));
-            };
-            if mach < times {
-                return Err(err(
-                    file,
-                    mach + 1,
-                    "\"Machines\" comes after \"Times\"".into(),
-                ));
-            }
-            // The header: the first line whose first word is a number.
-            let head = text
-                .lines()
-                .take(times)
-                .enumerate()
-                .find(|(_, l)| {
-                    l.split_whitespace()
-                        .next()
-                        .is_some_and(|w| w.parse::<i64>().is_ok())
-                })
-                .map(|(i, _)| i)
-                .ok_or_else(|| {
-                    err(
-                        file,
-                        1,
-                        "no line \"jobs machines …\" before \"Times\"".into(),
-                    )
-                })?;
-            let header = numbers(text.lines().nth(head).unwrap_or(""), file, 0)?;
-            let [j, m, ..] = header[..] else {
-                return Err(err(
-                    file,
-                    head + 1,
-                    "expected the numbers of jobs and machines".into(),
-                ));
-            };
-            let (jobs, machines) = sizes(file, (j.0, head + 1), (m.0, head + 1))?;
-            let n = jobs * machines;
-            let block =
-                |from: usize, to: usize, what: &str| -> Result<Vec<(i64, usize)>, LoadError> {
-                    let body: String = text.lines().take(to).collect::<Vec<_>>().join("\n");
-                    let nums = numbers(&body, file, from + 1)?;
-                    if nums.len() != n {
-                        let line = nums
-                            .get(n)
-                            .map_or(nums.last().map_or(from + 1, |x| x.1), |x| x.1);
-                        return Err(err(
-                            file,
-                            line,
-                            format!(
-                                "expected {n} {what} ({jobs} jobs × {machines} machines), found {}",
-                                nums.len()
-                            ),
-                        ));
-                    }
-                    Ok(nums)
-                };
-            let durations = block(times, mach, "durations")?;
-            let ms = block(mach, last_line, "machines")?;
-            let mut out = Vec::with_capacity(jobs);
-            for job in 0..jobs {
-                let mut ops = Vec::with_capacity(machines);
-                for o in 0..machines {
-                    let k = job * machines + o;
-                    ops.push((
-                        machine(file, ms[k], 1, machines)?,
-                        duration(file, durations[k])?,
-                    ));
-                }
-                out.push(ops);
-            }
-            Ok(JobShop {
-                machines,
-                jobs: out,
-            })
-        }
-        _ => {
-            let nums = numbers(text, file, 0)?;
-            let [j, m, rest @ ..] = &nums[..] else {
-                return Err(err(
-                    file,
-                    last_line,
-                    "expected a line \"jobs machines\"".into(),
-                ));
-            };
-            let (jobs, machines) = sizes(file, *j, *m)?;
-            let pairs = take(
-                file,
-                rest,
-                2 * jobs * machines,
-                "numbers (a machine and a duration per operation)",
-                last_line,
-            )?;
-            if let Some(extra) = rest.get(2 * jobs * machines) {
-                return Err(err(
-                    file,
-                    extra.1,
-                    format!("more numbers than {jobs} jobs × {machines} operations"),
-                ));
-            }
-            let mut out = Vec::with_capacity(jobs);
-            for job in 0..jobs {
-                let mut ops = Vec::with_capacity(machines);
-                for o in 0..machines {
-                    let k = 2 * (job * machines + o);
-                    ops.push((
-                        machine(file, pairs[k], 0, machines)?,
-                        duration(file, pairs[k + 1])?,
-                    ));
-                }
-                out.push(ops);
-            }
-            Ok(JobShop {
-                machines,
-                jobs: out,
-            })
-        }
+    if taillard {
+        parse_taillard(text, file)
+    } else {
+        parse_orlib(text, file)
     }
+}
+
+fn last_line(text: &str) -> usize {
+    text.lines().count().max(1)
+}
+
+/// OR-Library / JSPLIB: `J M`, then J·M pairs `machine duration` (machines from 0).
+fn parse_orlib(text: &str, file: &str) -> Result<JobShop, LoadError> {
+    let nums = numbers(text, file, 0..usize::MAX)?;
+    let [j, m, rest @ ..] = &nums[..] else {
+        return Err(err(
+            file,
+            last_line(text),
+            "expected a line \"jobs machines\"".into(),
+        ));
+    };
+    let (jobs, machines) = sizes(file, *j, *m)?;
+    let pairs = take(
+        file,
+        rest,
+        2 * jobs * machines,
+        "numbers (a machine and a duration per operation)",
+        last_line(text),
+    )?;
+    if let Some(extra) = rest.get(2 * jobs * machines) {
+        return Err(err(
+            file,
+            extra.1,
+            format!("more numbers than {jobs} jobs × {machines} operations"),
+        ));
+    }
+    shop(jobs, machines, |k| {
+        Ok((
+            machine(file, pairs[2 * k], 0, machines)?,
+            duration(file, pairs[2 * k + 1])?,
+        ))
+    })
+}
+
+/// Taillard: a header, `J M …`, `Times` and J·M durations, `Machines` and J·M machines
+/// (from 1).
+fn parse_taillard(text: &str, file: &str) -> Result<JobShop, LoadError> {
+    let line_of = |word: &str| {
+        text.lines()
+            .position(|l| l.trim().eq_ignore_ascii_case(word))
+    };
+    let (Some(times), Some(mach)) = (line_of("times"), line_of("machines")) else {
+        return Err(err(
+            file,
+            last_line(text),
+            "a Taillard file has a \"Times\" line and a \"Machines\" line".into(),
+        ));
+    };
+    if mach < times {
+        return Err(err(
+            file,
+            mach + 1,
+            "\"Machines\" comes after \"Times\"".into(),
+        ));
+    }
+    // The header: the first line whose first word is a number.
+    let head = text
+        .lines()
+        .take(times)
+        .position(|l| {
+            l.split_whitespace()
+                .next()
+                .is_some_and(|w| w.parse::<i64>().is_ok())
+        })
+        .ok_or_else(|| {
+            err(
+                file,
+                1,
+                "no line \"jobs machines …\" before \"Times\"".into(),
+            )
+        })?;
+    let header = numbers(text, file, head..head + 1)?;
+    let [j, m, ..] = header[..] else {
+        return Err(err(
+            file,
+            head + 1,
+            "expected the numbers of jobs and machines".into(),
+        ));
+    };
+    let (jobs, machines) = sizes(file, j, m)?;
+    let n = jobs * machines;
+    // The numbers between a keyword's line and `to`, exactly n of them.
+    let block = |keyword: usize, to: usize, what: &str| -> Result<Vec<(i64, usize)>, LoadError> {
+        let nums = numbers(text, file, keyword + 1..to)?;
+        if nums.len() != n {
+            let line = nums
+                .get(n)
+                .map_or(nums.last().map_or(keyword + 1, |x| x.1), |x| x.1);
+            return Err(err(
+                file,
+                line,
+                format!(
+                    "expected {n} {what} ({jobs} jobs × {machines} machines), found {}",
+                    nums.len()
+                ),
+            ));
+        }
+        Ok(nums)
+    };
+    let durations = block(times, mach, "durations")?;
+    let ms = block(mach, usize::MAX, "machines")?;
+    shop(jobs, machines, |k| {
+        Ok((
+            machine(file, ms[k], 1, machines)?,
+            duration(file, durations[k])?,
+        ))
+    })
 }
 
 /// Task id of operation `o` of job `j`.
