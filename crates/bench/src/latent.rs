@@ -44,6 +44,8 @@ pub(crate) struct LatentConfig {
     pub best_dtime: f64,
     /// Plans shown.
     pub shown: usize,
+    /// Deterministic time of each aimed solve in our arm (`None`: the session default).
+    pub aim_dtime: Option<f64>,
 }
 
 /// The two arms.
@@ -57,6 +59,10 @@ fn arm_settings(arm: &str, c: &LatentConfig, seed: u64) -> Settings {
         shown: c.shown,
         seed,
         ..Settings::default()
+    };
+    let ours = Settings {
+        aim_limit: c.aim_dtime.map_or(ours.aim_limit, Limit::Deterministic),
+        ..ours
     };
     if arm == "paper" {
         crate::paper_arm(ours)
@@ -235,11 +241,10 @@ pub(crate) fn latent(
                 let mut kinds: std::collections::BTreeMap<&str, Vec<f64>> = Default::default();
                 let mut per_pref: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
                 for m in &measured {
-                    let said = mine[0]
-                        .0
-                        .preferences
-                        .iter()
-                        .any(|p| probe_key(&p.preference) == probe_key(&m.pref));
+                    let said =
+                        mine[0].0.preferences.iter().any(|p| {
+                            probe_key(problem, &p.preference) == probe_key(problem, &m.pref)
+                        });
                     if said {
                         continue;
                     }

@@ -227,6 +227,10 @@ enum Command {
         /// Plans shown.
         #[arg(long, default_value_t = 20)]
         shown: usize,
+        /// Deterministic seconds of each aimed solve in our arm (default: the session
+        /// default).
+        #[arg(long)]
+        aim_dtime: Option<f64>,
         /// Also write the report to this file.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -467,6 +471,7 @@ fn main() -> Result<()> {
             seed_dtime,
             best_dtime,
             shown,
+            aim_dtime,
             out,
         } => {
             let list = instance_list(&paths)?;
@@ -485,6 +490,7 @@ fn main() -> Result<()> {
                     seed_dtime,
                     best_dtime,
                     shown,
+                    aim_dtime,
                 },
             )?;
             emit(&report, out)

@@ -48,6 +48,13 @@ pub(crate) struct RoundArgs {
     /// Random seed of the solver [default: 0].
     #[arg(long)]
     pub(crate) seed: Option<u64>,
+    /// Latent directions aimed at per round after Algorithm 1, one short solve each (0: off,
+    /// the paper's method) [default: 40].
+    #[arg(long, value_name = "N")]
+    pub(crate) aim: Option<usize>,
+    /// Deterministic time of each aimed solve [default: 0.05].
+    #[arg(long, value_name = "D", value_parser = parse_seconds)]
+    pub(crate) aim_dtime: Option<f64>,
 }
 
 impl RoundArgs {
@@ -75,6 +82,12 @@ impl RoundArgs {
         if let Some(seed) = self.seed {
             s.seed = seed;
         }
+        if let Some(n) = self.aim {
+            s.aim = n;
+        }
+        if let Some(d) = self.aim_dtime {
+            s.aim_limit = Limit::Deterministic(d);
+        }
         s
     }
 
@@ -85,6 +98,8 @@ impl RoundArgs {
             || self.alpha.is_some()
             || !self.features.is_empty()
             || self.backend.is_some()
+            || self.aim.is_some()
+            || self.aim_dtime.is_some()
             || self.seed.is_some()
     }
 }

@@ -222,13 +222,13 @@ impl Preferences {
     }
 
     /// Every scaled preference's best value, to reuse in a later run with the same bound.
-    pub fn probed(&self) -> Vec<Probed> {
+    pub fn probed(&self, problem: &Problem) -> Vec<Probed> {
         self.items
             .iter()
             .zip(&self.scales)
             .filter_map(|(c, s)| {
                 s.map(|s| Probed {
-                    key: probe_key(&c.preference),
+                    key: probe_key(problem, &c.preference),
                     bound: self.bound,
                     best: s.best,
                     source: s.source,

@@ -34,7 +34,7 @@ use prefsched_plan::{
     solve_preferred, Baseline, Bound, CompileContext, PlanError, PreferredOptions,
 };
 
-use crate::{PrefError, Preference};
+use crate::{PrefError, Preference, Selector, Template};
 
 /// Objective units per unit of weight of the widest-ranging preference ([`crate::scale`]).
 pub const RESOLUTION: i64 = 100;
@@ -86,7 +86,7 @@ pub enum ScaleSource {
     Plans,
     /// The best of a round's short aimed solve (and the plans of its round) for a preference
     /// not said yet: an upper bound on its best. When the person says it, a probe still runs
-    /// and the lower of the two counts.
+    /// and the lower of the two counts, as [`ScaleSource::Probe`].
     Aimed,
 }
 
@@ -159,10 +159,28 @@ pub struct Probed {
     pub source: ScaleSource,
 }
 
-/// The identity of a preference for probing: its kind and task sets (weight, hardness and
-/// wording do not change its best value).
-pub fn probe_key(p: &Preference) -> String {
-    format!("{:?}", p.template)
+/// The identity of a preference for probing: its kind, its parameters and the tasks its
+/// selectors pick in `problem` (weight, hardness and wording do not change its best value).
+/// Two sentences that name the same tasks differently ("the inspections" and "the human's
+/// inspections" where only the human inspects) mean the same preference: one probe serves
+/// both, and a round does not aim again at a direction the person has said in other words.
+/// A script keeps its source as its identity.
+pub fn probe_key(problem: &Problem, p: &Preference) -> String {
+    // A selector that does not resolve keeps its own text (compiling it reports the error).
+    let set = |s: &Selector| {
+        s.resolve(problem)
+            .map_or_else(|_| format!("{s:?}"), |tasks| format!("{tasks:?}"))
+    };
+    match &p.template {
+        Template::Precede { before, after } => format!("precede {} {}", set(before), set(after)),
+        Template::Early(s) => format!("early {}", set(s)),
+        Template::Late(s) => format!("late {}", set(s)),
+        Template::Group(s) => format!("group {}", set(s)),
+        Template::Avoid { tasks, from, to } => format!("avoid {} {from} {to}", set(tasks)),
+        Template::Deadline { tasks, time } => format!("deadline {} {time}", set(tasks)),
+        Template::Release { tasks, time } => format!("release {} {time}", set(tasks)),
+        Template::Script { source, .. } => format!("script {source:?}"),
+    }
 }
 
 /// The coefficient of each preference in the objective: `c_i = round(Q·w_i·R_max/R_i)` for
@@ -208,7 +226,7 @@ pub(crate) fn measure(
             out.push(None);
             continue;
         }
-        let key = probe_key(p);
+        let key = probe_key(problem, p);
         let known_here = known
             .get(&(key.as_str(), ctx.bound))
             .filter(|k| k.source != ScaleSource::Aimed);
@@ -218,11 +236,13 @@ pub(crate) fn measure(
             r
         } else {
             let r = probe(problem, p, ctx)?;
-            // A value an aimed solve reached is reachable: the lower of the two counts.
+            // A value an aimed solve reached is reachable: the lower of the two counts. It
+            // is then a probe's result (the best found, probed), not an aimed one any more, so
+            // that the next compile with these probes reuses it instead of probing again.
             let aimed = known.get(&(key.as_str(), ctx.bound)).map(|k| k.best);
             let (best, source) = match aimed {
                 Some(a) if a < r.best || r.source == ScaleSource::Estimated => {
-                    (a, ScaleSource::Aimed)
+                    (a, ScaleSource::Probe)
                 }
                 _ => (r.best, r.source),
             };
@@ -360,7 +380,6 @@ pub(crate) fn check_weights(prefs: &[Preference]) -> Result<(), PrefError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Selector, Template};
     use prefsched_model::FeatureValue;
 
     fn soft(weight: i64) -> Preference {
@@ -426,5 +445,61 @@ mod tests {
         assert_eq!(c, vec![10_000, 100]);
         // Raw: the weights.
         assert_eq!(coefficients(&[soft(3), soft(1)], &[None, None]), vec![3, 1]);
+    }
+
+    fn feature(name: &str, value: FeatureValue) -> Selector {
+        Selector::Feature {
+            name: name.into(),
+            value,
+        }
+    }
+
+    /// The key names the tasks, not the words: in the case study only the human inspects, so
+    /// "the inspections" and "the human's inspections" are one preference; another kind, other
+    /// tasks or another parameter is another one; weight and hardness do not count.
+    #[test]
+    fn probe_key_is_the_kind_and_the_tasks() {
+        let problem = prefsched_testkit::case_study();
+        let with = |template: Template, weight: i64| Preference {
+            template,
+            weight,
+            hard: false,
+            origin: String::new(),
+        };
+        let inspections = feature("inspection", FeatureValue::Bool(true));
+        let human = Selector::All(vec![Selector::Agent("human".into()), inspections.clone()]);
+        let key = |t: Template, w: i64| probe_key(&problem, &with(t, w));
+        assert_eq!(
+            key(Template::Group(inspections.clone()), 1),
+            key(Template::Group(human.clone()), 3)
+        );
+        assert_ne!(
+            key(Template::Group(inspections.clone()), 1),
+            key(Template::Late(human.clone()), 1)
+        );
+        assert_ne!(
+            key(Template::Group(Selector::Agent("human".into())), 1),
+            key(Template::Group(human), 1)
+        );
+        let red = feature("assembly", FeatureValue::Str("red".into()));
+        assert_ne!(
+            key(
+                Template::Deadline {
+                    tasks: red.clone(),
+                    time: 80
+                },
+                1
+            ),
+            key(
+                Template::Deadline {
+                    tasks: red.clone(),
+                    time: 90
+                },
+                1
+            )
+        );
+        // A selector that names nothing keeps its words (its compile reports the error).
+        let unknown = feature("colour", FeatureValue::Str("red".into()));
+        assert!(key(Template::Early(unknown), 1).contains("colour"));
     }
 }

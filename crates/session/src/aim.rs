@@ -118,10 +118,10 @@ fn latent(
     stated: &[Preference],
     round: usize,
 ) -> Vec<Direction> {
-    let said: Vec<String> = stated.iter().map(probe_key).collect();
+    let said: Vec<String> = stated.iter().map(|p| probe_key(problem, p)).collect();
     let all: Vec<Direction> = prefsched_prefs::latent::directions(problem)
         .into_iter()
-        .filter(|d| !said.contains(&probe_key(&d.preference(1))))
+        .filter(|d| !said.contains(&probe_key(problem, &d.preference(1))))
         .collect();
     if all.len() <= settings.aim {
         return all;
@@ -147,6 +147,9 @@ pub(crate) fn direction_weight(stated: &[Preference]) -> i64 {
     ((sum + soft.len() as i64 / 2) / soft.len() as i64).max(1)
 }
 
+/// One aimed solve's outcome: `None` when stopped or when no plan was found in the limit.
+type Solved = Result<Option<Found>, SessionError>;
+
 /// Run the aimed solves of `directions` (two at a time where two cores are free); results
 /// in direction order. A stop request skips the directions not started.
 pub(crate) fn aim(ctx: &AimContext<'_>, directions: &[Target]) -> Result<Vec<Found>, SessionError> {
@@ -154,32 +157,34 @@ pub(crate) fn aim(ctx: &AimContext<'_>, directions: &[Target]) -> Result<Vec<Fou
         .map_or(1, std::num::NonZeroUsize::get)
         .clamp(1, 2)
         .min(directions.len().max(1));
-    let mut results: Vec<Option<Result<Option<Found>, SessionError>>> =
-        (0..directions.len()).map(|_| None).collect();
+    // Each thread takes the next direction not yet taken (solves differ in length, so a
+    // fixed split would leave one core idle); results go by index, so the order and the
+    // plans do not depend on which thread ran what.
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results: std::sync::Mutex<Vec<Option<Solved>>> =
+        std::sync::Mutex::new((0..directions.len()).map(|_| None).collect());
     std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..threads)
-            .map(|t| {
-                scope.spawn(move || {
-                    (t..directions.len())
-                        .step_by(threads)
-                        .map(|i| {
-                            let r = match &directions[i] {
-                                Target::Latent(d) => one(ctx, d, i),
-                                Target::Emphasis(k) => emphasised(ctx, *k, i),
-                            };
-                            (i, r)
-                        })
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        for h in handles {
-            // A panic in a solve thread is a bug, not bad input: pass it on.
-            for (i, r) in h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)) {
-                results[i] = Some(r);
-            }
+        for _ in 0..threads {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(target) = directions.get(i) else {
+                    break;
+                };
+                let r = match target {
+                    Target::Latent(d) => one(ctx, d, i),
+                    Target::Emphasis(k) => emphasised(ctx, *k, i),
+                };
+                // A poisoned lock means a solve thread panicked: a bug, passed on by the
+                // scope when it joins.
+                if let Ok(mut all) = results.lock() {
+                    all[i] = Some(r);
+                }
+            });
         }
     });
+    let results = results
+        .into_inner()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
     let mut out = Vec::new();
     for r in results.into_iter().flatten() {
         if let Some(f) = r? {
@@ -204,7 +209,7 @@ fn one(ctx: &AimContext<'_>, d: &Direction, i: usize) -> Result<Option<Found>, S
         hint: hint.cloned(),
     };
     let pref = d.preference(direction_weight(ctx.stated));
-    let key = probe_key(&pref);
+    let key = probe_key(problem, &pref);
     let echo = prefsched_prefs::echo(problem, &pref)?;
     let alone = Preferences::compile(problem, std::slice::from_ref(&pref), bound)?;
     let known = ctx.known.iter().find(|k| k.key == key && k.bound == bound);

@@ -208,14 +208,14 @@ impl Round {
 
     /// The probe results of this round (its preferences' and its aimed directions'), to
     /// reuse in a later one with the same bound.
-    pub fn probed(&self) -> Vec<Probed> {
+    pub fn probed(&self, problem: &Problem) -> Vec<Probed> {
         let stated = self
             .preferences
             .iter()
             .zip(&self.scales)
             .filter_map(|(p, s)| {
                 s.map(|s| Probed {
-                    key: probe_key(&p.preference),
+                    key: probe_key(problem, &p.preference),
                     bound: self.bound,
                     best: s.best,
                     source: s.source,
@@ -725,7 +725,7 @@ pub fn compute_round(
             directions: directions.len(),
         });
         let mut known = carry.probed.clone();
-        known.extend(compiled.probed());
+        known.extend(compiled.probed(problem));
         let ctx = AimContext {
             problem,
             backend,

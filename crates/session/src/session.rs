@@ -571,7 +571,11 @@ impl Session {
     /// [`Settings::carry`], the last round's pick (the person's, else its representative) and
     /// its shown plans.
     pub fn carry(&self) -> Carry {
-        let probed = self.rounds.iter().flat_map(Round::probed).collect();
+        let probed = self
+            .rounds
+            .iter()
+            .flat_map(|r| r.probed(&self.problem))
+            .collect();
         let Some(last) = self.rounds.last().filter(|_| self.settings.carry) else {
             return Carry {
                 probed,

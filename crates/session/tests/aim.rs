@@ -24,7 +24,7 @@ fn shown_capture(problem: &prefsched_model::Problem, round: &Round) -> f64 {
     let mut caps = Vec::new();
     for d in latent::directions(problem) {
         let p = d.preference(1);
-        let key = prefsched_prefs::probe_key(&p);
+        let key = prefsched_prefs::probe_key(problem, &p);
         let Some(a) = round.aimed.iter().find(|a| a.key == key) else {
             continue;
         };
@@ -122,7 +122,7 @@ fn with_preferences_said_the_aimed_plans_keep_them() {
     let said: Vec<String> = round
         .preferences
         .iter()
-        .map(|p| prefsched_prefs::probe_key(&p.preference))
+        .map(|p| prefsched_prefs::probe_key(&problem, &p.preference))
         .collect();
     assert!(round.aimed.iter().all(|a| !said.contains(&a.key)));
     // Every aimed plan keeps what was said better than the preference-free baseline does:
