@@ -21,10 +21,10 @@
 use std::fmt::Write as _;
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use prefsched_cp::{Backend, SolveParams};
 use prefsched_model::{FeatureValue, Problem};
-use prefsched_plan::{solve_baseline, solve_preferred, Limit, PreferredOptions};
+use prefsched_plan::{makespan, solve_baseline, solve_preferred, Limit, PreferredOptions};
 use prefsched_prefs::latent::{directions, Direction};
 use prefsched_prefs::{probe_key, OfflineTranslator, Preference, Preferences, Selector, Template};
 use prefsched_session::{Round, Settings, Store, CASE_STUDY_SENTENCES};
@@ -161,6 +161,7 @@ pub(crate) fn latent(
     c: &LatentConfig,
 ) -> Result<String> {
     let started = Instant::now();
+    let mut unsolved: Vec<String> = Vec::new();
     let mut summary = String::new();
     let mut detail = String::new();
     let _ = writeln!(
@@ -185,9 +186,12 @@ pub(crate) fn latent(
                 runs.push((a, seed, rounds));
             }
         }
+        // Plans within the bench's bound only: a best or a hint past it would not count.
+        let bound = baseline.bound.bound;
         let every: Vec<&Vec<i64>> = runs
             .iter()
             .flat_map(|(_, _, r)| r.iter().flat_map(|(r, _)| &r.plans))
+            .filter(|s| makespan(problem, s) <= bound)
             .collect();
         let mut measured = Vec::new();
         for (d, aimed) in bench_preferences(problem) {
@@ -214,11 +218,20 @@ pub(crate) fn latent(
                     hint,
                 },
             )?;
-            let solved = out.starts.context("a best-alone solve found no plan")?;
+            // A solve cut short before any plan (large instances, short limits): the best
+            // over the plans found stands in, an upper bound, said in the report.
+            let solved = out.starts.map(|s| compiled.values(&s)[0]);
+            if solved.is_none() {
+                unsolved.push(format!(
+                    "{name}: {}",
+                    prefsched_prefs::echo(problem, &pref)?
+                ));
+            }
             let best = every
                 .iter()
                 .map(|s| compiled.values(s)[0])
-                .chain([compiled.values(&solved)[0], b])
+                .chain(solved)
+                .chain([b])
                 .min()
                 .unwrap_or(b);
             measured.push(Measured {
@@ -305,8 +318,17 @@ pub(crate) fn latent(
             }
         }
     }
+    let unsolved = if unsolved.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "\nBest-alone solves that found no plan in their limit ({}; their best is the best over every arm's plans within the bound, an upper bound that can only raise every arm's capture of them): {}.\n",
+            unsolved.len(),
+            unsolved.join("; ")
+        )
+    };
     Ok(format!(
-        "{summary}\nCapture: mean over the preferences not stated (and over seeds {:?}); aimed = the latent directions the rounds aim at, not aimed = early/late/grouped of majority values; lowest kind = the kind (early, late, grouped, before) with the lowest mean shown capture. k = {}, {:?} per diverse round, seed solve {} deterministic s, best-alone solves {} deterministic s, {} shown; {:.0} s in all.\n{detail}",
+        "{summary}{unsolved}\nCapture: mean over the preferences not stated (and over seeds {:?}); aimed = the latent directions the rounds aim at, not aimed = early/late/grouped of majority values; lowest kind = the kind (early, late, grouped, before) with the lowest mean shown capture. k = {}, {:?} per diverse round, seed solve {} deterministic s, best-alone solves {} deterministic s, {} shown; {:.0} s in all.\n{detail}",
         c.seeds,
         c.k,
         c.round_limit,
