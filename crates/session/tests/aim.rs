@@ -125,6 +125,11 @@ fn with_preferences_said_the_aimed_plans_keep_them() {
         .map(|p| prefsched_prefs::probe_key(&problem, &p.preference))
         .collect();
     assert!(round.aimed.iter().all(|a| !said.contains(&a.key)));
+    // Said in other words is said: only the human inspects, so "my inspections" (the human's)
+    // is the latent direction "inspections grouped", and neither it nor "red early" is aimed
+    // at again — every other direction is.
+    let latent_aimed = round.aimed.iter().filter(|a| !a.key.is_empty()).count();
+    assert_eq!(latent_aimed, latent::directions(&problem).len() - 2);
     // Every aimed plan keeps what was said better than the preference-free baseline does:
     // its scale-free cost for the stated ones stays below their total weight (2).
     for a in &round.aimed {
