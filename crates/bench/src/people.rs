@@ -27,15 +27,13 @@
 mod hidden;
 mod report;
 
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use prefsched_cp::{Backend, SolveParams};
 use prefsched_model::Problem;
 use prefsched_plan::{
-    solve_baseline, solve_preferred, Baseline, Limit, PreferredOptions, SplitMix64,
+    parallel_map, solve_baseline, solve_preferred, Baseline, Limit, PreferredOptions, SplitMix64,
 };
 use prefsched_prefs::{OfflineTranslator, Preference, Preferences, Uncompiled};
 use prefsched_session::{Session, SessionError, Settings, Store};
@@ -393,33 +391,6 @@ fn run_person(
     })
 }
 
-/// `f` on every item, `jobs` at a time, results in the items' order.
-fn parallel_map<T: Sync, R: Send>(
-    items: &[T],
-    jobs: usize,
-    f: impl Fn(&T) -> Result<R> + Sync,
-) -> Result<Vec<R>> {
-    let next = AtomicUsize::new(0);
-    let out: Mutex<Vec<Option<Result<R>>>> = Mutex::new(items.iter().map(|_| None).collect());
-    std::thread::scope(|s| {
-        for _ in 0..jobs.clamp(1, items.len().max(1)) {
-            s.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(item) = items.get(i) else { break };
-                let r = f(item);
-                if let Ok(mut o) = out.lock() {
-                    o[i] = Some(r);
-                }
-            });
-        }
-    });
-    out.into_inner()
-        .map_err(|_| anyhow::anyhow!("a worker panicked"))?
-        .into_iter()
-        .map(|r| r.unwrap_or_else(|| bail!("a worker stopped early")))
-        .collect()
-}
-
 /// The people of one instance.
 struct InstanceResult {
     name: String,
@@ -457,9 +428,11 @@ fn run_instances(
     let jobs: Vec<(usize, usize)> = (0..setups.len())
         .flat_map(|i| (0..c.people).map(move |k| (i, k)))
         .collect();
-    let mut outcomes = parallel_map(&jobs, c.jobs, |&(i, k)| {
+    let mut outcomes = parallel_map(&jobs, c.jobs, |_, &(i, k)| {
         run_person(&setups[i], k, backend, c)
-    })?
+    })
+    .into_iter()
+    .collect::<Result<Vec<_>>>()?
     .into_iter();
     Ok(setups
         .into_iter()

@@ -76,12 +76,9 @@ fn taillard_and_stdout() {
     assert_eq!(doc["agents"].as_array().unwrap().len(), 15);
     assert_eq!(doc["tasks"][0]["features"]["job"], 0);
     // Read as OR-Library, a Taillard file is refused, naming the line.
-    let r = run(&["import", "jsp", src.to_str().unwrap(), "--format", "orlib"]);
-    assert_eq!(r.status.code(), Some(2));
-    assert!(
-        text(&r.stderr).contains("ta01.txt:1:"),
-        "{}",
-        text(&r.stderr)
+    assert_bad_input(
+        &["import", "jsp", src.to_str().unwrap(), "--format", "orlib"],
+        &["ta01.txt:1:"],
     );
 }
 

@@ -13,6 +13,7 @@
 
 mod diverse;
 mod objective;
+mod parallel;
 mod preferred;
 mod schedule_model;
 
@@ -21,6 +22,7 @@ pub use objective::{
     solve_bound, Baseline, Bound, CompileContext, CompileTerms, NoTerms, ObjectiveTerms,
     PROBE_DETERMINISTIC, PROBE_WALL_SECONDS,
 };
+pub use parallel::parallel_map;
 pub use preferred::{
     solve_preferred, solve_then_preferred, PreferredOptions, PreferredOutcome, SolvedThenPreferred,
 };

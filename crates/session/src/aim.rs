@@ -20,7 +20,7 @@ use std::collections::HashMap;
 
 use prefsched_cp::{Backend, SolveParams, Status, StopToken};
 use prefsched_model::Problem;
-use prefsched_plan::{best_start, solve_preferred, Baseline, PreferredOptions};
+use prefsched_plan::{best_start, parallel_map, solve_preferred, Baseline, PreferredOptions};
 use prefsched_prefs::latent::Direction;
 use prefsched_prefs::{probe_key, Preference, Preferences, Probed, Scale, ScaleSource, Uncompiled};
 
@@ -147,46 +147,18 @@ pub(crate) fn direction_weight(stated: &[Preference]) -> i64 {
     ((sum + soft.len() as i64 / 2) / soft.len() as i64).max(1)
 }
 
-/// One aimed solve's outcome: `None` when stopped or when no plan was found in the limit.
-type Solved = Result<Option<Found>, SessionError>;
-
 /// Run the aimed solves of `directions` (two at a time where two cores are free); results
 /// in direction order. A stop request skips the directions not started.
 pub(crate) fn aim(ctx: &AimContext<'_>, directions: &[Target]) -> Result<Vec<Found>, SessionError> {
     let threads = std::thread::available_parallelism()
         .map_or(1, std::num::NonZeroUsize::get)
-        .clamp(1, 2)
-        .min(directions.len().max(1));
-    // Each thread takes the next direction not yet taken (solves differ in length, so a
-    // fixed split would leave one core idle); results go by index, so the order and the
-    // plans do not depend on which thread ran what.
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let results: std::sync::Mutex<Vec<Option<Solved>>> =
-        std::sync::Mutex::new((0..directions.len()).map(|_| None).collect());
-    std::thread::scope(|scope| {
-        for _ in 0..threads {
-            scope.spawn(|| loop {
-                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                let Some(target) = directions.get(i) else {
-                    break;
-                };
-                let r = match target {
-                    Target::Latent(d) => one(ctx, d, i),
-                    Target::Emphasis(k) => emphasised(ctx, *k, i),
-                };
-                // A poisoned lock means a solve thread panicked: a bug, passed on by the
-                // scope when it joins.
-                if let Ok(mut all) = results.lock() {
-                    all[i] = Some(r);
-                }
-            });
-        }
+        .min(2);
+    let results = parallel_map(directions, threads, |i, target| match target {
+        Target::Latent(d) => one(ctx, d, i),
+        Target::Emphasis(k) => emphasised(ctx, *k, i),
     });
-    let results = results
-        .into_inner()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
     let mut out = Vec::new();
-    for r in results.into_iter().flatten() {
+    for r in results {
         if let Some(f) = r? {
             out.push(f);
         }
