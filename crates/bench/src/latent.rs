@@ -216,6 +216,7 @@ pub(crate) fn latent(
                     },
                     a: 1,
                     hint,
+                    ..PreferredOptions::default()
                 },
             )?;
             // A solve cut short before any plan (large instances, short limits): the best

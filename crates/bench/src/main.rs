@@ -14,6 +14,7 @@ mod balance;
 mod latent;
 mod makespan;
 mod people;
+mod search;
 mod selection;
 mod table1;
 
@@ -277,6 +278,28 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// One plain solve against large-neighbourhood search at the same deterministic budget,
+    /// on the hidden objectives of the `people` bench's simulated people.
+    Search {
+        /// Instance files or folders of them.
+        #[arg(default_values = ["data/case-study.json", "data/instances/t50-low-s1.json", "data/instances/t50-med-s1.json"])]
+        instances: Vec<PathBuf>,
+        /// People per instance.
+        #[arg(long, default_value_t = 8)]
+        people: usize,
+        /// Seed of the hidden preferences (as `people --seed`).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Deterministic budgets compared, comma-separated.
+        #[arg(long, default_value = "0.25,1")]
+        budgets: String,
+        /// Deterministic seconds of the preference-free solve.
+        #[arg(long, default_value_t = 1.0)]
+        seed_dtime: f64,
+        /// Also write the report to this file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 fn main() -> Result<()> {
@@ -526,6 +549,32 @@ fn main() -> Result<()> {
                 },
             )?;
             emit(&report, out)
+        }
+        Command::Search {
+            instances: paths,
+            people,
+            seed,
+            budgets,
+            seed_dtime,
+            out,
+        } => {
+            let list = instance_list(&paths)?;
+            let backend = CpSat::load()?;
+            let budgets = budgets
+                .split(',')
+                .map(|b| b.trim().parse::<f64>().context("--budgets: a number"))
+                .collect::<Result<Vec<_>>>()?;
+            let table = search::search(
+                &list,
+                &backend,
+                &search::SearchConfig {
+                    people,
+                    seed,
+                    budgets,
+                    seed_dtime,
+                },
+            )?;
+            emit(&table, out)
         }
     }
 }

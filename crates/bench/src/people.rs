@@ -38,7 +38,8 @@ use prefsched_plan::{
 use prefsched_prefs::{OfflineTranslator, Preference, Preferences, Uncompiled};
 use prefsched_session::{Session, SessionError, Settings, Store};
 
-use hidden::{candidates, draw_person, instance_seed, sentences};
+use hidden::sentences;
+pub(crate) use hidden::{candidates, draw_person, instance_seed};
 use report::report;
 
 /// How a `people` run goes.
@@ -68,7 +69,7 @@ pub(crate) struct PeopleConfig {
 const EPS: f64 = 1e-9;
 
 /// The makespan bound factor α of every session (the default).
-const ALPHA: f64 = 1.2;
+pub(crate) const ALPHA: f64 = 1.2;
 
 /// The two arms compared: ours (the defaults) and the paper's method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -165,6 +166,7 @@ fn person(
             params: params.clone(),
             a: 1,
             hint: None,
+            ..PreferredOptions::default()
         },
     )?;
     let starts = out

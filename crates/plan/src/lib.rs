@@ -12,11 +12,13 @@
 #![forbid(unsafe_code)]
 
 mod diverse;
+mod lns;
 mod objective;
 mod parallel;
 mod preferred;
 mod schedule_model;
 
+pub use lns::{solve_lns, LnsConfig, LNS_MAX_TASKS, LNS_MIN_BUDGET, STEP_RANGE};
 pub use objective::{
     best_start, check_alpha, makespan_bound, penalty_scale, probe_params, solve_baseline,
     solve_bound, Baseline, Bound, CompileContext, CompileTerms, NoTerms, ObjectiveTerms,

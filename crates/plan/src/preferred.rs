@@ -6,6 +6,7 @@
 use prefsched_cp::{Backend, SolveParams, Status};
 use prefsched_model::{check, Schedule};
 
+use crate::lns::{solve_lns, LnsConfig};
 use crate::objective::{
     best_start, preference_model, probe_params, verify_objective, Baseline, Bound, CompileTerms,
     ObjectiveTerms,
@@ -21,6 +22,9 @@ pub struct PreferredOptions {
     pub a: i64,
     /// Start times to hint the solve with (a warm start, e.g. the plan the person picked).
     pub hint: Option<Vec<i64>>,
+    /// Search by large neighbourhoods ([`solve_lns`]) where it applies (one worker, a
+    /// deterministic limit of at least [`crate::LNS_MIN_BUDGET`]); `None`: one plain solve.
+    pub lns: Option<LnsConfig>,
 }
 
 impl Default for PreferredOptions {
@@ -29,6 +33,7 @@ impl Default for PreferredOptions {
             params: SolveParams::default(),
             a: 1,
             hint: None,
+            lns: Some(LnsConfig::default()),
         }
     }
 }
@@ -73,7 +78,10 @@ pub fn solve_preferred<C: CompileTerms + ?Sized>(
     if let Some(h) = best_start(problem, &compiled, bound.bound, options.a, candidates) {
         sm.hint_starts(h);
     }
-    let raw = backend.solve(&sm.model, &options.params)?;
+    let raw = match &options.lns {
+        Some(lns) => solve_lns(problem, backend, &sm, &options.params, lns)?,
+        None => backend.solve(&sm.model, &options.params)?,
+    };
     let mut out = PreferredOutcome {
         status: raw.status,
         schedule: None,

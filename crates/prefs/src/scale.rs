@@ -339,6 +339,7 @@ fn probe(
         params: ctx.probe.clone(),
         a: 1,
         hint: Some(ctx.baseline.to_vec()),
+        ..PreferredOptions::default()
     };
     let out = solve_preferred(
         problem,

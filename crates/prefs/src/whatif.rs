@@ -49,6 +49,7 @@ pub fn without_each(
         params: probe_params(params),
         a: 1,
         hint: hint.map(<[i64]>::to_vec),
+        ..PreferredOptions::default()
     };
     // The context's baseline is not read: the terms come compiled.
     let baseline = Baseline {

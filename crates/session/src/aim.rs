@@ -179,6 +179,7 @@ fn one(ctx: &AimContext<'_>, d: &Direction, i: usize) -> Result<Option<Found>, S
         params: params.clone(),
         a: ctx.settings.a,
         hint: hint.cloned(),
+        ..PreferredOptions::default()
     };
     let pref = d.preference(direction_weight(ctx.stated));
     let key = probe_key(problem, &pref);
@@ -282,6 +283,7 @@ fn solve_with(
             params,
             a: ctx.settings.a,
             hint,
+            ..PreferredOptions::default()
         },
     )?;
     Ok(out.starts)

@@ -127,6 +127,10 @@ pub struct DiverseConfig {
     /// seed solve with preferences is hinted with the first; each that meets the bound and
     /// the hard terms joins Π_all.
     pub carried: Vec<Vec<i64>>,
+    /// The seed solve with terms searches by large neighbourhoods ([`crate::solve_lns`])
+    /// where it applies, except with [`RoundStart::Paper`] (the paper's method keeps its one
+    /// solve); `None`: one plain solve.
+    pub lns: Option<crate::LnsConfig>,
 }
 
 impl Default for DiverseConfig {
@@ -146,6 +150,7 @@ impl Default for DiverseConfig {
             climb_steps: 0,
             stop: None,
             carried: Vec::new(),
+            lns: Some(crate::LnsConfig::default()),
         }
     }
 }

@@ -91,7 +91,15 @@ pub fn diverse<C: CompileTerms + ?Sized>(
         if let Some(h) = best_start(problem, &compiled, bound.bound, config.a, candidates) {
             sm.hint_starts(h);
         }
-        let raw = backend.solve(&sm.model, &seed_params)?;
+        // The paper's method keeps the paper's one solve.
+        let lns = config
+            .lns
+            .as_ref()
+            .filter(|_| config.start != RoundStart::Paper);
+        let raw = match lns {
+            Some(lns) => crate::solve_lns(problem, backend, &sm, &seed_params, lns)?,
+            None => backend.solve(&sm.model, &seed_params)?,
+        };
         (baseline, compiled, scale, sm, raw)
     };
     let bound = baseline.bound;
