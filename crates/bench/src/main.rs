@@ -240,16 +240,8 @@ enum Command {
     /// paper's method): they pick the shown plan of least hidden cost and say their costliest
     /// preference through the offline translator; regret per round against the optimum.
     People {
-        /// Instance files or folders of them (default: the case study and two small grid
-        /// instances).
-        #[arg(default_values = ["data/case-study.json", "data/instances/t50-low-s1.json", "data/instances/t50-med-s1.json"])]
-        instances: Vec<PathBuf>,
-        /// People per instance.
-        #[arg(long, default_value_t = 8)]
-        people: usize,
-        /// Seed of the hidden preferences.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
+        #[command(flatten)]
+        draw: Draw,
         /// Rounds of Algorithm 1 per session round.
         #[arg(long, default_value_t = 5)]
         k: usize,
@@ -281,15 +273,8 @@ enum Command {
     /// One plain solve against large-neighbourhood search at the same deterministic budget,
     /// on the hidden objectives of the `people` bench's simulated people.
     Search {
-        /// Instance files or folders of them.
-        #[arg(default_values = ["data/case-study.json", "data/instances/t50-low-s1.json", "data/instances/t50-med-s1.json"])]
-        instances: Vec<PathBuf>,
-        /// People per instance.
-        #[arg(long, default_value_t = 8)]
-        people: usize,
-        /// Seed of the hidden preferences (as `people --seed`).
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
+        #[command(flatten)]
+        draw: Draw,
         /// Deterministic budgets compared, comma-separated.
         #[arg(long, default_value = "0.25,1")]
         budgets: String,
@@ -300,6 +285,21 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+}
+
+/// The simulated people of `people` and `search`: where, how many, which draw.
+#[derive(clap::Args, Debug)]
+struct Draw {
+    /// Instance files or folders of them (default: the case study and two small grid
+    /// instances).
+    #[arg(default_values = ["data/case-study.json", "data/instances/t50-low-s1.json", "data/instances/t50-med-s1.json"])]
+    instances: Vec<PathBuf>,
+    /// People per instance.
+    #[arg(long, default_value_t = 8)]
+    people: usize,
+    /// Seed of the hidden preferences.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
 }
 
 fn main() -> Result<()> {
@@ -519,9 +519,12 @@ fn main() -> Result<()> {
             emit(&report, out)
         }
         Command::People {
-            instances: paths,
-            people,
-            seed,
+            draw:
+                Draw {
+                    instances: paths,
+                    people,
+                    seed,
+                },
             k,
             round_dtime,
             seed_dtime,
@@ -551,9 +554,12 @@ fn main() -> Result<()> {
             emit(&report, out)
         }
         Command::Search {
-            instances: paths,
-            people,
-            seed,
+            draw:
+                Draw {
+                    instances: paths,
+                    people,
+                    seed,
+                },
             budgets,
             seed_dtime,
             out,
