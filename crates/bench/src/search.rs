@@ -68,15 +68,17 @@ pub(crate) fn search(
         };
         let baseline = solve_baseline(problem, backend, crate::people::ALPHA, &seed_params)?;
         let cands = candidates(problem);
+        if cands.is_empty() {
+            anyhow::bail!(
+                "{name}: no feature value selects two or more tasks, at most half of them"
+            );
+        }
         let mut rng = SplitMix64(instance_seed(c.seed, name));
         let people: Vec<_> = (0..c.people)
             .map(|_| draw_person(&cands, &mut rng))
             .collect();
         let mut all: Vec<PersonRuns> = Vec::new();
         for (k, prefs) in people.iter().enumerate() {
-            if cands.is_empty() {
-                break;
-            }
             let probe = probe_params(&seed_params);
             let terms: Preferences =
                 Uncompiled::new(prefs).compile(problem, &baseline.context(backend, &probe))?;

@@ -66,11 +66,11 @@ pub const LNS_MAX_TASKS: usize = 64;
 
 /// Solve `sm` (its objective set, its hints a warm start) within `params.deterministic_limit`
 /// by LNS; with no deterministic limit, a backend without one, more than one worker, a
-/// budget below [`LNS_MIN_BUDGET`] or more than [`LNS_MAX_TASKS`] tasks, one plain solve; when the first solve finds no plan, the
-/// rest of the budget on the whole model. The result's status is `Optimal` only when a solve
-/// of the whole model proved it; its `deterministic_time` is the sum of the
-/// solves'; its pool holds the solutions the solves met (each sub-solve's pool and every
-/// best replaced), the last [`SolveParams::pool_size`] of them.
+/// budget below [`LNS_MIN_BUDGET`] or more than [`LNS_MAX_TASKS`] tasks, one plain solve;
+/// when the first solve finds no plan, the rest of the budget on the whole model. The
+/// result's status is `Optimal` only when a solve of the whole model proved it; its
+/// `deterministic_time` is the sum of the solves'; its pool holds the solutions the solves
+/// met (each sub-solve's pool and every best replaced), the last [`SolveParams::pool_size`].
 pub fn solve_lns(
     problem: &Problem,
     backend: &dyn Backend,
@@ -133,7 +133,6 @@ pub fn solve_lns(
         let free = neighbourhood(problem, &starts, share, &mut rng);
         let mut sub = sm.clone();
         keep_order(problem, &mut sub, &starts, &free);
-        sub.model.clear_hints();
         sub.model.hint_all(&best.values);
         let sub_params = SolveParams {
             deterministic_limit: Some(step.min(budget - spent)),
@@ -162,13 +161,9 @@ pub fn solve_lns(
                 pool.push(out.values);
             }
         }
+        stalled = if improved { 0 } else { stalled + 1 };
         // A neighbourhood solved to the end: the next one may be larger; one that ran out of
         // time: smaller.
-        if improved {
-            stalled = 0;
-        } else {
-            stalled += 1;
-        }
         share = if out.status == Status::Optimal {
             (share * 1.2).min(0.9)
         } else {
@@ -184,7 +179,6 @@ pub fn solve_lns(
         // The neighbourhoods stopped paying: the rest on the whole model, hinted with the
         // best, which may also prove it optimal (and then ends early).
         let mut whole = sm.clone();
-        whole.model.clear_hints();
         whole.model.hint_all(&best.values);
         let rest = SolveParams {
             deterministic_limit: Some(budget - spent),
