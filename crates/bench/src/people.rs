@@ -39,7 +39,7 @@ use prefsched_prefs::{OfflineTranslator, Preference, Preferences, Uncompiled};
 use prefsched_session::{Session, SessionError, Settings, Store};
 
 use hidden::sentences;
-pub(crate) use hidden::{candidates, draw_person, instance_seed};
+use hidden::{candidates, draw_person, instance_seed};
 use report::report;
 
 /// How a `people` run goes.
@@ -402,6 +402,22 @@ struct InstanceResult {
     outcomes: Vec<Outcome>,
 }
 
+/// The `count` people of instance `name`, from its own seeded stream (so person k is the same
+/// whatever `count`): what `people` and `search` both solve for.
+pub(crate) fn draw_people(
+    problem: &Problem,
+    name: &str,
+    seed: u64,
+    count: usize,
+) -> Result<Vec<Vec<Preference>>> {
+    let cands = candidates(problem);
+    if cands.is_empty() {
+        bail!("{name}: no feature value selects two or more tasks, at most half of them");
+    }
+    let mut rng = SplitMix64(instance_seed(seed, name));
+    Ok((0..count).map(|_| draw_person(&cands, &mut rng)).collect())
+}
+
 /// Draw the people of every instance (each from its own seeded stream, so person k is the
 /// same whatever `--people`), then run them all.
 fn run_instances(
@@ -412,14 +428,7 @@ fn run_instances(
     let mut setups = Vec::new();
     for (name, problem) in instances {
         let baseline = solve_baseline(problem, backend, ALPHA, &seed_params(c))?;
-        let cands = candidates(problem);
-        if cands.is_empty() {
-            bail!("{name}: no feature value selects two or more tasks, at most half of them");
-        }
-        let mut rng = SplitMix64(instance_seed(c.seed, name));
-        let people = (0..c.people)
-            .map(|_| draw_person(&cands, &mut rng))
-            .collect();
+        let people = draw_people(problem, name, c.seed, c.people)?;
         setups.push(Setup {
             name,
             problem,

@@ -17,12 +17,11 @@ use prefsched_cp::{Backend, SolveParams};
 use prefsched_model::Problem;
 use prefsched_plan::{
     probe_params, solve_baseline, solve_preferred, CompileTerms, LnsConfig, PreferredOptions,
-    SplitMix64,
 };
 use prefsched_prefs::whatif::Fixed;
 use prefsched_prefs::{Preferences, Uncompiled};
 
-use crate::people::{candidates, draw_person, instance_seed};
+use crate::people::draw_people;
 
 /// How a `search` run goes.
 pub(crate) struct SearchConfig {
@@ -67,16 +66,7 @@ pub(crate) fn search(
             ..SolveParams::default()
         };
         let baseline = solve_baseline(problem, backend, crate::people::ALPHA, &seed_params)?;
-        let cands = candidates(problem);
-        if cands.is_empty() {
-            anyhow::bail!(
-                "{name}: no feature value selects two or more tasks, at most half of them"
-            );
-        }
-        let mut rng = SplitMix64(instance_seed(c.seed, name));
-        let people: Vec<_> = (0..c.people)
-            .map(|_| draw_person(&cands, &mut rng))
-            .collect();
+        let people = draw_people(problem, name, c.seed, c.people)?;
         let mut all: Vec<PersonRuns> = Vec::new();
         for (k, prefs) in people.iter().enumerate() {
             let probe = probe_params(&seed_params);

@@ -94,7 +94,7 @@ pub(super) fn sentences(template: &Template) -> Vec<String> {
 
 /// Every preference a person may hold about `problem`: the latent directions
 /// ([`prefsched_prefs::latent`]), with the feature values each one names.
-pub(crate) fn candidates(problem: &Problem) -> Vec<(Template, Vec<(String, FeatureValue)>)> {
+pub(super) fn candidates(problem: &Problem) -> Vec<(Template, Vec<(String, FeatureValue)>)> {
     prefsched_prefs::latent::directions(problem)
         .into_iter()
         .map(|d| (d.template, d.named))
@@ -102,7 +102,7 @@ pub(crate) fn candidates(problem: &Problem) -> Vec<(Template, Vec<(String, Featu
 }
 
 /// Draw one person: 2–3 preferences of weights 1–3, no feature value named twice.
-pub(crate) fn draw_person(
+pub(super) fn draw_person(
     cands: &[(Template, Vec<(String, FeatureValue)>)],
     rng: &mut SplitMix64,
 ) -> Vec<Preference> {
@@ -131,7 +131,7 @@ pub(crate) fn draw_person(
 }
 
 /// A seed per instance (FNV-1a of its name, mixed with the run's seed).
-pub(crate) fn instance_seed(seed: u64, name: &str) -> u64 {
+pub(super) fn instance_seed(seed: u64, name: &str) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in name.bytes() {
         h ^= u64::from(b);
