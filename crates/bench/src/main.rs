@@ -270,8 +270,9 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// One plain solve against large-neighbourhood search at the same deterministic budget,
-    /// on the hidden objectives of the `people` bench's simulated people.
+    /// One plain solve, one from a warm start improved by group moves, and large-neighbourhood
+    /// search, at the same deterministic budget, on the hidden objectives of the `people`
+    /// bench's simulated people.
     Search {
         #[command(flatten)]
         draw: Draw,

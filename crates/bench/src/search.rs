@@ -1,13 +1,15 @@
-//! `prefsched-bench search`: one plain solve against large-neighbourhood search
+//! `prefsched-bench search`: one plain solve, one plain solve from a warm start improved by
+//! group moves ([`prefsched_plan::polish`]) and large-neighbourhood search
 //! ([`prefsched_plan::solve_lns`]) at the same deterministic budget, on the hidden objectives
 //! of the simulated people of `people` (the same draw: same seed, same people).
 //!
 //! Each person's preferences are compiled once (their scales probed once) and solved within
 //! the bound of the instance's preference-free plan, one worker, from that plan, for every
-//! budget and both searches, one solve at a time (so wall times are not shared). Reported per
+//! budget and every search, one solve at a time (so wall times are not shared). Reported per
 //! instance and budget: the mean hidden cost (0 = each preference at its best alone, 1 = as on
 //! the preference-free plan, weighted), the mean gap to the best plan any solve of the run
-//! found for that person, how often LNS is better / equal / worse, and the wall seconds.
+//! found for that person, how often each search is better / equal / worse than the plain
+//! one, and the wall seconds.
 
 use std::fmt::Write as _;
 use std::time::Instant;
@@ -42,10 +44,13 @@ struct Solved {
     seconds: f64,
 }
 
-/// Both searches at every budget for one person: `[budget][search]`.
-type PersonRuns = Vec<[Option<Solved>; 2]>;
+/// Every search at every budget for one person: `[budget][search]`.
+type PersonRuns = Vec<[Option<Solved>; 3]>;
 
-const SEARCHES: [&str; 2] = ["plain", "lns"];
+/// The searches compared: one plain solve from the warm start as chosen; the same from that
+/// start improved by group moves; LNS (group moves only where LNS does not run, as in
+/// `solve_preferred`).
+const SEARCHES: [&str; 3] = ["plain", "moves", "lns"];
 
 /// Run every person of every instance and write the table (Markdown).
 pub(crate) fn search(
@@ -54,11 +59,24 @@ pub(crate) fn search(
     c: &SearchConfig,
 ) -> Result<String> {
     let mut md = String::new();
+    let heads = |what: &str| SEARCHES.map(|x| format!("{what} {x}")).join(" | ");
+    let versus = SEARCHES[1..]
+        .iter()
+        .map(|x| format!("{x} better / equal / worse"))
+        .collect::<Vec<_>>()
+        .join(" | ");
     writeln!(
         md,
-        "| instance | budget (det. s) | people | mean cost plain | mean cost LNS | mean gap plain | mean gap LNS | LNS better / equal / worse | wall s plain | wall s LNS |"
+        "| instance | budget (det. s) | people | {} | {} | {versus} | {} |",
+        heads("mean cost"),
+        heads("mean gap"),
+        heads("wall s"),
     )?;
-    writeln!(md, "|---|---|---|---|---|---|---|---|---|---|")?;
+    writeln!(
+        md,
+        "|---|---|---|{}",
+        "---|".repeat(3 * SEARCHES.len() + SEARCHES.len() - 1)
+    )?;
     for (name, problem) in instances {
         let seed_params = SolveParams {
             workers: 1,
@@ -74,7 +92,7 @@ pub(crate) fn search(
                 Uncompiled::new(prefs).compile(problem, &baseline.context(backend, &probe))?;
             let mut runs: PersonRuns = Vec::new();
             for &budget in &c.budgets {
-                let mut row = [None, None];
+                let mut row = [None; 3];
                 for (s, slot) in row.iter_mut().enumerate() {
                     let options = PreferredOptions {
                         params: SolveParams {
@@ -83,7 +101,8 @@ pub(crate) fn search(
                             ..SolveParams::default()
                         },
                         hint: Some(baseline.starts.clone()),
-                        lns: (s == 1).then(LnsConfig::default),
+                        lns: (s == 2).then(LnsConfig::default),
+                        polish: s >= 1,
                         ..PreferredOptions::default()
                     };
                     let started = Instant::now();
@@ -109,11 +128,11 @@ pub(crate) fn search(
             all.push(runs);
         }
         for (b, &budget) in c.budgets.iter().enumerate() {
-            let mut cost = [0.0; 2];
-            let mut gap = [0.0; 2];
-            let mut wall = [0.0; 2];
+            let mut cost = [0.0; 3];
+            let mut gap = [0.0; 3];
+            let mut wall = [0.0; 3];
             let mut count = 0usize;
-            let (mut better, mut equal, mut worse) = (0, 0, 0);
+            let mut versus = [[0usize; 3]; 3];
             for runs in &all {
                 let best = runs
                     .iter()
@@ -121,34 +140,39 @@ pub(crate) fn search(
                     .flatten()
                     .map(|x| x.cost)
                     .fold(f64::INFINITY, f64::min);
-                let [Some(p), Some(l)] = runs[b] else {
+                let [Some(p), Some(m), Some(l)] = runs[b] else {
                     continue;
                 };
                 count += 1;
-                for (s, x) in [p, l].iter().enumerate() {
+                for (s, x) in [p, m, l].iter().enumerate() {
                     cost[s] += x.cost;
                     gap[s] += x.cost - best;
                     wall[s] += x.seconds;
-                }
-                let eps = 1e-9 * p.cost.abs().max(1.0);
-                if l.cost < p.cost - eps {
-                    better += 1;
-                } else if l.cost > p.cost + eps {
-                    worse += 1;
-                } else {
-                    equal += 1;
+                    let eps = 1e-9 * p.cost.abs().max(1.0);
+                    let k = if x.cost < p.cost - eps {
+                        0
+                    } else if x.cost > p.cost + eps {
+                        2
+                    } else {
+                        1
+                    };
+                    versus[s][k] += 1;
                 }
             }
             let n = count.max(1) as f64;
+            let mean =
+                |v: &[f64; 3], digits: usize| v.map(|x| format!("{:.digits$}", x / n)).join(" | ");
+            let against = versus[1..]
+                .iter()
+                .map(|[b, e, w]| format!("{b} / {e} / {w}"))
+                .collect::<Vec<_>>()
+                .join(" | ");
             writeln!(
                 md,
-                "| {name} | {budget} | {count} | {:.3} | {:.3} | {:.3} | {:.3} | {better} / {equal} / {worse} | {:.2} | {:.2} |",
-                cost[0] / n,
-                cost[1] / n,
-                gap[0] / n,
-                gap[1] / n,
-                wall[0] / n,
-                wall[1] / n,
+                "| {name} | {budget} | {count} | {} | {} | {against} | {} |",
+                mean(&cost, 3),
+                mean(&gap, 3),
+                mean(&wall, 2),
             )?;
         }
     }

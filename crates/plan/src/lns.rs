@@ -64,6 +64,18 @@ pub const STEP_RANGE: (f64, f64) = (0.005, 0.02);
 /// 100 tasks, at three times the wall time (docs/search.md).
 pub const LNS_MAX_TASKS: usize = 64;
 
+/// The budget [`solve_lns`] searches by neighbourhoods with, or `None` where it makes one
+/// plain solve: no deterministic limit, a backend without one, more than one worker, a budget
+/// below [`LNS_MIN_BUDGET`] or more than [`LNS_MAX_TASKS`] tasks (the one owner of that rule).
+pub fn lns_budget(problem: &Problem, backend: &dyn Backend, params: &SolveParams) -> Option<f64> {
+    params.deterministic_limit.filter(|&b| {
+        backend.capabilities().deterministic_limit
+            && params.workers <= 1
+            && b >= LNS_MIN_BUDGET
+            && problem.tasks.len() <= LNS_MAX_TASKS
+    })
+}
+
 /// Solve `sm` (its objective set, its hints a warm start) within `params.deterministic_limit`
 /// by LNS; with no deterministic limit, a backend without one, more than one worker, a
 /// budget below [`LNS_MIN_BUDGET`] or more than [`LNS_MAX_TASKS`] tasks, one plain solve;
@@ -78,16 +90,8 @@ pub fn solve_lns(
     params: &SolveParams,
     config: &LnsConfig,
 ) -> Result<SolveResult, CpError> {
-    let budget = match params.deterministic_limit {
-        Some(b)
-            if backend.capabilities().deterministic_limit
-                && params.workers <= 1
-                && b >= LNS_MIN_BUDGET
-                && problem.tasks.len() <= LNS_MAX_TASKS
-                && sm.model.objective().is_some() =>
-        {
-            b
-        }
+    let budget = match lns_budget(problem, backend, params) {
+        Some(b) if sm.model.objective().is_some() => b,
         _ => return backend.solve(&sm.model, params),
     };
     let first = SolveParams {

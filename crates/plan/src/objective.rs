@@ -56,17 +56,11 @@ pub fn best_start<'a>(
     a: i64,
     candidates: impl IntoIterator<Item = &'a Vec<i64>>,
 ) -> Option<&'a Vec<i64>> {
-    let scale = penalty_scale(problem, bound);
     candidates
         .into_iter()
-        .filter(|c| c.len() == problem.tasks.len())
-        .filter(|c| crate::makespan(problem, c) <= bound)
-        .filter(|c| terms.violations(problem, c).is_empty())
-        .min_by_key(|c| {
-            scale
-                .saturating_mul(terms.evaluate(problem, c))
-                .saturating_add(a.saturating_mul(crate::makespan(problem, c)))
-        })
+        .filter_map(|c| crate::polish::start_cost(problem, terms, bound, a, c).map(|k| (k, c)))
+        .min_by_key(|&(k, _)| k)
+        .map(|(_, c)| c)
 }
 
 /// What terms may use when they compile: the run's bound, its preference-free plan, and a

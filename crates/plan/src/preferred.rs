@@ -6,11 +6,11 @@
 use prefsched_cp::{Backend, SolveParams, Status};
 use prefsched_model::{check, Schedule};
 
-use crate::lns::{solve_lns, LnsConfig};
+use crate::lns::{lns_budget, solve_lns, LnsConfig};
 use crate::objective::{
-    best_start, preference_model, probe_params, verify_objective, Baseline, Bound, CompileTerms,
-    ObjectiveTerms,
+    preference_model, probe_params, verify_objective, Baseline, Bound, CompileTerms, ObjectiveTerms,
 };
+use crate::polish::warm_start;
 use crate::{solve_makespan, MakespanOptions, MakespanOutcome, PlanError};
 
 /// How to solve with preferences.
@@ -25,6 +25,8 @@ pub struct PreferredOptions {
     /// Search by large neighbourhoods ([`solve_lns`]) where it applies (one worker, a
     /// deterministic limit of at least [`crate::LNS_MIN_BUDGET`]); `None`: one plain solve.
     pub lns: Option<LnsConfig>,
+    /// Improve the warm start by group moves ([`crate::polish`]) before the backend searches.
+    pub polish: bool,
 }
 
 impl Default for PreferredOptions {
@@ -34,6 +36,7 @@ impl Default for PreferredOptions {
             a: 1,
             hint: None,
             lns: Some(LnsConfig::default()),
+            polish: true,
         }
     }
 }
@@ -57,6 +60,9 @@ pub struct PreferredOutcome<T> {
     pub terms: T,
     /// Wall seconds of the solve.
     pub seconds: f64,
+    /// The plan the solve was warm-started with (within the bound and the hard preferences,
+    /// checked): what a caller may keep when the backend found no plan in its limit.
+    pub warm_start: Option<Vec<i64>>,
 }
 
 /// Compile `terms` with the baseline's bound (probes under [`probe_params`] of the options'),
@@ -75,7 +81,20 @@ pub fn solve_preferred<C: CompileTerms + ?Sized>(
     // Warm start: the best of the given hint, the terms' own good plans and the baseline.
     let warm = compiled.warm_starts();
     let candidates = options.hint.iter().chain(&warm).chain([&baseline.starts]);
-    if let Some(h) = best_start(problem, &compiled, bound.bound, options.a, candidates) {
+    // … improved by group moves (crate::polish) where one plain solve follows: LNS moves
+    // groups itself (and, measured, ends worse from a polished start as often as better).
+    let by_lns = options.lns.is_some() && lns_budget(problem, backend, &options.params).is_some();
+    let moves = options.polish && !by_lns;
+    let (b, a) = (bound.bound, options.a);
+    let warm_start = warm_start(problem, &compiled, b, a, candidates, moves);
+    if let Some(h) = &warm_start {
+        let violations = check(problem, &Schedule::from_starts(problem, h), Some(b));
+        if !violations.is_empty() {
+            return Err(PlanError::InvalidSchedule {
+                backend: "warm-start (group moves)",
+                violations,
+            });
+        }
         sm.hint_starts(h);
     }
     let raw = match &options.lns {
@@ -91,6 +110,7 @@ pub fn solve_preferred<C: CompileTerms + ?Sized>(
         penalty: None,
         terms: compiled,
         seconds: raw.seconds,
+        warm_start,
     };
     if raw.status.has_solution() {
         let starts = sm.starts_of(&raw.values);

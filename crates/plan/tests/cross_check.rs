@@ -5,39 +5,11 @@
 use std::time::Duration;
 
 use prefsched_cp::{SolveParams, Status};
-use prefsched_model::{check, parse_problem, Problem};
+use prefsched_model::{check, Problem};
 use prefsched_plan::{greedy_schedule, solve_makespan, MakespanOptions};
 use prefsched_testkit::per_backend;
+use prefsched_testkit::random::{instance, to_problem};
 use proptest::prelude::*;
-
-/// Agents, (duration, agent) of each task, forward precedence pairs.
-type Spec = (usize, Vec<(i64, usize)>, Vec<(usize, usize)>);
-
-fn instance() -> impl Strategy<Value = Spec> {
-    (1usize..=3, 2usize..=7).prop_flat_map(|(agents, n)| {
-        // Duration 0 (a milestone) about one task in seven.
-        let duration = prop_oneof![1 => Just(0i64), 6 => 1i64..=20];
-        let tasks = proptest::collection::vec((duration, 0..agents), n);
-        let pairs = proptest::collection::vec((0..n, 0..n), 0..=n);
-        (Just(agents), tasks, pairs).prop_map(|(a, t, p)| {
-            let p = p.into_iter().filter(|(x, y)| x < y).collect();
-            (a, t, p)
-        })
-    })
-}
-
-fn to_problem(agents: usize, tasks: &[(i64, usize)], pairs: &[(usize, usize)]) -> Problem {
-    let doc = serde_json::json!({
-        "name": "random",
-        "agents": (0..agents).map(|a| serde_json::json!({"id": format!("a{a}")})).collect::<Vec<_>>(),
-        "tasks": tasks.iter().enumerate().map(|(i, (d, a))| serde_json::json!({
-            "id": format!("t{i}"), "agent": format!("a{a}"), "duration": d,
-            "features": {"kind": if i % 2 == 0 { "even" } else { "odd" }}
-        })).collect::<Vec<_>>(),
-        "precedences": pairs.iter().map(|(x, y)| [format!("t{x}"), format!("t{y}")]).collect::<Vec<_>>(),
-    });
-    parse_problem(&doc.to_string(), "random.json").expect("generated instances are valid")
-}
 
 /// Optimal makespan by enumerating every order of tasks on every agent (semi-active schedules
 /// contain an optimal one).

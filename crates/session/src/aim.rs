@@ -198,7 +198,9 @@ fn one(ctx: &AimContext<'_>, d: &Direction, i: usize) -> Result<Option<Found>, S
                 ctx.baseline,
                 &options(hint),
             )?;
-            let Some(s) = out.starts else {
+            // No plan in the limit (large problems): the solve's warm start is the best
+            // plan known for the direction (an upper bound on its best, like any aimed one).
+            let Some(s) = out.starts.or(out.warm_start) else {
                 return Ok(None);
             };
             let v = alone.values(&s)[0];
@@ -286,7 +288,9 @@ fn solve_with(
             ..PreferredOptions::default()
         },
     )?;
-    Ok(out.starts)
+    // No plan in the limit: the warm start (within the bound and the hard preferences,
+    // checked) is the best known for this objective.
+    Ok(out.starts.or(out.warm_start))
 }
 
 /// The stated preferences with stated preference `k` counted [`EMPHASIS`] times.

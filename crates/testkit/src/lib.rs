@@ -12,6 +12,7 @@
 
 pub mod http;
 pub mod llm;
+pub mod random;
 
 use std::path::{Path, PathBuf};
 

@@ -35,7 +35,7 @@ pub use hint::{justify, SplitMix64};
 pub use outcome::{DiverseOutcome, Plan, Progress, RoundReport};
 
 use crate::objective::{
-    best_start, preference_model, probe_params, solve_baseline, verify_objective, Baseline, Bound,
+    preference_model, probe_params, solve_baseline, verify_objective, Baseline, Bound,
     CompileTerms, ObjectiveTerms,
 };
 use crate::{PlanError, ScheduleModel};
@@ -88,14 +88,17 @@ pub fn diverse<C: CompileTerms + ?Sized>(
         // own good plans (probes) and the baseline under the seed's objective.
         let warm = compiled.warm_starts();
         let candidates = config.carried.iter().chain(&warm).chain([&baseline.starts]);
-        if let Some(h) = best_start(problem, &compiled, bound.bound, config.a, candidates) {
-            sm.hint_starts(h);
+        // The paper's method keeps the paper's one solve; ours searches by neighbourhoods
+        // where they apply, else its warm start is improved by group moves (crate::polish).
+        let paper = config.start == RoundStart::Paper;
+        let lns = config.lns.as_ref().filter(|_| !paper);
+        let moves = !paper
+            && (lns.is_none() || crate::lns_budget(problem, backend, &seed_params).is_none());
+        if let Some(h) =
+            crate::warm_start(problem, &compiled, bound.bound, config.a, candidates, moves)
+        {
+            sm.hint_starts(&h);
         }
-        // The paper's method keeps the paper's one solve.
-        let lns = config
-            .lns
-            .as_ref()
-            .filter(|_| config.start != RoundStart::Paper);
         let raw = match lns {
             Some(lns) => crate::solve_lns(problem, backend, &sm, &seed_params, lns)?,
             None => backend.solve(&sm.model, &seed_params)?,

@@ -1,0 +1,290 @@
+//! Group moves: a cheap local search that improves a preference solve's warm start.
+//!
+//! A plan is read as a priority list — its start times, or its end times read backwards — and
+//! a move shifts one group of tasks in that list: the tasks of one feature value, or of one
+//! agent, to the front, to the back, part of the way, or closer together. List scheduling
+//! ([`list_schedule`]) turns the list back into a plan, forwards (every task as early as its
+//! predecessors and its agent allow) or backwards (every task as late as the bound allows).
+//! Plans are compared by the solve's own objective `W·Σ w·λ + A·t` ([`start_cost`]: within
+//! the bound, hard preferences kept); the best move is taken while one improves, at most
+//! [`PASSES`] times. The groups come from the instance (its features and agents), never from
+//! the preferences, so the search serves any objective, a script's too.
+//!
+//! It only warm-starts the solve: the backend still searches from it and decides. Why it
+//! exists (docs/search.md, "Group moves"): a round's aimed solves get 0.05 deterministic s
+//! each, and a plain CP-SAT search that short improves a plan locally but rarely moves a
+//! whole group of tasks to the other end of the schedule, which is what one preference (a
+//! group early, late, together, or before another) asks for.
+//!
+//! Deterministic: a pure function of its inputs (ties go to the first move in a fixed order).
+
+use prefsched_model::{FeatureValue, Problem};
+
+use crate::objective::{penalty_scale, ObjectiveTerms};
+use crate::{list_schedule, makespan};
+
+/// The most moves taken from one start.
+pub const PASSES: usize = 6;
+
+/// `W·Σ w·λ + A·t` of start times under `terms` (`W` = [`penalty_scale`] of the bound), or
+/// `None` when the plan breaks the bound or a hard preference: how a preference solve ranks
+/// its candidate warm starts.
+pub fn start_cost(
+    problem: &Problem,
+    terms: &dyn ObjectiveTerms,
+    bound: i64,
+    a: i64,
+    starts: &[i64],
+) -> Option<i64> {
+    if starts.len() != problem.tasks.len() {
+        return None;
+    }
+    let t = makespan(problem, starts);
+    if t > bound || !terms.violations(problem, starts).is_empty() {
+        return None;
+    }
+    Some(
+        penalty_scale(problem, bound)
+            .saturating_mul(terms.evaluate(problem, starts))
+            .saturating_add(a.saturating_mul(t)),
+    )
+}
+
+/// The warm start of a preference solve: the best of `candidates` under [`start_cost`]
+/// ([`crate::best_start`]), improved by group moves ([`polish`]) when `moves` is set.
+pub fn warm_start<'a>(
+    problem: &Problem,
+    terms: &dyn ObjectiveTerms,
+    bound: i64,
+    a: i64,
+    candidates: impl IntoIterator<Item = &'a Vec<i64>>,
+    moves: bool,
+) -> Option<Vec<i64>> {
+    let h = crate::best_start(problem, terms, bound, a, candidates)?;
+    moves
+        .then(|| polish(problem, terms, bound, a, h))
+        .flatten()
+        .or_else(|| Some(h.clone()))
+}
+
+/// The groups moves act on: the tasks of each feature value and of each agent (neither empty
+/// nor all tasks), each set once, in a fixed order.
+pub fn task_groups(problem: &Problem) -> Vec<Vec<usize>> {
+    let n = problem.tasks.len();
+    let mut out: Vec<Vec<usize>> = Vec::new();
+    let mut push = |g: Vec<usize>| {
+        if !g.is_empty() && g.len() < n && !out.contains(&g) {
+            out.push(g);
+        }
+    };
+    for name in problem.feature_names() {
+        let mut values: Vec<&FeatureValue> = problem
+            .tasks
+            .iter()
+            .filter_map(|t| t.features.get(&name))
+            .collect();
+        values.sort();
+        values.dedup();
+        for v in values {
+            push(
+                (0..n)
+                    .filter(|&i| problem.tasks[i].features.get(&name) == Some(v))
+                    .collect(),
+            );
+        }
+    }
+    for agent in 0..problem.agents.len() {
+        push(problem.tasks_of_agent(agent));
+    }
+    out
+}
+
+/// How a move shifts a group's positions in the list.
+#[derive(Clone, Copy)]
+enum Shift {
+    /// To the front, or part of the way (by this many time units).
+    Earlier(i64),
+    /// To the back, or part of the way.
+    Later(i64),
+    /// Towards the group's median position, to an eighth of their spread.
+    Together,
+}
+
+/// The best plan reachable from `start` by group moves, when it is better than `start` under
+/// [`start_cost`]; `None` when no move improves it (or `start` itself is out of the bound).
+pub fn polish(
+    problem: &Problem,
+    terms: &dyn ObjectiveTerms,
+    bound: i64,
+    a: i64,
+    start: &[i64],
+) -> Option<Vec<i64>> {
+    let groups = task_groups(problem);
+    polish_with(problem, terms, bound, a, start, &groups, PASSES)
+}
+
+fn polish_with(
+    problem: &Problem,
+    terms: &dyn ObjectiveTerms,
+    bound: i64,
+    a: i64,
+    start: &[i64],
+    groups: &[Vec<usize>],
+    passes: usize,
+) -> Option<Vec<i64>> {
+    let cost = |s: &[i64]| start_cost(problem, terms, bound, a, s);
+    let mut best_cost = cost(start)?;
+    let mut best: Option<Vec<i64>> = None;
+    let far = bound.max(1) * 4;
+    let part = (bound / 4).max(1);
+    let shifts = [
+        Shift::Earlier(far),
+        Shift::Later(far),
+        Shift::Earlier(part),
+        Shift::Later(part),
+        Shift::Together,
+    ];
+    for _ in 0..passes {
+        let current = best.as_deref().unwrap_or(start);
+        let mut step: Option<(i64, Vec<i64>)> = None;
+        let mut consider = |s: Vec<i64>| {
+            if let Some(c) = cost(&s) {
+                if c < step.as_ref().map_or(best_cost, |(b, _)| *b) {
+                    step = Some((c, s));
+                }
+            }
+        };
+        // The plan itself, left- and right-justified.
+        for backward in [false, true] {
+            let pos = positions(problem, current, backward);
+            consider(schedule(problem, &pos, backward, bound));
+        }
+        for g in groups {
+            for &shift in &shifts {
+                for backward in [false, true] {
+                    let mut pos = positions(problem, current, backward);
+                    shift_group(&mut pos, g, shift);
+                    consider(schedule(problem, &pos, backward, bound));
+                }
+            }
+        }
+        match step {
+            Some((c, s)) => {
+                best_cost = c;
+                best = Some(s);
+            }
+            None => break,
+        }
+    }
+    best
+}
+
+/// A task's place in the list: its start (forwards) or its end (backwards), ties by index.
+fn positions(problem: &Problem, starts: &[i64], backward: bool) -> Vec<i64> {
+    starts
+        .iter()
+        .zip(&problem.tasks)
+        .map(|(&s, t)| if backward { s + t.duration } else { s })
+        .collect()
+}
+
+fn shift_group(pos: &mut [i64], group: &[usize], shift: Shift) {
+    match shift {
+        Shift::Earlier(d) => group.iter().for_each(|&i| pos[i] -= d),
+        Shift::Later(d) => group.iter().for_each(|&i| pos[i] += d),
+        Shift::Together => {
+            let mut p: Vec<i64> = group.iter().map(|&i| pos[i]).collect();
+            p.sort_unstable();
+            let m = p[p.len() / 2];
+            group.iter().for_each(|&i| pos[i] = m + (pos[i] - m) / 8);
+        }
+    }
+}
+
+/// List scheduling of positions: forwards the earliest position goes first; backwards the
+/// latest, placed as late as `bound` allows.
+fn schedule(problem: &Problem, pos: &[i64], backward: bool, bound: i64) -> Vec<i64> {
+    let lo = pos.iter().copied().min().unwrap_or(0);
+    let hi = pos.iter().copied().max().unwrap_or(0);
+    let keys: Vec<u64> = pos
+        .iter()
+        .map(|&p| if backward { p - lo } else { hi - p } as u64)
+        .collect();
+    list_schedule(problem, &keys, backward, backward.then_some(bound))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::objective::NoTerms;
+
+    /// Tasks `late` start as late as possible (λ = Σ (H − s)), the others weigh nothing.
+    struct LateSum(Vec<usize>, i64);
+
+    impl ObjectiveTerms for LateSum {
+        fn add_to(
+            &self,
+            _: &Problem,
+            _: &mut crate::ScheduleModel,
+        ) -> Result<prefsched_cp::LinearExpr, crate::PlanError> {
+            unreachable!("not solved")
+        }
+        fn evaluate(&self, _: &Problem, starts: &[i64]) -> i64 {
+            self.0.iter().map(|&i| self.1 - starts[i]).sum()
+        }
+    }
+
+    #[test]
+    fn groups_are_feature_values_and_agents_each_once() {
+        let p = prefsched_testkit::case_study();
+        let g = task_groups(&p);
+        let n = p.tasks.len();
+        assert!(g.iter().all(|g| !g.is_empty() && g.len() < n));
+        for (i, a) in g.iter().enumerate() {
+            assert!(g[i + 1..].iter().all(|b| b != a), "a set twice");
+        }
+        // Every agent's tasks are a group (the case study has no feature that equals one).
+        for agent in 0..p.agents.len() {
+            assert!(g.contains(&p.tasks_of_agent(agent)));
+        }
+    }
+
+    /// From the greedy plan, moves push a group late: the result is within the bound, keeps
+    /// the precedences and agents (the checker), and costs less than the start.
+    #[test]
+    fn a_late_group_moves_late_within_the_bound() {
+        let p = prefsched_testkit::case_study();
+        let start = crate::greedy_schedule(&p)
+            .starts(&p)
+            .expect("greedy starts");
+        let bound = makespan(&p, &start) + 20;
+        let group: Vec<usize> = (0..p.tasks.len())
+            .filter(|&i| p.tasks[i].features.get("low_stock") == Some(&FeatureValue::Bool(true)))
+            .collect();
+        assert!(!group.is_empty());
+        let terms = LateSum(group, bound);
+        let before = start_cost(&p, &terms, bound, 1, &start).expect("start within bound");
+        let out = polish(&p, &terms, bound, 1, &start).expect("an improving move");
+        let after = start_cost(&p, &terms, bound, 1, &out).expect("result within bound");
+        assert!(after < before, "{after} ≥ {before}");
+        let schedule = prefsched_model::Schedule::from_starts(&p, &out);
+        assert!(prefsched_model::check(&p, &schedule, Some(bound)).is_empty());
+        // Deterministic.
+        assert_eq!(polish(&p, &terms, bound, 1, &start), Some(out));
+    }
+
+    /// Without preferences the cost is A·t: a plan already at the lower bound has no
+    /// improving move; a plan out of the bound is not a start.
+    #[test]
+    fn nothing_to_gain_or_out_of_bound_gives_none() {
+        let p = prefsched_testkit::case_study();
+        let start = crate::greedy_schedule(&p)
+            .starts(&p)
+            .expect("greedy starts");
+        let t = makespan(&p, &start);
+        assert_eq!(polish(&p, &NoTerms, t - 1, 1, &start), None);
+        if t == prefsched_model::lower_bound(&p).value() {
+            assert_eq!(polish(&p, &NoTerms, t, 1, &start), None);
+        }
+    }
+}

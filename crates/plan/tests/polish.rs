@@ -1,0 +1,95 @@
+//! Property test of the group moves (`prefsched_plan::polish`): on random small instances,
+//! from the greedy plan and for a random objective (one group early, late or together, or
+//! another's tasks late, plus the makespan), a polished plan keeps the bound, passes the
+//! independent checker, costs strictly less than its start, and is the same on every call;
+//! the warm start of a solve is never worse than the best candidate it was given.
+
+use prefsched_model::{check, Problem, Schedule};
+use prefsched_plan::{
+    best_start, greedy_schedule, makespan, polish, start_cost, task_groups, warm_start,
+    ObjectiveTerms, PlanError, ScheduleModel,
+};
+use prefsched_testkit::random::{instances, to_problem};
+use proptest::prelude::*;
+
+/// λ of one group, computed on start times: its last end (early), Σ (H − s) (late), or its
+/// span from first start to last end (together).
+#[derive(Clone, Copy, Debug)]
+enum Kind {
+    Early,
+    Late,
+    Together,
+}
+
+struct GroupTerm {
+    tasks: Vec<usize>,
+    kind: Kind,
+    horizon: i64,
+    weight: i64,
+}
+
+impl ObjectiveTerms for GroupTerm {
+    fn add_to(
+        &self,
+        _: &Problem,
+        _: &mut ScheduleModel,
+    ) -> Result<prefsched_cp::LinearExpr, PlanError> {
+        unreachable!("only evaluated here")
+    }
+    fn evaluate(&self, p: &Problem, s: &[i64]) -> i64 {
+        let end = |i: usize| s[i] + p.tasks[i].duration;
+        let v = match self.kind {
+            Kind::Early => self.tasks.iter().map(|&i| end(i)).max().unwrap_or(0),
+            Kind::Late => self.tasks.iter().map(|&i| self.horizon - s[i]).sum(),
+            Kind::Together => {
+                let first = self.tasks.iter().map(|&i| s[i]).min().unwrap_or(0);
+                let last = self.tasks.iter().map(|&i| end(i)).max().unwrap_or(0);
+                last - first
+            }
+        };
+        self.weight * v
+    }
+}
+
+fn case() -> impl Strategy<Value = (Problem, usize, Kind, i64, i64)> {
+    (
+        instances(3, 10),
+        0usize..8,
+        prop_oneof![Just(Kind::Early), Just(Kind::Late), Just(Kind::Together)],
+        1i64..=3,
+        0i64..=20,
+    )
+        .prop_map(|((a, t, pairs), g, kind, w, slack)| {
+            (to_problem(a, &t, &pairs), g, kind, w, slack)
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+
+    #[test]
+    fn polished_plans_are_valid_better_and_deterministic(
+        (p, g, kind, weight, slack) in case()
+    ) {
+        let groups = task_groups(&p);
+        prop_assume!(!groups.is_empty());
+        let start = greedy_schedule(&p).starts(&p).expect("greedy plan");
+        let bound = makespan(&p, &start) + slack;
+        let terms = GroupTerm { tasks: groups[g % groups.len()].clone(), kind, horizon: bound, weight };
+        let before = start_cost(&p, &terms, bound, 1, &start).expect("the greedy plan is within its bound");
+        let out = polish(&p, &terms, bound, 1, &start);
+        if let Some(s) = &out {
+            let after = start_cost(&p, &terms, bound, 1, s);
+            prop_assert!(after.is_some_and(|c| c < before), "{after:?} not below {before}");
+            prop_assert!(check(&p, &Schedule::from_starts(&p, s), Some(bound)).is_empty());
+        }
+        prop_assert_eq!(&polish(&p, &terms, bound, 1, &start), &out);
+        // The warm start: the best candidate, or better.
+        let candidates = [start.clone()];
+        let best = best_start(&p, &terms, bound, 1, &candidates).expect("a candidate within the bound");
+        let warm = warm_start(&p, &terms, bound, 1, &candidates, true).expect("a warm start");
+        let plain = warm_start(&p, &terms, bound, 1, &candidates, false).expect("a warm start");
+        prop_assert_eq!(&plain, best);
+        prop_assert!(start_cost(&p, &terms, bound, 1, &warm) <= start_cost(&p, &terms, bound, 1, best));
+    }
+}
