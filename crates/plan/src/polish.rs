@@ -120,18 +120,6 @@ pub fn polish(
     start: &[i64],
 ) -> Option<Vec<i64>> {
     let groups = task_groups(problem);
-    polish_with(problem, terms, bound, a, start, &groups, PASSES)
-}
-
-fn polish_with(
-    problem: &Problem,
-    terms: &dyn ObjectiveTerms,
-    bound: i64,
-    a: i64,
-    start: &[i64],
-    groups: &[Vec<usize>],
-    passes: usize,
-) -> Option<Vec<i64>> {
     let cost = |s: &[i64]| start_cost(problem, terms, bound, a, s);
     let mut best_cost = cost(start)?;
     let mut best: Option<Vec<i64>> = None;
@@ -144,7 +132,7 @@ fn polish_with(
         Shift::Later(part),
         Shift::Together,
     ];
-    for _ in 0..passes {
+    for _ in 0..PASSES {
         let current = best.as_deref().unwrap_or(start);
         let mut step: Option<(i64, Vec<i64>)> = None;
         let mut consider = |s: Vec<i64>| {
@@ -159,7 +147,7 @@ fn polish_with(
             let pos = positions(problem, current, backward);
             consider(schedule(problem, &pos, backward, bound));
         }
-        for g in groups {
+        for g in &groups {
             for &shift in &shifts {
                 for backward in [false, true] {
                     let mut pos = positions(problem, current, backward);
