@@ -22,11 +22,11 @@ mod schedule_model;
 pub use lns::{lns_budget, solve_lns, LnsConfig, LNS_MAX_TASKS, LNS_MIN_BUDGET, STEP_RANGE};
 pub use objective::{
     best_start, check_alpha, makespan_bound, penalty_scale, probe_params, solve_baseline,
-    solve_bound, Baseline, Bound, CompileContext, CompileTerms, NoTerms, ObjectiveTerms,
-    PROBE_DETERMINISTIC, PROBE_WALL_SECONDS,
+    solve_bound, start_cost, Baseline, Bound, CompileContext, CompileTerms, NoTerms,
+    ObjectiveTerms, PROBE_DETERMINISTIC, PROBE_WALL_SECONDS,
 };
 pub use parallel::parallel_map;
-pub use polish::{polish, start_cost, task_groups, warm_start, PASSES};
+pub use polish::{moves_apply, polish, task_groups, warm_start, PASSES};
 pub use preferred::{
     solve_preferred, solve_then_preferred, PreferredOptions, PreferredOutcome, SolvedThenPreferred,
 };

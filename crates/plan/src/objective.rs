@@ -58,9 +58,33 @@ pub fn best_start<'a>(
 ) -> Option<&'a Vec<i64>> {
     candidates
         .into_iter()
-        .filter_map(|c| crate::polish::start_cost(problem, terms, bound, a, c).map(|k| (k, c)))
+        .filter_map(|c| start_cost(problem, terms, bound, a, c).map(|k| (k, c)))
         .min_by_key(|&(k, _)| k)
         .map(|(_, c)| c)
+}
+
+/// `W·Σ w·λ + A·t` of start times under `terms` (`W` = [`penalty_scale`] of the bound), or
+/// `None` when the plan breaks the bound or a hard preference: how a preference solve ranks
+/// its candidate warm starts.
+pub fn start_cost(
+    problem: &Problem,
+    terms: &dyn ObjectiveTerms,
+    bound: i64,
+    a: i64,
+    starts: &[i64],
+) -> Option<i64> {
+    if starts.len() != problem.tasks.len() {
+        return None;
+    }
+    let t = crate::makespan(problem, starts);
+    if t > bound || !terms.violations(problem, starts).is_empty() {
+        return None;
+    }
+    Some(
+        penalty_scale(problem, bound)
+            .saturating_mul(terms.evaluate(problem, starts))
+            .saturating_add(a.saturating_mul(t)),
+    )
 }
 
 /// What terms may use when they compile: the run's bound, its preference-free plan, and a

@@ -20,34 +20,26 @@
 
 use prefsched_model::{FeatureValue, Problem};
 
-use crate::objective::{penalty_scale, ObjectiveTerms};
-use crate::{list_schedule, makespan};
+use prefsched_cp::{Backend, SolveParams};
+
+use crate::list_schedule;
+use crate::lns::{lns_budget, LnsConfig};
+use crate::objective::{start_cost, ObjectiveTerms};
 
 /// The most moves taken from one start.
 pub const PASSES: usize = 6;
 
-/// `W·Σ w·λ + A·t` of start times under `terms` (`W` = [`penalty_scale`] of the bound), or
-/// `None` when the plan breaks the bound or a hard preference: how a preference solve ranks
-/// its candidate warm starts.
-pub fn start_cost(
+/// Whether group moves improve the warm start of a solve under `params` that searches by
+/// `lns` (`None`: one plain solve): only where one plain solve follows. LNS moves a feature
+/// value's tasks itself, and measured (docs/search.md, "Group moves"), from a moved start it
+/// ends worse as often as better.
+pub fn moves_apply(
     problem: &Problem,
-    terms: &dyn ObjectiveTerms,
-    bound: i64,
-    a: i64,
-    starts: &[i64],
-) -> Option<i64> {
-    if starts.len() != problem.tasks.len() {
-        return None;
-    }
-    let t = makespan(problem, starts);
-    if t > bound || !terms.violations(problem, starts).is_empty() {
-        return None;
-    }
-    Some(
-        penalty_scale(problem, bound)
-            .saturating_mul(terms.evaluate(problem, starts))
-            .saturating_add(a.saturating_mul(t)),
-    )
+    backend: &dyn Backend,
+    params: &SolveParams,
+    lns: Option<&LnsConfig>,
+) -> bool {
+    lns.is_none() || lns_budget(problem, backend, params).is_none()
 }
 
 /// The warm start of a preference solve: the best of `candidates` under [`start_cost`]
@@ -142,17 +134,18 @@ pub fn polish(
                 }
             }
         };
-        // The plan itself, left- and right-justified.
-        for backward in [false, true] {
-            let pos = positions(problem, current, backward);
-            consider(schedule(problem, &pos, backward, bound));
+        // The list read forwards and backwards, once per pass.
+        let lists = [false, true].map(|backward| (backward, positions(problem, current, backward)));
+        // The plan itself, left- and right-justified; then every move of every group.
+        for (backward, pos) in &lists {
+            consider(schedule(problem, pos, *backward, bound));
         }
         for g in &groups {
             for &shift in &shifts {
-                for backward in [false, true] {
-                    let mut pos = positions(problem, current, backward);
-                    shift_group(&mut pos, g, shift);
-                    consider(schedule(problem, &pos, backward, bound));
+                for (backward, pos) in &lists {
+                    let mut moved = pos.clone();
+                    shift_group(&mut moved, g, shift);
+                    consider(schedule(problem, &moved, *backward, bound));
                 }
             }
         }
@@ -204,6 +197,7 @@ fn schedule(problem: &Problem, pos: &[i64], backward: bool, bound: i64) -> Vec<i
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::makespan;
     use crate::objective::NoTerms;
 
     /// Tasks `late` start as late as possible (λ = Σ (H − s)), the others weigh nothing.

@@ -6,11 +6,11 @@
 use prefsched_cp::{Backend, SolveParams, Status};
 use prefsched_model::{check, Schedule};
 
-use crate::lns::{lns_budget, solve_lns, LnsConfig};
+use crate::lns::{solve_lns, LnsConfig};
 use crate::objective::{
     preference_model, probe_params, verify_objective, Baseline, Bound, CompileTerms, ObjectiveTerms,
 };
-use crate::polish::warm_start;
+use crate::polish::{moves_apply, warm_start};
 use crate::{solve_makespan, MakespanOptions, MakespanOutcome, PlanError};
 
 /// How to solve with preferences.
@@ -25,7 +25,8 @@ pub struct PreferredOptions {
     /// Search by large neighbourhoods ([`solve_lns`]) where it applies (one worker, a
     /// deterministic limit of at least [`crate::LNS_MIN_BUDGET`]); `None`: one plain solve.
     pub lns: Option<LnsConfig>,
-    /// Improve the warm start by group moves ([`crate::polish`]) before the backend searches.
+    /// Improve the warm start by group moves ([`crate::polish`]) where one plain solve follows
+    /// ([`crate::moves_apply`]).
     pub polish: bool,
 }
 
@@ -81,10 +82,9 @@ pub fn solve_preferred<C: CompileTerms + ?Sized>(
     // Warm start: the best of the given hint, the terms' own good plans and the baseline.
     let warm = compiled.warm_starts();
     let candidates = options.hint.iter().chain(&warm).chain([&baseline.starts]);
-    // … improved by group moves (crate::polish) where one plain solve follows: LNS moves
-    // groups itself (and, measured, ends worse from a polished start as often as better).
-    let by_lns = options.lns.is_some() && lns_budget(problem, backend, &options.params).is_some();
-    let moves = options.polish && !by_lns;
+    // … improved by group moves where one plain solve follows (crate::polish).
+    let moves =
+        options.polish && moves_apply(problem, backend, &options.params, options.lns.as_ref());
     let (b, a) = (bound.bound, options.a);
     let warm_start = warm_start(problem, &compiled, b, a, candidates, moves);
     if let Some(h) = &warm_start {

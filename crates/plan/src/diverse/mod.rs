@@ -92,8 +92,7 @@ pub fn diverse<C: CompileTerms + ?Sized>(
         // where they apply, else its warm start is improved by group moves (crate::polish).
         let paper = config.start == RoundStart::Paper;
         let lns = config.lns.as_ref().filter(|_| !paper);
-        let moves = !paper
-            && (lns.is_none() || crate::lns_budget(problem, backend, &seed_params).is_none());
+        let moves = !paper && crate::moves_apply(problem, backend, &seed_params, lns);
         if let Some(h) =
             crate::warm_start(problem, &compiled, bound.bound, config.a, candidates, moves)
         {
