@@ -266,6 +266,14 @@ enum Command {
         /// no aimed solves, to measure what they add).
         #[arg(long)]
         aim: Option<usize>,
+        /// Deterministic seconds of each aimed solve in our arm (default: the session
+        /// default).
+        #[arg(long)]
+        aim_dtime: Option<f64>,
+        /// Run only these people of each instance (repeatable; indices below `--people`, so
+        /// person k is the same as in a full run): to look into one person's rounds.
+        #[arg(long = "person")]
+        persons: Vec<usize>,
         /// Also write the report to this file.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -533,6 +541,8 @@ fn main() -> Result<()> {
             optimum_dtime,
             jobs,
             aim,
+            aim_dtime,
+            persons,
             out,
         } => {
             let list = instance_list(&paths)?;
@@ -550,6 +560,8 @@ fn main() -> Result<()> {
                     optimum_dtime,
                     jobs,
                     aim,
+                    aim_dtime,
+                    persons,
                 },
             )?;
             emit(&report, out)

@@ -63,6 +63,19 @@ pub(crate) struct PeopleConfig {
     pub jobs: usize,
     /// Latent directions per round in our arm (`None`: the session default).
     pub aim: Option<usize>,
+    /// Deterministic time of each aimed solve in our arm (`None`: the session default).
+    pub aim_dtime: Option<f64>,
+    /// Only these people of each instance (empty: all `people`).
+    pub persons: Vec<usize>,
+}
+
+impl PeopleConfig {
+    /// The indices of the people run per instance, in order.
+    pub(crate) fn chosen(&self) -> Vec<usize> {
+        (0..self.people)
+            .filter(|k| self.persons.is_empty() || self.persons.contains(k))
+            .collect()
+    }
 }
 
 /// Relative tolerance of cost comparisons.
@@ -100,6 +113,7 @@ impl Arm {
         };
         let ours = Settings {
             aim: c.aim.unwrap_or(ours.aim),
+            aim_limit: c.aim_dtime.map_or(ours.aim_limit, Limit::Deterministic),
             ..ours
         };
         match self {
@@ -249,9 +263,12 @@ fn play(
         run.seconds += t.elapsed().as_secs_f64();
         let index = round.index;
         run.bounds.push(round.bound);
-        for p in &round.plans {
-            run.min_seen = run.min_seen.min(who.cost(p));
-        }
+        let pool_best = round
+            .plans
+            .iter()
+            .map(|p| who.cost(p))
+            .fold(f64::INFINITY, f64::min);
+        run.min_seen = run.min_seen.min(pool_best);
         let (plan, cost) = round
             .shown
             .iter()
@@ -260,7 +277,7 @@ fn play(
             .context("a round showed no plan")?;
         let picked = round.plans[plan].clone();
         eprintln!(
-            "  {label} round {index}: {} plans, best shown cost {cost:.4} ({:.1} s)",
+            "  {label} round {index}: {} plans, best shown cost {cost:.4}, best of all {pool_best:.4} ({:.1} s)",
             round.plans.len(),
             round.solve_seconds + round.select_seconds,
         );
@@ -293,6 +310,8 @@ fn play(
 
 /// One person of one instance, both arms.
 struct Outcome {
+    /// The person's index in the instance's draw.
+    index: usize,
     person: Person,
     runs: Vec<ArmRun>,
     /// The least hidden cost found (the solve's, or a round plan's that beat it).
@@ -387,6 +406,7 @@ fn run_person(
         .map(|r| r.min_seen)
         .fold(who.solve_cost, f64::min);
     Ok(Outcome {
+        index: k,
         person: who,
         runs,
         optimum,
@@ -436,8 +456,9 @@ fn run_instances(
             people,
         });
     }
+    let chosen = c.chosen();
     let jobs: Vec<(usize, usize)> = (0..setups.len())
-        .flat_map(|i| (0..c.people).map(move |k| (i, k)))
+        .flat_map(|i| chosen.iter().map(move |&k| (i, k)))
         .collect();
     let mut outcomes = parallel_map(&jobs, c.jobs, |_, &(i, k)| {
         run_person(&setups[i], k, backend, c)
@@ -452,7 +473,7 @@ fn run_instances(
             tasks: s.problem.tasks.len(),
             candidates: candidates(s.problem).len(),
             baseline: s.baseline,
-            outcomes: outcomes.by_ref().take(c.people).collect(),
+            outcomes: outcomes.by_ref().take(chosen.len()).collect(),
         })
         .collect())
 }
@@ -487,6 +508,8 @@ mod tests {
             optimum_dtime: 2.0,
             jobs: 2,
             aim: None,
+            aim_dtime: None,
+            persons: Vec::new(),
         };
         let instances = [("tiny".to_string(), prefsched_testkit::tiny())];
         let all = run_instances(&instances, &backend, &c).unwrap();

@@ -12,6 +12,7 @@ use anyhow::{Context, Result};
 use prefsched_cp::backend_for;
 use prefsched_model::Problem;
 use prefsched_plan::Limit;
+use prefsched_prefs::whatif::KEPT;
 use prefsched_prefs::{OfflineTranslator, Preference};
 use prefsched_render::{scatter_svg, svg_gantt, xml_escape as esc, ColorKey, ScatterSeries};
 use prefsched_select::{coverage, Coverage};
@@ -280,7 +281,7 @@ fn summarise(
                 };
                 let n = round.shown.len();
                 let keeps = (0..n)
-                    .filter(|&j| sat(j, k).is_some_and(|x| x >= 0.8))
+                    .filter(|&j| sat(j, k).is_some_and(|x| x >= KEPT))
                     .max_by(|&a, &b| others(a).total_cmp(&others(b)).then(b.cmp(&a)));
                 let Some(j) = keeps.or_else(|| {
                     (0..n).filter(|&j| sat(j, k).is_some()).max_by(|&a, &b| {
@@ -294,9 +295,12 @@ fn summarise(
                     .filter_map(|m| sat(j, m).map(|y| format!("“{}” {:.0} %", names[m], y * 100.0)))
                     .collect();
                 let lead = if keeps.is_some() {
-                    "keeps it at 80 % or more with the most for the others"
+                    format!(
+                        "keeps it at {:.0} % or more with the most for the others",
+                        KEPT * 100.0
+                    )
                 } else {
-                    "meets it best"
+                    "meets it best".to_string()
                 };
                 println!(
                     "  for “{}”, #{} {lead}: {}",

@@ -153,9 +153,14 @@ pub fn describe_without(
     format!("without “{}”: {}", name(w.dropped), parts.join(", "))
 }
 
+/// The satisfaction at which a preference counts as kept: the trade-offs on show keep each
+/// said preference at this or more (the session's aimed solves, the demo's lines "keeps it at
+/// 80 % or more").
+pub const KEPT: f64 = 0.8;
+
 /// Below this satisfaction on the best balance found, two soft preferences are said to pull
-/// against each other (each alone reaches 100 % by definition).
-pub const TENSION_BELOW: f64 = 0.8;
+/// against each other (each alone reaches 100 % by definition): where neither is kept.
+pub const TENSION_BELOW: f64 = KEPT;
 
 /// Soft preferences that pull against each other on `starts`, the best balance found for
 /// them: when two or more stay below [`TENSION_BELOW`] there, "“A” and “B” pull against each

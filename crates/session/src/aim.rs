@@ -22,7 +22,10 @@ use prefsched_cp::{Backend, SolveParams, Status, StopToken};
 use prefsched_model::Problem;
 use prefsched_plan::{best_start, parallel_map, solve_preferred, Baseline, PreferredOptions};
 use prefsched_prefs::latent::Direction;
-use prefsched_prefs::{probe_key, Preference, Preferences, Probed, Scale, ScaleSource, Uncompiled};
+use prefsched_prefs::whatif::{Fixed, KEPT};
+use prefsched_prefs::{
+    probe_key, HardConstraint, Preference, Preferences, Probed, Scale, ScaleSource, Uncompiled,
+};
 
 use crate::{SessionError, Settings};
 
@@ -47,13 +50,21 @@ pub struct Aimed {
 pub(crate) enum Target {
     /// The stated preferences plus a latent direction.
     Latent(Direction),
-    /// The stated preferences with stated preference `i` counted [`EMPHASIS`] times: the
-    /// trade-off a person sees when that one matters more than they said.
-    Emphasis(usize),
+    /// The stated preferences with stated preference `i` kept at [`KEPT`] or more (a hard
+    /// floor on its penalty), the most for the others: the trade-off a person sees when that
+    /// one matters more than they said. "Keeps “red early” at 80 % or more" is a promise the
+    /// plan keeps, which a larger weight does not make (the weight 3× this replaced: measured
+    /// in docs/diverse.md, "Kept preferences").
+    Keep(usize),
 }
 
-/// How many times an emphasised preference counts.
-pub(crate) const EMPHASIS: i64 = 3;
+/// How many times the aimed limit a kept preference's solve gets. With a hard floor a short
+/// solve mostly stays near its warm start: measured on the demo's round 2 (three preferences
+/// said), "red early" kept at 91 % left the inspections at −44 % with the aimed limit (0.05
+/// deterministic s); with 4 times it (large-neighbourhood search runs from 0.1) 80 % and 37 %,
+/// the point a 0.25 s solve of every target finds. Kept targets are few (one per soft stated
+/// preference), so this costs about 1.5 s of a round's aimed stage on 2 cores.
+pub(crate) const KEEP_BUDGET: f64 = 4.0;
 
 /// One target's result.
 pub(crate) struct Found {
@@ -61,9 +72,10 @@ pub(crate) struct Found {
     pub(crate) target: Target,
     /// Its echo.
     pub(crate) echo: String,
-    /// A latent direction's best alone (`None` for an emphasis).
+    /// A latent direction's best alone (`None` for a stated preference's target).
     pub(crate) probed: Option<Probed>,
-    /// A latent direction's value on the run's preference-free plan (0 for an emphasis).
+    /// A latent direction's value on the run's preference-free plan (0 for a stated
+    /// preference's target).
     pub(crate) baseline: i64,
     /// Plans found: the aimed plan first, then the alone plan when it differs.
     pub(crate) plans: Vec<Vec<i64>>,
@@ -86,7 +98,7 @@ pub(crate) struct AimContext<'a> {
 }
 
 /// The targets of a round's aimed solves: with two or more soft stated preferences, each one
-/// emphasised; then every latent direction of the problem except those the person has stated
+/// kept at [`KEPT`]; then every latent direction of the problem except those the person has stated
 /// (same kind and tasks), at most `settings.aim`; when there are more, a window that moves
 /// with the round index, so that successive rounds cover them all.
 pub(crate) fn chosen(
@@ -99,7 +111,7 @@ pub(crate) fn chosen(
         .filter(|&i| !stated[i].enforced())
         .collect();
     let mut out: Vec<Target> = if soft.len() >= 2 {
-        soft.into_iter().map(Target::Emphasis).collect()
+        soft.into_iter().map(Target::Keep).collect()
     } else {
         Vec::new()
     };
@@ -155,7 +167,7 @@ pub(crate) fn aim(ctx: &AimContext<'_>, directions: &[Target]) -> Result<Vec<Fou
         .min(2);
     let results = parallel_map(directions, threads, |i, target| match target {
         Target::Latent(d) => one(ctx, d, i),
-        Target::Emphasis(k) => emphasised(ctx, *k, i),
+        Target::Keep(k) => kept(ctx, *k, i),
     });
     let mut out = Vec::new();
     for r in results {
@@ -229,7 +241,7 @@ fn one(ctx: &AimContext<'_>, d: &Direction, i: usize) -> Result<Option<Found>, S
         let mut known = ctx.known.to_vec();
         known.push(probed.clone());
         let extra = plans.clone();
-        if let Some(s) = solve_with(ctx, &prefs, &known, params, &extra)? {
+        if let Some(s) = solve_with(ctx, &prefs, &known, params, &extra, None)? {
             plans.insert(0, s);
         }
     }
@@ -258,28 +270,35 @@ fn params(ctx: &AimContext<'_>, i: usize) -> SolveParams {
 }
 
 /// Solve `prefs` (scale-free, reusing `known` probes) within the run's bound under `params`,
-/// hinted with the best of the pool and `extra` under their objective; the plan, if any.
+/// hinted with the best of the pool and `extra` under their objective; with `keep`, that
+/// preference kept at [`KEPT`] or more ([`keep_floor`]). The plan, if any.
 fn solve_with(
     ctx: &AimContext<'_>,
     prefs: &[Preference],
     known: &[Probed],
     params: SolveParams,
     extra: &[Vec<i64>],
+    keep: Option<usize>,
 ) -> Result<Option<Vec<i64>>, SessionError> {
     let terms = Uncompiled::new(prefs).known(known);
     let probe = prefsched_plan::probe_params(&params);
-    let combined = prefsched_plan::CompileTerms::compile(
+    let mut combined = prefsched_plan::CompileTerms::compile(
         &terms,
         ctx.problem,
         &ctx.baseline.context(ctx.backend, &probe),
     )?;
+    if let Some(k) = keep {
+        if !keep_floor(&mut combined, k) {
+            return Ok(None);
+        }
+    }
     let bound = ctx.baseline.bound.bound;
     let candidates = ctx.pool.iter().chain(extra);
     let hint = best_start(ctx.problem, &combined, bound, ctx.settings.a, candidates).cloned();
     let out = solve_preferred(
         ctx.problem,
         ctx.backend,
-        &terms,
+        &Fixed(&combined),
         ctx.baseline,
         &PreferredOptions {
             params,
@@ -293,20 +312,41 @@ fn solve_with(
     Ok(out.starts.or(out.warm_start))
 }
 
-/// The stated preferences with stated preference `k` counted [`EMPHASIS`] times.
-fn emphasised(ctx: &AimContext<'_>, k: usize, i: usize) -> Result<Option<Found>, SessionError> {
+/// Add to preference `k` of `compiled` the hard floor of [`Target::Keep`]: its penalty at
+/// most `best + ⌊(1 − KEPT)·span⌋`, i.e. its satisfaction at least [`KEPT`]. `false` when it
+/// has no scale (raw weighting, or enforced), so no satisfaction to keep.
+fn keep_floor(compiled: &mut Preferences, k: usize) -> bool {
+    let Some(scale) = compiled.scales.get(k).copied().flatten() else {
+        return false;
+    };
+    let item = &mut compiled.items[k];
+    // The largest penalty with satisfaction ≥ KEPT (the epsilon: (1 − 0.8)·span is a hair
+    // below a whole number in floating point when it should be one).
+    let slack = ((1.0 - KEPT) * scale.span() as f64 + 1e-9).floor() as i64;
+    item.hard.push(HardConstraint {
+        expr: item.penalty.clone(),
+        min: i64::MIN,
+        max: scale.best.saturating_add(slack),
+        origin: format!("kept at {:.0} % or more", KEPT * 100.0),
+    });
+    true
+}
+
+/// The stated preferences with stated preference `k` kept at [`KEPT`] or more.
+fn kept(ctx: &AimContext<'_>, k: usize, i: usize) -> Result<Option<Found>, SessionError> {
     if ctx.stop.is_some_and(StopToken::is_stopped) {
         return Ok(None);
     }
-    let mut prefs = ctx.stated.to_vec();
-    prefs[k].weight = prefs[k].weight.saturating_mul(EMPHASIS);
-    let Some(s) = solve_with(ctx, &prefs, ctx.known, params(ctx, i), &[])? else {
+    let mut params = params(ctx, i);
+    params.deterministic_limit = params.deterministic_limit.map(|d| d * KEEP_BUDGET);
+    params.time_limit = params.time_limit.map(|t| t.mul_f64(KEEP_BUDGET));
+    let Some(s) = solve_with(ctx, ctx.stated, ctx.known, params, &[], Some(k))? else {
         return Ok(None);
     };
     let echo = ctx.stated[k].origin.clone();
     Ok(Some(Found {
-        target: Target::Emphasis(k),
-        echo: format!("“{echo}” counted {EMPHASIS}×"),
+        target: Target::Keep(k),
+        echo: format!("“{echo}” kept at {:.0} % or more", KEPT * 100.0),
         probed: None,
         baseline: 0,
         plans: vec![s],
@@ -398,14 +438,27 @@ pub(crate) fn direction_costs(
                     })
                     .collect()
             }
-            Target::Emphasis(k) => {
-                let extra = (EMPHASIS - 1) as f64 * stated.items[*k].preference.weight as f64;
+            Target::Keep(k) => {
+                // A plan below the floor is worth nothing to this target: as if every
+                // stated preference stayed at its preference-free value.
+                let missed: f64 = stated
+                    .items
+                    .iter()
+                    .zip(&stated.scales)
+                    .filter(|(_, sc)| sc.is_some())
+                    .map(|(c, _)| c.preference.weight as f64)
+                    .sum();
                 plans
                     .iter()
                     .zip(&stated_cost)
                     .map(|(s, &c)| {
                         let v = stated.values(s)[*k];
-                        c + stated.scales[*k].map_or(0.0, |sc| extra * sc.cost(v))
+                        let kept = stated.scales[*k].is_some_and(|sc| sc.satisfaction(v) >= KEPT);
+                        if kept {
+                            c
+                        } else {
+                            c + missed
+                        }
                     })
                     .collect()
             }
@@ -441,7 +494,7 @@ pub(crate) fn settle(
 
 impl Found {
     /// A latent direction's range: its best alone and its value on the preference-free plan
-    /// (`None` for an emphasis, whose preferences carry their own scales).
+    /// (`None` for a stated preference's target, whose preferences carry their own scales).
     fn scale(&self) -> Option<Scale> {
         self.probed.as_ref().map(|p| Scale {
             best: p.best.min(self.baseline),
@@ -475,6 +528,45 @@ pub(crate) fn stored(found: &[Found], at: &HashMap<&[i64], usize>) -> Vec<Aimed>
 #[cfg(test)]
 mod tests {
     use super::*;
+    use prefsched_plan::ObjectiveTerms;
+
+    /// The floor of a kept preference is its best + ⌊0.2·span⌋ (KEPT = 80 %): a plan at the floor
+    /// keeps it (no violation), one unit above breaks it; without a scale there is no floor.
+    #[test]
+    fn the_keep_floor_is_kept_satisfaction_as_a_hard_bound() {
+        let problem = prefsched_testkit::case_study();
+        let plan = prefsched_plan::greedy_schedule(&problem)
+            .starts(&problem)
+            .expect("greedy starts");
+        let bound = prefsched_plan::makespan(&problem, &plan);
+        let pref = prefsched_prefs::latent::directions(&problem)[0].preference(1);
+        let raw = Preferences::compile(&problem, std::slice::from_ref(&pref), bound).unwrap();
+        let v = raw.values(&plan)[0];
+        assert!(
+            !keep_floor(&mut raw.clone(), 0),
+            "raw weighting: nothing to keep"
+        );
+        // Scales whose span (wide enough to be the range itself) puts the plan exactly at
+        // the floor, then one unit past it.
+        // A multiple of 10, so that 20 % of it is a whole number (where floating point
+        // would round down one unit).
+        assert!((KEPT - 0.8).abs() < 1e-12, "written for 80 %");
+        let span = 10 * (v.abs() + 100);
+        let slack = span / 5;
+        for (best, met) in [(v - slack, true), (v - slack - 1, false)] {
+            let scale = Scale {
+                best,
+                baseline: best + span,
+                source: ScaleSource::Proven,
+            };
+            assert_eq!(scale.span(), span);
+            let mut c = raw.clone().with_scales(vec![Some(scale)]);
+            assert!(keep_floor(&mut c, 0));
+            let sat = c.satisfaction(&plan)[0].unwrap();
+            assert_eq!(sat >= KEPT - 1e-9, met, "satisfaction {sat}");
+            assert_eq!(c.violations(&problem, &plan).is_empty(), met);
+        }
+    }
 
     /// The cover starts from the kept plans, takes the plan that lowers Σ_d min κ_d most, and
     /// stops at the slots or when no plan gains `COVER_GAIN`.

@@ -726,13 +726,16 @@ pub fn compute_round(
         });
         let mut known = carry.probed.clone();
         known.extend(compiled.probed(problem));
+        // Warm-start candidates: Π_all and this round's probe plans (each stated
+        // preference's best alone: a plan that keeps it, for the kept targets).
+        let pool: Vec<Vec<i64>> = plans.iter().chain(&compiled.probe_plans).cloned().collect();
         let ctx = AimContext {
             problem,
             backend,
             settings: &settings,
             stated: &prefs,
             baseline: &out.baseline,
-            pool: &plans,
+            pool: &pool,
             known: &known,
             stop,
         };

@@ -4,6 +4,7 @@
 
 use prefsched_model::check;
 use prefsched_plan::Limit;
+use prefsched_prefs::whatif::KEPT;
 use prefsched_prefs::{latent, OfflineTranslator, Preferences};
 use prefsched_session::{Round, Settings, Store};
 use prefsched_testkit::{case_study, cpsat};
@@ -115,10 +116,15 @@ fn with_preferences_said_the_aimed_plans_keep_them() {
     }
     let round = s.run_round(&backend, None, &mut |_| {}).unwrap().clone();
     let compiled = round.compiled(&problem).unwrap();
-    // Two soft preferences said: each is also emphasised (no key), and the directions said
-    // are not aimed at again.
-    let emphasised = round.aimed.iter().filter(|a| a.key.is_empty()).count();
-    assert_eq!(emphasised, 2, "{:?}", round.aimed);
+    // Two soft preferences said: each is also kept at 80 % or more with the most for the
+    // other (no key; in the order said), and the directions said are not aimed at again.
+    let kept: Vec<_> = round.aimed.iter().filter(|a| a.key.is_empty()).collect();
+    assert_eq!(kept.len(), 2, "{:?}", round.aimed);
+    for (k, a) in kept.iter().enumerate() {
+        assert!(a.direction.contains("kept at 80 %"), "{}", a.direction);
+        let sat = compiled.satisfaction(&round.plans[a.plan])[k].expect("scaled");
+        assert!(sat >= KEPT - 1e-9, "{}: {sat}", a.direction);
+    }
     let said: Vec<String> = round
         .preferences
         .iter()

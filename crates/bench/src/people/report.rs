@@ -57,6 +57,16 @@ pub(super) fn report(all: &[InstanceResult], c: &PeopleConfig, seconds: f64) -> 
             row(&mut md, &r.name, arm, &refs)?;
         }
     }
+    let people = if c.persons.is_empty() {
+        format!("{} people per instance", c.people)
+    } else {
+        let chosen: Vec<String> = c.chosen().iter().map(usize::to_string).collect();
+        format!(
+            "people {} of each instance's {}",
+            chosen.join(", "),
+            c.people
+        )
+    };
     let every: Vec<&Outcome> = all.iter().flat_map(|r| r.outcomes.iter()).collect();
     if all.len() > 1 {
         for arm in 0..Arm::ALL.len() {
@@ -65,8 +75,8 @@ pub(super) fn report(all: &[InstanceResult], c: &PeopleConfig, seconds: f64) -> 
     }
     writeln!(
         md,
-        "\nRegret cells: mean / max over the people who reached that round, in units of the hidden cost Σ w_i·(λ_i − best_i)/span_i (a preference at its preference-free value costs its weight). {} people per instance, seed {}, k = {}, {} deterministic s per diverse round, {} plans shown; optimum solves {} deterministic s; {seconds:.0} s in all.\n",
-        c.people, c.seed, c.k, c.round_dtime, c.shown, c.optimum_dtime,
+        "\nRegret cells: mean / max over the people who reached that round, in units of the hidden cost Σ w_i·(λ_i − best_i)/span_i (a preference at its preference-free value costs its weight). {people}, seed {}, k = {}, {} deterministic s per diverse round, {} plans shown; optimum solves {} deterministic s; {seconds:.0} s in all.\n",
+        c.seed, c.k, c.round_dtime, c.shown, c.optimum_dtime,
     )?;
     for r in all {
         let proven = r.outcomes.iter().filter(|o| o.person.solve_proven).count();
@@ -104,7 +114,8 @@ pub(super) fn report(all: &[InstanceResult], c: &PeopleConfig, seconds: f64) -> 
     )?;
     writeln!(md, "|---|---|---|---|---|")?;
     for r in all {
-        for (k, o) in r.outcomes.iter().enumerate() {
+        for o in &r.outcomes {
+            let k = o.index;
             let numbered: Vec<String> = (0..o.person.prefs.len())
                 .map(|i| format!("{}. {}", i + 1, o.person.label(i)))
                 .collect();
