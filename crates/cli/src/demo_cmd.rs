@@ -12,7 +12,6 @@ use anyhow::{Context, Result};
 use prefsched_cp::backend_for;
 use prefsched_model::Problem;
 use prefsched_plan::Limit;
-use prefsched_prefs::whatif::KEPT;
 use prefsched_prefs::{OfflineTranslator, Preference};
 use prefsched_render::{scatter_svg, svg_gantt, xml_escape as esc, ColorKey, ScatterSeries};
 use prefsched_select::{coverage, Coverage};
@@ -268,47 +267,20 @@ fn summarise(
         }
         // The trade-offs on show: for each preference said, the shown plan that keeps it at
         // 80 % or more with the most for the others (else the one that meets it best).
-        if met.len() >= 2 {
-            for k in 0..names.len() {
-                let sat = |j: usize, m: usize| -> Option<f64> {
-                    round.shown[j].satisfaction.get(m).copied().flatten()
-                };
-                let others = |j: usize| -> f64 {
-                    (0..names.len())
-                        .filter(|&m| m != k)
-                        .filter_map(|m| sat(j, m))
-                        .sum()
-                };
-                let n = round.shown.len();
-                let keeps = (0..n)
-                    .filter(|&j| sat(j, k).is_some_and(|x| x >= KEPT))
-                    .max_by(|&a, &b| others(a).total_cmp(&others(b)).then(b.cmp(&a)));
-                let Some(j) = keeps.or_else(|| {
-                    (0..n).filter(|&j| sat(j, k).is_some()).max_by(|&a, &b| {
-                        let (x, y) = (sat(a, k).unwrap_or(0.0), sat(b, k).unwrap_or(0.0));
-                        x.total_cmp(&y).then(b.cmp(&a))
-                    })
-                }) else {
-                    continue;
-                };
-                let all: Vec<String> = (0..names.len())
-                    .filter_map(|m| sat(j, m).map(|y| format!("“{}” {:.0} %", names[m], y * 100.0)))
-                    .collect();
-                let lead = if keeps.is_some() {
-                    format!(
-                        "keeps it at {:.0} % or more with the most for the others",
-                        KEPT * 100.0
-                    )
-                } else {
-                    "meets it best".to_string()
-                };
-                println!(
-                    "  for “{}”, #{} {lead}: {}",
-                    names[k],
-                    j + 1,
-                    all.join(", ")
-                );
-            }
+        for t in round.trade_offs() {
+            let all: Vec<String> = round.shown[t.shown]
+                .satisfaction
+                .iter()
+                .zip(&names)
+                .filter_map(|(x, n)| x.map(|y| format!("“{n}” {:.0} %", y * 100.0)))
+                .collect();
+            println!(
+                "  for “{}”, #{} {}: {}",
+                names[t.preference],
+                t.shown + 1,
+                t.lead(),
+                all.join(", ")
+            );
         }
         if let Some(t) = round.tension(problem) {
             println!("  {t}");

@@ -757,6 +757,16 @@ impl Ui {
             }
             writeln!(out, "{line}")?;
         }
+        for t in r.trade_offs() {
+            writeln!(
+                out,
+                "  for P{}, #{} {}: {}",
+                t.preference + 1,
+                t.shown + 1,
+                t.lead(),
+                satisfaction_words(r, &r.shown[t.shown].satisfaction)
+            )?;
+        }
         if let Some(t) = r.tension(session.problem()) {
             writeln!(out, "  {t}")?;
         }

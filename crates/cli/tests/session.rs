@@ -322,6 +322,27 @@ fn the_demo_tells_the_case_study_story_and_writes_a_self_contained_report() {
     ] {
         assert!(stdout.contains(needle), "expected {needle:?} in\n{stdout}");
     }
+    // The trade-offs on show (rounds 1 and 2 have two or more preferences said): a line per
+    // preference, and a plan said to keep one at 80 % or more does.
+    let trade_offs: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.starts_with("  for “"))
+        .collect();
+    assert!(trade_offs.len() >= 5, "{stdout}");
+    for line in trade_offs {
+        let name = &line["  for “".len()..line.find("”, #").expect("“name”, #N")];
+        if line.contains("keeps it at 80 % or more") {
+            let (_, rest) = line.split_once(": ").expect("the plan's satisfactions");
+            let at = rest
+                .find(&format!("“{name}” "))
+                .expect("the kept one among them");
+            let pct = &rest[at + name.len() + "“” ".len()..];
+            let pct: f64 = pct[..pct.find(" %").unwrap()].parse().unwrap();
+            assert!(pct >= 80.0, "{line}");
+        } else {
+            assert!(line.contains("meets it best"), "{line}");
+        }
+    }
     let html = std::fs::read_to_string(cwd.join("report.html")).unwrap();
     assert!(html.starts_with("<!DOCTYPE html>"));
     for r in 0..3 {

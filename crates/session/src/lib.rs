@@ -43,6 +43,7 @@ mod session;
 mod settings;
 mod showing;
 mod store;
+mod tradeoff;
 mod why;
 
 use std::fmt;
@@ -59,6 +60,7 @@ pub use session::{check_weight, Session};
 pub use settings::Settings;
 pub use showing::{choose_to_show, Showing};
 pub use store::{Choice, SessionInfo, Store, SCHEMA_VERSION};
+pub use tradeoff::{trade_offs, TradeOff};
 pub use why::{hard_conflict, why, Why};
 
 /// The id of a stored session.
