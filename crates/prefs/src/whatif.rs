@@ -158,6 +158,12 @@ pub fn describe_without(
 /// 80 % or more").
 pub const KEPT: f64 = 0.8;
 
+/// Whether a satisfaction keeps its preference ([`KEPT`] or more, up to rounding: a penalty
+/// exactly at the 80 % point may read 79.999… %).
+pub fn is_kept(satisfaction: f64) -> bool {
+    satisfaction >= KEPT - 1e-9
+}
+
 /// Below this satisfaction on the best balance found, two soft preferences are said to pull
 /// against each other (each alone reaches 100 % by definition): where neither is kept.
 pub const TENSION_BELOW: f64 = KEPT;

@@ -22,7 +22,7 @@ use prefsched_cp::{Backend, SolveParams, Status, StopToken};
 use prefsched_model::Problem;
 use prefsched_plan::{best_start, parallel_map, solve_preferred, Baseline, PreferredOptions};
 use prefsched_prefs::latent::Direction;
-use prefsched_prefs::whatif::{Fixed, KEPT};
+use prefsched_prefs::whatif::{is_kept, Fixed, KEPT};
 use prefsched_prefs::{
     probe_key, HardConstraint, Preference, Preferences, Probed, Scale, ScaleSource, Uncompiled,
 };
@@ -453,7 +453,7 @@ pub(crate) fn direction_costs(
                     .zip(&stated_cost)
                     .map(|(s, &c)| {
                         let v = stated.values(s)[*k];
-                        let kept = stated.scales[*k].is_some_and(|sc| sc.satisfaction(v) >= KEPT);
+                        let kept = stated.scales[*k].is_some_and(|sc| is_kept(sc.satisfaction(v)));
                         if kept {
                             c
                         } else {
@@ -546,10 +546,8 @@ mod tests {
             !keep_floor(&mut raw.clone(), 0),
             "raw weighting: nothing to keep"
         );
-        // Scales whose span (wide enough to be the range itself) puts the plan exactly at
-        // the floor, then one unit past it.
-        // A multiple of 10, so that 20 % of it is a whole number (where floating point
-        // would round down one unit).
+        // Scales whose span (wide enough to be the range itself, a multiple of 10 so that
+        // 20 % of it is a whole number) put the plan exactly at the floor, then one unit past.
         assert!((KEPT - 0.8).abs() < 1e-12, "written for 80 %");
         let span = 10 * (v.abs() + 100);
         let slack = span / 5;
@@ -563,7 +561,7 @@ mod tests {
             let mut c = raw.clone().with_scales(vec![Some(scale)]);
             assert!(keep_floor(&mut c, 0));
             let sat = c.satisfaction(&plan)[0].unwrap();
-            assert_eq!(sat >= KEPT - 1e-9, met, "satisfaction {sat}");
+            assert_eq!(is_kept(sat), met, "satisfaction {sat}");
             assert_eq!(c.violations(&problem, &plan).is_empty(), met);
         }
     }

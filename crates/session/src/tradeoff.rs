@@ -3,7 +3,7 @@
 //! `crate::aim`), else the shown plan that meets it best. The demo and the terminal session
 //! print them in words; one rule for both.
 
-use prefsched_prefs::whatif::KEPT;
+use prefsched_prefs::whatif::{is_kept, KEPT};
 
 use crate::Round;
 
@@ -51,7 +51,7 @@ pub fn trade_offs(sat: &[Vec<Option<f64>>]) -> Vec<TradeOff> {
                 .sum()
         };
         let keeping: Vec<usize> = (0..sat.len())
-            .filter(|&j| at(j, k).is_some_and(|x| x >= KEPT))
+            .filter(|&j| at(j, k).is_some_and(is_kept))
             .collect();
         let (shown, kept) = match first_max(keeping, &others) {
             Some(j) => (j, true),

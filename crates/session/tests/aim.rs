@@ -4,7 +4,7 @@
 
 use prefsched_model::check;
 use prefsched_plan::Limit;
-use prefsched_prefs::whatif::KEPT;
+use prefsched_prefs::whatif::is_kept;
 use prefsched_prefs::{latent, OfflineTranslator, Preferences};
 use prefsched_session::{Round, Settings, Store};
 use prefsched_testkit::{case_study, cpsat};
@@ -123,7 +123,7 @@ fn with_preferences_said_the_aimed_plans_keep_them() {
     for (k, a) in kept.iter().enumerate() {
         assert!(a.direction.contains("kept at 80 %"), "{}", a.direction);
         let sat = compiled.satisfaction(&round.plans[a.plan])[k].expect("scaled");
-        assert!(sat >= KEPT - 1e-9, "{}: {sat}", a.direction);
+        assert!(is_kept(sat), "{}: {sat}", a.direction);
     }
     let said: Vec<String> = round
         .preferences
