@@ -20,7 +20,9 @@ use std::collections::HashMap;
 
 use prefsched_cp::{Backend, SolveParams, Status, StopToken};
 use prefsched_model::Problem;
-use prefsched_plan::{best_start, parallel_map, solve_preferred, Baseline, PreferredOptions};
+use prefsched_plan::{
+    best_start, parallel_map, solve_preferred, Baseline, Limit, PreferredOptions,
+};
 use prefsched_prefs::latent::Direction;
 use prefsched_prefs::whatif::{is_kept, Fixed, KEPT};
 use prefsched_prefs::{
@@ -186,7 +188,7 @@ fn one(ctx: &AimContext<'_>, d: &Direction, i: usize) -> Result<Option<Found>, S
     }
     let problem = ctx.problem;
     let bound = ctx.baseline.bound.bound;
-    let params = params(ctx, i);
+    let params = params(ctx, i, ctx.settings.aim_limit);
     let options = |hint: Option<&Vec<i64>>| PreferredOptions {
         params: params.clone(),
         a: ctx.settings.a,
@@ -257,15 +259,15 @@ fn one(ctx: &AimContext<'_>, d: &Direction, i: usize) -> Result<Option<Found>, S
     }))
 }
 
-/// The parameters of aimed solve `i`.
-fn params(ctx: &AimContext<'_>, i: usize) -> SolveParams {
+/// The parameters of aimed solve `i`, under `limit`.
+fn params(ctx: &AimContext<'_>, i: usize, limit: Limit) -> SolveParams {
     let mut params = SolveParams {
         workers: 1,
         seed: ctx.settings.seed.wrapping_add(i as u64),
         stop: ctx.stop.cloned(),
         ..SolveParams::default()
     };
-    ctx.settings.aim_limit.apply(&mut params);
+    limit.apply(&mut params);
     params
 }
 
@@ -337,9 +339,7 @@ fn kept(ctx: &AimContext<'_>, k: usize, i: usize) -> Result<Option<Found>, Sessi
     if ctx.stop.is_some_and(StopToken::is_stopped) {
         return Ok(None);
     }
-    let mut params = params(ctx, i);
-    params.deterministic_limit = params.deterministic_limit.map(|d| d * KEEP_BUDGET);
-    params.time_limit = params.time_limit.map(|t| t.mul_f64(KEEP_BUDGET));
+    let params = params(ctx, i, ctx.settings.aim_limit.share(KEEP_BUDGET));
     let Some(s) = solve_with(ctx, ctx.stated, ctx.known, params, &[], Some(k))? else {
         return Ok(None);
     };

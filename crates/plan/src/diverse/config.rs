@@ -14,8 +14,8 @@ pub enum Limit {
 }
 
 impl Limit {
-    /// A fraction of the limit.
-    pub(super) fn share(self, f: f64) -> Limit {
+    /// The limit times `f` (a fraction of it, or a multiple).
+    pub fn share(self, f: f64) -> Limit {
         match self {
             Limit::Wall(d) => Limit::Wall(d.mul_f64(f)),
             Limit::Deterministic(d) => Limit::Deterministic(d * f),
