@@ -268,18 +268,11 @@ fn summarise(
         // The trade-offs on show: for each preference said, the shown plan that keeps it at
         // 80 % or more with the most for the others (else the one that meets it best).
         for t in round.trade_offs() {
-            let all: Vec<String> = round.shown[t.shown]
-                .satisfaction
-                .iter()
-                .zip(&names)
-                .filter_map(|(x, n)| x.map(|y| format!("“{n}” {:.0} %", y * 100.0)))
-                .collect();
             println!(
-                "  for “{}”, #{} {}: {}",
-                names[t.preference],
-                t.shown + 1,
-                t.lead(),
-                all.join(", ")
+                "  {}",
+                t.words(round, &|k| names
+                    .get(k)
+                    .map_or_else(|| format!("P{}", k + 1), |n| format!("“{n}”")))
             );
         }
         if let Some(t) = round.tension(problem) {

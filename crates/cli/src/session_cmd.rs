@@ -758,14 +758,7 @@ impl Ui {
             writeln!(out, "{line}")?;
         }
         for t in r.trade_offs() {
-            writeln!(
-                out,
-                "  for P{}, #{} {}: {}",
-                t.preference + 1,
-                t.shown + 1,
-                t.lead(),
-                satisfaction_words(r, &r.shown[t.shown].satisfaction)
-            )?;
+            writeln!(out, "  {}", t.words(r, &|k| format!("P{}", k + 1)))?;
         }
         if let Some(t) = r.tension(session.problem()) {
             writeln!(out, "  {t}")?;

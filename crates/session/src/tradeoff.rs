@@ -1,7 +1,7 @@
 //! The trade-offs on show: for each preference said, the shown plan that keeps it at
 //! [`KEPT`] or more with the most for the others (the plan a round's kept target aims at,
-//! `crate::aim`), else the shown plan that meets it best. The demo and the terminal session
-//! print them in words; one rule for both.
+//! `crate::aim`), else the shown plan that meets it best. The demo, the terminal session and
+//! the web UI show them in the words of [`TradeOff::words`]; one rule and one wording for all.
 
 use prefsched_prefs::whatif::{is_kept, KEPT};
 
@@ -93,6 +93,29 @@ impl TradeOff {
         } else {
             "meets it best".to_string()
         }
+    }
+
+    /// The trade-off in words, each preference named by `label` (its index in the round's
+    /// preferences): "for P1, #3 keeps it at 80 % or more with the most for the others: P1
+    /// 83 %, P2 68 %" — the plan's number as shown (from 1) and the satisfaction of every
+    /// scaled preference on it, so the person checks it on the plan's bars.
+    pub fn words(&self, round: &Round, label: &dyn Fn(usize) -> String) -> String {
+        let sat = round
+            .shown
+            .get(self.shown)
+            .map_or(&[][..], |s| s.satisfaction.as_slice());
+        let all: Vec<String> = sat
+            .iter()
+            .enumerate()
+            .filter_map(|(k, x)| x.map(|y| format!("{} {:.0} %", label(k), y * 100.0)))
+            .collect();
+        format!(
+            "for {}, #{} {}: {}",
+            label(self.preference),
+            self.shown + 1,
+            self.lead(),
+            all.join(", ")
+        )
     }
 }
 

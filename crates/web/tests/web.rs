@@ -180,6 +180,95 @@ fn a_session_runs_rounds_with_a_confirmed_preference_and_ends_with_a_pick() {
     assert!(index.body.contains(&format!("round 1, plan {plan}")));
 }
 
+/// With two preferences said, the round page shows for each one the shown plan that keeps it
+/// (or meets it best), and the numbers of each line are that plan's own bars.
+#[test]
+fn the_trade_offs_on_show_name_a_shown_plan_and_match_its_bars() {
+    let srv = start();
+    let id = srv.create_case_study();
+    srv.wait_rounds(id, 1);
+    for (u, sentence) in [RED, "Let me do all my inspections in one go"]
+        .iter()
+        .enumerate()
+    {
+        let r = srv.post(
+            &format!("/sessions/{id}/say"),
+            &[("sentence", sentence), ("translator", "offline")],
+        );
+        assert_eq!(r.status, 303, "{}", r.body);
+        let r = srv.post(
+            &format!("/sessions/{id}/answer"),
+            &[("utterance", &u.to_string()), ("action", "confirm")],
+        );
+        assert_eq!(r.status, 303, "{}", r.body);
+    }
+    let round0 = srv.get(&format!("/sessions/{id}?round=0"));
+    assert!(
+        !round0.body.contains(r#"id="tradeoffs""#),
+        "nothing said, nothing traded"
+    );
+    srv.post(&format!("/sessions/{id}/rounds"), &[]);
+    srv.wait_rounds(id, 2);
+    let page = srv.get(&format!("/sessions/{id}?round=1")).body;
+    let panel = page
+        .split(r#"id="tradeoffs""#)
+        .nth(1)
+        .and_then(|p| p.split("</ul>").next())
+        .expect("a trade-offs panel");
+    let lines: Vec<&str> = panel.split("<li ").skip(1).collect();
+    assert_eq!(lines.len(), 2, "one line per preference said: {panel}");
+    // A card's bars: preference index -> its percent text.
+    let card = |n: usize| -> Vec<String> {
+        let head = format!("<h3>#{n} <span");
+        let c = page.split(&head).nth(1).expect("the named plan is shown");
+        let c = c.split(r#"<div class="plan"#).next().unwrap();
+        (0..2)
+            .map(|k| {
+                c.split(&format!(r#"<div class="sat-row" data-pref="{k}">"#))
+                    .nth(1)
+                    .and_then(|r| r.split(r#"<div class="sat-pct">"#).nth(1))
+                    .and_then(|r| r.split("</div>").next())
+                    .expect("a bar per preference")
+                    .to_string()
+            })
+            .collect()
+    };
+    for (k, line) in lines.iter().enumerate() {
+        let attr = |name: &str| -> usize {
+            line.split(&format!(r#"{name}=""#))
+                .nth(1)
+                .and_then(|r| r.split('"').next())
+                .and_then(|v| v.parse().ok())
+                .expect("data attributes")
+        };
+        assert_eq!(attr("data-pref"), k);
+        let n = attr("data-shown") + 1;
+        let text = line
+            .split('>')
+            .nth(1)
+            .unwrap()
+            .split("</li")
+            .next()
+            .unwrap();
+        assert!(
+            text.starts_with(&format!("for P{}, #{n} ", k + 1)),
+            "{text}"
+        );
+        let bars = card(n);
+        for (m, bar) in bars.iter().enumerate() {
+            assert!(
+                text.contains(&format!("P{} {bar}", m + 1)),
+                "line {text:?} shows plan #{n}'s bar {bar:?} for P{}",
+                m + 1
+            );
+        }
+        if text.contains("keeps it at 80 %") {
+            let pct: f64 = bars[k].trim_end_matches(" %").parse().unwrap();
+            assert!(pct >= 80.0, "{text}: P{} at {pct}", k + 1);
+        }
+    }
+}
+
 /// The Gantt charts of a page, in order.
 fn charts(page: &str) -> Vec<&str> {
     page.split(r#"<div class="chart"><svg"#)
