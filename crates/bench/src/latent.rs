@@ -23,10 +23,10 @@ use std::time::Instant;
 
 use anyhow::Result;
 use prefsched_cp::{Backend, SolveParams};
-use prefsched_model::{FeatureValue, Problem};
+use prefsched_model::Problem;
 use prefsched_plan::{makespan, solve_baseline, solve_preferred, Limit, PreferredOptions};
-use prefsched_prefs::latent::{directions, Direction};
-use prefsched_prefs::{probe_key, OfflineTranslator, Preference, Preferences, Selector, Template};
+use prefsched_prefs::latent::{directions, watched, Direction};
+use prefsched_prefs::{probe_key, OfflineTranslator, Preference, Preferences, Template};
 use prefsched_session::{Round, Settings, Store, CASE_STUDY_SENTENCES};
 
 /// How a `latent` run goes.
@@ -76,31 +76,7 @@ fn arm_settings(arm: &str, c: &LatentConfig, seed: u64) -> Settings {
 fn bench_preferences(problem: &Problem) -> Vec<(Direction, bool)> {
     let mut out: Vec<(Direction, bool)> =
         directions(problem).into_iter().map(|d| (d, true)).collect();
-    let n = problem.tasks.len();
-    let majority: Vec<(String, FeatureValue)> = prefsched_prefs::latent::feature_values(problem)
-        .into_iter()
-        .filter(|(_, size)| 2 * size > n && *size < n)
-        .map(|(kv, _)| kv)
-        .collect();
-    for (k, v) in majority {
-        let s = Selector::Feature {
-            name: k.clone(),
-            value: v.clone(),
-        };
-        for template in [
-            Template::Early(s.clone()),
-            Template::Late(s.clone()),
-            Template::Group(s),
-        ] {
-            out.push((
-                Direction {
-                    template,
-                    named: vec![(k.clone(), v.clone())],
-                },
-                false,
-            ));
-        }
-    }
+    out.extend(watched(problem).into_iter().map(|d| (d, false)));
     out
 }
 

@@ -69,6 +69,7 @@ fn instance(args: &DemoArgs) -> Result<(Problem, String)> {
 
 pub(crate) fn run(args: &DemoArgs) -> Result<ExitCode> {
     let started = Instant::now();
+    output::check_writable(&args.out, "--out")?;
     let (problem, source) = instance(args)?;
     let names = problem.feature_names();
     let features: Vec<String> = ["assembly", "low_stock", "inspection"]

@@ -55,8 +55,16 @@ pub(crate) struct DiverseArgs {
 pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
     let p = load(&args.instance)?;
     crate::check_alpha(args.alpha)?;
-    if args.a < 0 || args.b < 0 {
-        return Err(bad("--a and --b must not be negative"));
+    // A weighs the makespan (at least 1: with 0 the makespan solve would prove nothing);
+    // both at most a million, so that the weighted objective stays far inside 64 bits.
+    if !(1..=1_000_000).contains(&args.a) || !(0..=1_000_000).contains(&args.b) {
+        return Err(bad(format!(
+            "--a must be in [1, 1000000] and --b in [0, 1000000], got {} and {}",
+            args.a, args.b
+        )));
+    }
+    if let Some(path) = &args.json {
+        output::check_writable(path, "--json")?;
     }
     let gathered = crate::prefs_cmd::gather(&p, &args.prefs)?;
     for line in gathered.understood(&p) {

@@ -45,6 +45,9 @@ pub(crate) fn run(kind: &ImportKind) -> Result<ExitCode> {
         ImportKind::Jsp(a) => (a, JobShopFormat::Auto),
         ImportKind::Taillard(a) => (a, JobShopFormat::Taillard),
     };
+    if let Some(path) = &args.out {
+        output::check_writable(path, "--out")?;
+    }
     let label = args.file.display().to_string();
     let text = std::fs::read_to_string(&args.file)
         .map_err(|e| bad(format!("could not read {label}: {e}")))?;

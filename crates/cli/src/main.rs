@@ -14,7 +14,7 @@ mod serve_cmd;
 mod session_cmd;
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
 
@@ -153,9 +153,12 @@ pub(crate) fn parse_backend(s: &str) -> Result<BackendChoice, String> {
 }
 
 pub(crate) fn parse_seconds(s: &str) -> Result<f64, String> {
+    // At most a day: the sessions' rule for limits, and what a Duration always holds.
     match s.parse::<f64>() {
-        Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
-        _ => Err(format!("{s:?} is not a positive number of seconds")),
+        Ok(x) if x.is_finite() && x > 0.0 && x <= 86_400.0 => Ok(x),
+        _ => Err(format!(
+            "{s:?} is not a positive number of seconds of at most a day (86400)"
+        )),
     }
 }
 
@@ -223,7 +226,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
 
 /// Load an instance; every load error (unreadable file, malformed JSON, invalid content) is bad
 /// input.
-pub(crate) fn load(path: &std::path::Path) -> Result<Problem> {
+pub(crate) fn load(path: &Path) -> Result<Problem> {
     load_problem(path).map_err(|e| bad(e.to_string()))
 }
 
@@ -282,7 +285,7 @@ struct Outputs {
 }
 
 fn solve(
-    instance: &std::path::Path,
+    instance: &Path,
     solver: &SolverArgs,
     outputs: Outputs,
     prefs: &prefs_cmd::PrefArgs,
@@ -297,6 +300,11 @@ fn solve(
     let p = load(instance)?;
     let feature = color_feature(&p, color_by)?;
     check_alpha(alpha)?;
+    for (path, flag) in [(&json, "--json"), (&svg, "--svg")] {
+        if let Some(path) = path {
+            output::check_writable(path, flag)?;
+        }
+    }
     let gathered = prefs_cmd::gather(&p, prefs)?;
     for line in gathered.understood(&p) {
         eprintln!("{line}");
@@ -442,23 +450,28 @@ fn solve(
             }
         )
     );
+    // Both files or neither.
+    let mut files: Vec<(&Path, Vec<u8>)> = Vec::new();
     if let Some(path) = &json {
         let mut doc = out.document(&p, schedule);
         if let serde_json::Value::Object(m) = &mut doc {
             m.extend(extra);
         }
-        output::write_atomic(path, serde_json::to_string_pretty(&doc)?.as_bytes())?;
-        eprintln!("wrote {}", path.display());
+        files.push((path, serde_json::to_string_pretty(&doc)?.into_bytes()));
     }
     if let Some(path) = &svg {
         let title = format!(
             "{} — makespan {} ({}, {})",
             p.name, schedule.makespan, out.backend, out.status
         );
-        output::write_atomic(
+        files.push((
             path,
-            prefsched_render::svg_gantt(&p, schedule, &key, &title).as_bytes(),
-        )?;
+            prefsched_render::svg_gantt(&p, schedule, &key, &title).into_bytes(),
+        ));
+    }
+    let refs: Vec<(&Path, &[u8])> = files.iter().map(|(p, b)| (*p, b.as_slice())).collect();
+    output::write_all_atomic(&refs)?;
+    for (path, _) in &files {
         eprintln!("wrote {}", path.display());
     }
     let _ = stop;
@@ -469,8 +482,8 @@ fn solve(
 /// with the preferences compiled for the run's bound (so the penalties are those `solve`,
 /// `diverse` and a session report for the same plan).
 fn explain(
-    instance: &std::path::Path,
-    schedule_path: &std::path::Path,
+    instance: &Path,
+    schedule_path: &Path,
     prefs: &prefs_cmd::PrefArgs,
     bound: Option<i64>,
     alpha: f64,

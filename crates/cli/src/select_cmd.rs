@@ -59,6 +59,9 @@ fn parse_linkage(s: &str) -> Result<Linkage, String> {
 
 pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
     let p = load(&args.instance)?;
+    if let Some(path) = &args.json {
+        output::check_writable(path, "--json")?;
+    }
     let set = load_plans(&p, &args.plans).map_err(|e| bad(e.to_string()))?;
     let plans = set.plans;
     if plans.is_empty() {

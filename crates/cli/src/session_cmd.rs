@@ -352,12 +352,36 @@ Say what you want in plain words (\"Finish the red assembly as early as possible
   export FILE      write the whole session as JSON
   quit             end (everything is saved; continue later with --resume)";
 
+/// One line of input, `None` at its end. A line that is not UTF-8 does not end the session:
+/// its undecodable bytes read as U+FFFD (said so on stderr), so the line is refused as any
+/// line without meaning is, and the session goes on.
 fn read_line(input: &mut dyn BufRead) -> Result<Option<String>> {
-    let mut line = String::new();
+    let mut bytes = Vec::new();
     let n = input
-        .read_line(&mut line)
+        .read_until(b'\n', &mut bytes)
         .context("reading standard input")?;
-    Ok((n > 0).then(|| line.trim_end_matches(['\n', '\r']).to_string()))
+    if n == 0 {
+        return Ok(None);
+    }
+    let line = match String::from_utf8(bytes) {
+        Ok(line) => line,
+        Err(e) => {
+            eprintln!("note: that line is not UTF-8 text; its undecodable bytes read as \u{fffd}");
+            String::from_utf8_lossy(e.as_bytes()).into_owned()
+        }
+    };
+    Ok(Some(line.trim_end_matches(['\n', '\r']).to_string()))
+}
+
+/// The index of preference `n` as the person numbers them (from 1), when it is in force.
+fn in_force(session: &Session, n: usize) -> Result<usize> {
+    let i = n
+        .checked_sub(1)
+        .context("preferences are numbered from 1")?;
+    if !session.preferences().get(i).is_some_and(|p| p.active) {
+        anyhow::bail!("no preference {n} in force (type list to see them)");
+    }
+    Ok(i)
 }
 
 /// Errors that the person can fix at the prompt (printed, then the loop goes on).
@@ -606,16 +630,12 @@ impl Ui {
                 None => writeln!(out, "Nothing to undo: no preference in force.")?,
             },
             Cmd::Remove(n) => {
-                let i = n
-                    .checked_sub(1)
-                    .context("preferences are numbered from 1")?;
+                let i = in_force(session, n)?;
                 session.remove_preference(i)?;
                 writeln!(out, "Removed [{n}] {}", session.preferences()[i].echo)?;
             }
             Cmd::Edit(n, w, hard) => {
-                let i = n
-                    .checked_sub(1)
-                    .context("preferences are numbered from 1")?;
+                let i = in_force(session, n)?;
                 session.edit_preference(i, Some(w), hard)?;
                 writeln!(out, "[{n}] {}", session.preferences()[i].echo)?;
             }

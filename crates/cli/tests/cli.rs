@@ -373,15 +373,58 @@ fn missing_file_and_bad_arguments() {
 fn unwritable_output_leaves_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("missing-dir/out.json");
+    // Bad input, found before any solve: the flag, the path and why.
     let out = run(&[
         "solve",
         case_study().to_str().unwrap(),
         "--json",
         json.to_str().unwrap(),
     ]);
-    assert_eq!(out.status.code(), Some(1));
-    assert!(text(&out.stderr).contains("cannot write"));
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("--json") && err.contains("does not exist"),
+        "{err}"
+    );
     assert!(!json.exists());
+    // Two outputs, one of them bad: neither is written.
+    let good = dir.path().join("good.json");
+    let svg = dir.path().join("missing-dir/chart.svg");
+    let out = run(&[
+        "solve",
+        case_study().to_str().unwrap(),
+        "--json",
+        good.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    assert!(!good.exists() && !svg.exists());
+    // A folder is no file name; the other commands check their outputs the same way.
+    let cs = case_study();
+    let cs = cs.to_str().unwrap();
+    let folder = dir.path().to_str().unwrap();
+    let missing = json.to_str().unwrap();
+    for args in [
+        vec!["solve", cs, "--json", folder],
+        vec!["diverse", cs, "--k", "1", "--json", missing],
+        vec!["demo", "--out", missing],
+    ] {
+        let out = run(&args);
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
+        assert!(
+            text(&out.stderr).starts_with("error: --"),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
+    }
+    let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+    assert!(left.is_empty(), "nothing written: {left:?}");
 }
 
 per_backend! {
@@ -439,13 +482,17 @@ fn diverse_rejects_bad_settings() {
         vec!["diverse", cs, "--round-time", "1", "--round-dtime", "1"],
         vec!["diverse", cs, "--b", "-1"],
         vec!["diverse", cs, "--start", "sideways"],
+        // Values that used to wrap the bound, prove a wrong optimum or panic.
+        vec!["diverse", cs, "--alpha", "1e308"],
+        vec!["diverse", cs, "--a", "0"],
+        vec!["diverse", cs, "--a", "9223372036854775807"],
+        vec!["diverse", cs, "--round-time", "1e300"],
+        vec!["solve", cs, "--time-limit", "1e20"],
+        vec!["explain", cs, cs, "--time-limit", "1e300"],
     ] {
         let out = run(&args);
-        assert_eq!(
-            out.status.code(),
-            Some(2),
-            "{args:?}: {}",
-            text(&out.stderr)
-        );
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
 }

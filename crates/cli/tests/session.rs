@@ -30,7 +30,7 @@ fn text(b: &[u8]) -> String {
 }
 
 /// Run `prefsched ARGS` in `dir` with `input` on standard input.
-fn run_in(dir: &Path, args: &[&str], input: &str) -> Output {
+fn run_in(dir: &Path, args: &[&str], input: impl AsRef<[u8]>) -> Output {
     let mut child = Command::new(env!("CARGO_BIN_EXE_prefsched"))
         .args(args)
         .current_dir(dir)
@@ -42,7 +42,7 @@ fn run_in(dir: &Path, args: &[&str], input: &str) -> Output {
         .expect("runs");
     // A program that stops on bad arguments may exit before it reads its input: a broken pipe
     // here is that, not a failure.
-    if let Err(e) = child.stdin.take().unwrap().write_all(input.as_bytes()) {
+    if let Err(e) = child.stdin.take().unwrap().write_all(input.as_ref()) {
         assert_eq!(e.kind(), std::io::ErrorKind::BrokenPipe, "{e}");
     }
     child.wait_with_output().unwrap()
@@ -206,7 +206,7 @@ fn an_unanswered_sentence_is_asked_again_on_resume() {
     let out = run_in(
         dir.path(),
         &["session", "--db", "s.db", "--resume", "1"],
-        "hard\nlist\n",
+        "hard\ny\nlist\n",
     );
     let stdout = text(&out.stdout);
     assert!(out.status.success(), "{}", text(&out.stderr));
@@ -220,14 +220,36 @@ fn an_unanswered_sentence_is_asked_again_on_resume() {
         stdout.contains("Added [1] tasks with colour = b"),
         "{stdout}"
     );
+    // "As late as possible" has no line to hold: asked to be hard, it says so and asks
+    // again, instead of storing "hard" and weighing it anyway.
+    assert!(stdout.contains("cannot be hard"), "{stdout}");
     let s = Store::open(&db).unwrap().load(SessionId(1)).unwrap();
-    assert!(s.preferences()[0].preference.hard);
+    assert!(!s.preferences()[0].preference.hard);
     // and --list shows it
     let out = run_in(dir.path(), &["session", "--db", "s.db", "--list"], "");
     assert!(
         text(&out.stdout).contains("session 1: tiny — 0 rounds, 1 preference in force"),
         "{}",
         text(&out.stdout)
+    );
+}
+
+#[test]
+fn the_prompt_counts_from_one_and_survives_a_line_that_is_not_text() {
+    let (dir, _) = setup();
+    let mut input = b"Leave colour b for as late as possible\ny\nremove 5\nedit 2 3\n".to_vec();
+    input.extend_from_slice(b"heh \xff\nlist\nquit\n");
+    let out = run_in(dir.path(), &session_args(&["tiny.json"]), input);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let (stdout, stderr) = (text(&out.stdout), text(&out.stderr));
+    let both = format!("{stdout}{stderr}");
+    assert!(both.contains("no preference 5 in force"), "{both}");
+    assert!(both.contains("no preference 2 in force"), "{both}");
+    assert!(stderr.contains("not UTF-8"), "{stderr}");
+    // The session went on after that line: `list` ran and showed the preference.
+    assert!(
+        stdout.matches("[1] tasks with colour = b").count() >= 2,
+        "{stdout}"
     );
 }
 

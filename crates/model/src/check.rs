@@ -53,6 +53,13 @@ pub enum Violation {
         /// Listed start.
         start: i64,
     },
+    /// A task ends after [`MAX_TIME`].
+    TooLate {
+        /// Task id.
+        task: String,
+        /// Listed end.
+        end: i64,
+    },
     /// A task starts before a predecessor ends.
     PrecedenceViolated {
         /// Id of the task that must come first.
@@ -128,6 +135,10 @@ impl fmt::Display for Violation {
             Violation::NegativeStart { task, start } => {
                 write!(f, "task {task} starts at {start}, before time 0")
             }
+            Violation::TooLate { task, end } => write!(
+                f,
+                "task {task} ends at {end}, after the latest time a plan may use ({MAX_TIME})"
+            ),
             Violation::PrecedenceViolated {
                 before,
                 after,
@@ -158,6 +169,11 @@ impl fmt::Display for Violation {
         }
     }
 }
+
+/// The latest time a plan may use: a thousand tasks of the longest duration
+/// ([`crate::MAX_DURATION`]) one after another fit, and every penalty of a plan within it
+/// fits in 64 bits (later times would make satisfactions meaningless).
+pub const MAX_TIME: i64 = 1_000_000_000_000_000;
 
 /// Independent checker: every violation, not the first. bound: optional upper limit on makespan.
 ///
@@ -225,6 +241,12 @@ pub fn check(problem: &Problem, schedule: &Schedule, bound: Option<i64>) -> Vec<
             violations.push(Violation::NegativeStart {
                 task: task.id.clone(),
                 start: entry.start,
+            });
+        }
+        if entry.start > MAX_TIME || entry.end > MAX_TIME {
+            violations.push(Violation::TooLate {
+                task: task.id.clone(),
+                end: entry.end,
             });
         }
     }
@@ -402,6 +424,29 @@ mod tests {
                 task: "a".into(),
                 start: -1
             }]
+        );
+    }
+
+    #[test]
+    fn too_late() {
+        let at = 1i64 << 62;
+        assert_eq!(
+            violations(|s| {
+                s.tasks[2] = entry("c", "human", at, at + 4);
+                s.makespan = at + 4;
+            }),
+            vec![Violation::TooLate {
+                task: "c".into(),
+                end: at + 4
+            }]
+        );
+        // At the latest time exactly: fine.
+        assert_eq!(
+            violations(|s| {
+                s.tasks[2] = entry("c", "human", MAX_TIME - 4, MAX_TIME);
+                s.makespan = MAX_TIME;
+            }),
+            vec![]
         );
     }
 

@@ -15,7 +15,7 @@ mod problem;
 mod schedule;
 mod vocabulary;
 
-pub use check::{check, Violation};
+pub use check::{check, Violation, MAX_TIME};
 pub use graph::{lower_bound, topological_order, LowerBound};
 pub use htn::htn_precedences;
 pub use io::{

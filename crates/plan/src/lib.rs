@@ -23,7 +23,7 @@ pub use lns::{lns_budget, solve_lns, LnsConfig, LNS_MAX_TASKS, LNS_MIN_BUDGET, S
 pub use objective::{
     best_start, check_alpha, makespan_bound, penalty_scale, probe_params, solve_baseline,
     solve_bound, start_cost, Baseline, Bound, CompileContext, CompileTerms, NoTerms,
-    ObjectiveTerms, PROBE_DETERMINISTIC, PROBE_WALL_SECONDS,
+    ObjectiveTerms, MAX_ALPHA, PROBE_DETERMINISTIC, PROBE_WALL_SECONDS,
 };
 pub use parallel::parallel_map;
 pub use polish::{moves_apply, polish, task_groups, warm_start, PASSES};

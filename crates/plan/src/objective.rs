@@ -302,13 +302,24 @@ pub fn solve_bound(
     solve_baseline(problem, backend, alpha, params).map(|b| b.bound)
 }
 
-/// Whether α is a bound factor a run accepts (a finite number ≥ 1); the error says what is
-/// wrong, for the caller to prefix with the flag or argument that gave it.
+/// The largest bound factor a run accepts: a plan 100 times the optimal makespan is no
+/// longer "near the best", and ⌊α·t_opt⌋ stays far inside 64 bits.
+pub const MAX_ALPHA: f64 = 100.0;
+
+/// Whether α is a bound factor a run accepts (a number in [1, [`MAX_ALPHA`]]); the error says
+/// what is wrong, for the caller to prefix with the flag or argument that gave it. The one
+/// rule for the CLI, the sessions and Python.
 pub fn check_alpha(alpha: f64) -> Result<(), String> {
-    if alpha.is_finite() && alpha >= 1.0 {
+    if alpha.is_finite() && (1.0..=MAX_ALPHA).contains(&alpha) {
         Ok(())
     } else {
-        Err(format!("must be at least 1, got {alpha}"))
+        // (1e308 written out is 309 digits.)
+        let got = if alpha.abs() < 1e6 {
+            alpha.to_string()
+        } else {
+            format!("{alpha:e}")
+        };
+        Err(format!("must be in [1, {MAX_ALPHA}], got {got}"))
     }
 }
 

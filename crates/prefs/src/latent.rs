@@ -104,9 +104,59 @@ pub fn directions(problem: &Problem) -> Vec<Direction> {
     out
 }
 
+/// The watched directions of `problem`: early, late and grouped for every value held by more
+/// than half of the tasks (and not all). No round aims a solve at them (a solve for "most of
+/// the work late" is close to the makespan objective itself), but a person may still hold
+/// them, so the choice of the shown plans keeps the best plans the round found for them
+/// (`prefsched_session`'s cover); the latent benchmark measures them as "not aimed".
+pub fn watched(problem: &Problem) -> Vec<Direction> {
+    let n = problem.tasks.len();
+    let mut out = Vec::new();
+    for ((k, v), size) in feature_values(problem) {
+        if 2 * size <= n || size >= n {
+            continue;
+        }
+        let s = feature(&k, &v);
+        for template in [
+            Template::Early(s.clone()),
+            Template::Late(s.clone()),
+            Template::Group(s),
+        ] {
+            out.push(Direction {
+                template,
+                named: vec![(k.clone(), v.clone())],
+            });
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The watched directions name only majority values (more than half of the tasks, not
+    /// all), early, late and grouped each, and none is a latent direction.
+    #[test]
+    fn watched_directions_are_the_majority_values() {
+        let problem = prefsched_testkit::case_study();
+        let n = problem.tasks.len();
+        let w = watched(&problem);
+        let d = directions(&problem);
+        assert!(!w.is_empty());
+        for x in &w {
+            assert_eq!(x.named.len(), 1);
+            let (k, v) = &x.named[0];
+            let size = problem
+                .tasks
+                .iter()
+                .filter(|t| t.features.iter().any(|(a, b)| a == k && b == v))
+                .count();
+            assert!(2 * size > n && size < n, "{k} = {v:?}: {size} of {n}");
+            assert!(!d.contains(x));
+        }
+        assert_eq!(w.len() % 3, 0);
+    }
 
     /// The case study's directions: 4 assemblies and the two boolean minorities, each early,
     /// late and grouped, and the 12 ordered pairs of assemblies; none names a majority value.

@@ -739,29 +739,34 @@ fn echo_names_the_set_its_size_and_the_strength() {
 #[test]
 fn text_with_no_preference_in_it_is_refused() {
     let p = case_study();
-    // Punctuation only, invisible format characters, whitespace around them: nothing stated.
+    // Punctuation only, invisible format characters, whitespace around them, only fillers
+    // and small words: nothing stated, which is not "not understood".
     for text in [
         ")",
         "(",
         "?!",
+        "!!!...???",
         "\u{200b}",
         "\u{feff}\u{200d}",
         " ) \u{2060} ",
+        "please and thank you",
+        "Thank you, please!",
     ] {
         let e = refused(&p, text);
         assert!(
-            matches!(
-                e,
-                TranslateError::NoPreference { .. } | TranslateError::NotUnderstood { .. }
-            ),
+            matches!(e, TranslateError::NoPreference { .. }),
             "{text:?}: {e:?}"
         );
         assert!(
-            e.to_string().contains("no preference found")
-                || e.to_string().contains("could not understand"),
+            e.to_string().contains("no preference found"),
             "{text:?}: {e}"
         );
     }
+    // A word it does not know is not "nothing": that stays "could not understand".
+    assert!(matches!(
+        refused(&p, "make it nicer please"),
+        TranslateError::NotUnderstood { .. }
+    ));
     let e = refused(&p, ")");
     assert_eq!(e.to_string(), "no preference found in \")\"");
     // A real sentence around punctuation still reads.
@@ -769,4 +774,53 @@ fn text_with_no_preference_in_it_is_refused() {
         translate(&p, "(Finish assembly red as soon as possible.)").len(),
         1
     );
+}
+
+/// A preference written as JSON (`--prefs`, a stored session, a model's answer) must mean
+/// what a sentence could: a window that starts before it ends, times from 0, "before"
+/// between two different sets, and only the fields its kind has.
+#[test]
+fn json_preferences_that_mean_nothing_are_refused() {
+    let p = case_study();
+    let red = serde_json::json!({"assembly": "red"});
+    for (meaning, says) in [
+        (
+            serde_json::json!({"kind": "avoid", "tasks": red, "start": 120, "end": 100}),
+            "must start before it ends",
+        ),
+        (
+            serde_json::json!({"kind": "avoid", "tasks": red, "start": 100, "end": 100}),
+            "must start before it ends",
+        ),
+        (
+            serde_json::json!({"kind": "precede", "before": red, "after": red}),
+            "cannot come before itself",
+        ),
+        (
+            serde_json::json!({"kind": "deadline", "tasks": red, "time": -5}),
+            "\"time\" must be a time from 0",
+        ),
+        (
+            serde_json::json!({"kind": "release", "tasks": red, "time": 99_999_999_999_999i64}),
+            "\"time\" must be a time from 0",
+        ),
+        (
+            serde_json::json!({"kind": "early", "tasks": red, "bogus": 1}),
+            "unknown field \"bogus\" for kind \"early\"",
+        ),
+    ] {
+        let e = preference_from_meaning(&p, &meaning, "test").unwrap_err();
+        assert!(e.to_string().contains(says), "{meaning}: {e}");
+    }
+    // The same kinds with sensible values read.
+    for meaning in [
+        serde_json::json!({"kind": "avoid", "tasks": red, "start": 100, "end": 120}),
+        serde_json::json!({"kind": "precede", "before": red, "after": {"assembly": "blue"}}),
+        serde_json::json!({"kind": "deadline", "tasks": red, "time": 0, "hard": true}),
+    ] {
+        assert!(
+            preference_from_meaning(&p, &meaning, "test").is_ok(),
+            "{meaning}"
+        );
+    }
 }

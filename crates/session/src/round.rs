@@ -786,7 +786,17 @@ pub fn compute_round(
     // Keep the aimed captures: each plan the cover adds takes its own cluster's place.
     if !aimed.is_empty() {
         let weight = aim::direction_weight(&prefs);
-        let kappa = aim::direction_costs(problem, compiled, &found, &plans, weight)?;
+        let mut kappa = aim::direction_costs(problem, compiled, &found, &plans, weight)?;
+        // And the directions no solve aims at (majority values): the round's best plan for
+        // each stays on show too.
+        kappa.extend(aim::watched_costs(
+            problem,
+            compiled,
+            &prefs,
+            &plans,
+            &out.baseline.starts,
+            weight,
+        )?);
         let slots = selection.chosen.len().saturating_sub(keep.len());
         for p in aim::cover(&kappa, &keep, slots) {
             let placed = ensure_shown(

@@ -41,6 +41,21 @@ pub struct Session {
     pub(crate) history: Vec<Event>,
 }
 
+/// Asking for `hard` where the kind cannot hold as a rule ("as early as possible" has no
+/// line to hold) is refused, not stored and silently weighed: only an order, a window to
+/// avoid, a deadline or a release time can be hard.
+fn check_hard(p: &Preference, hard: Option<bool>) -> Result<(), SessionError> {
+    if hard == Some(true) && !p.template.can_be_hard() {
+        return Err(SessionError::BadInput(
+            "this kind of preference cannot be hard (only an order, a window to avoid, a \
+             deadline or a release time can hold as a rule); keep it soft and give it a \
+             larger weight instead"
+                .into(),
+        ));
+    }
+    Ok(())
+}
+
 /// Whether a weight is one a preference may have (a whole number from 1 to 1,000,000): what
 /// [`Session::confirm`] and every front end check.
 pub fn check_weight(weight: i64) -> Result<(), SessionError> {
@@ -372,6 +387,7 @@ impl Session {
             .iter()
             .map(|it| {
                 let mut p = it.preference.clone();
+                check_hard(&p, hard)?;
                 p.weight = weight.unwrap_or(p.weight);
                 p.hard = hard.unwrap_or(p.hard);
                 let mut stated = self.stated(p, &it.preference.origin)?;
@@ -445,6 +461,7 @@ impl Session {
     }
 
     fn entry(&self, index: usize) -> Result<&PreferenceEntry, SessionError> {
+        // (Indices here count from 0; the terminal session and the web show them from 1.)
         self.preferences
             .get(index)
             .filter(|p| p.active)
@@ -493,6 +510,7 @@ impl Session {
     ) -> Result<(), SessionError> {
         let e = self.entry(index)?;
         let mut p = e.preference.clone();
+        check_hard(&p, hard)?;
         if let Some(w) = weight {
             check_weight(w)?;
             p.weight = w;

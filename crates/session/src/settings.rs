@@ -123,12 +123,13 @@ impl Settings {
         if self.k > 1000 {
             return bad(format!("k must be at most 1000, got {}", self.k));
         }
-        if !(self.alpha.is_finite() && (1.0..=100.0).contains(&self.alpha)) {
-            return bad(format!("alpha must be in [1, 100], got {}", self.alpha));
+        if let Err(e) = prefsched_plan::check_alpha(self.alpha) {
+            return bad(format!("alpha {e}"));
         }
-        if !(0..=1_000_000).contains(&self.a) || !(0..=1_000_000).contains(&self.b) {
+        // A ≥ 1: with 0 the makespan solve of a round without preferences proves nothing.
+        if !(1..=1_000_000).contains(&self.a) || !(0..=1_000_000).contains(&self.b) {
             return bad(format!(
-                "A and B must be in [0, 1000000], got {} and {}",
+                "A must be in [1, 1000000] and B in [0, 1000000], got {} and {}",
                 self.a, self.b
             ));
         }

@@ -583,6 +583,16 @@ pub(crate) fn preference_and_echo(
             .as_bool()
             .ok_or_else(|| bad("\"hard\" must be true or false".into()))?,
     };
+    if let Some(f) = obj
+        .keys()
+        .find(|f| !allowed_fields(kind).is_some_and(|a| a.contains(&f.as_str())))
+    {
+        return Err(bad(format!(
+            "unknown field \"{f}\" for kind \"{kind}\" (allowed: {})",
+            allowed_fields(kind).unwrap_or(&[]).join(", ")
+        )));
+    }
+    check_meaning(&template).map_err(bad)?;
     let p = Preference {
         template,
         weight,
@@ -591,4 +601,53 @@ pub(crate) fn preference_and_echo(
     };
     let echo = echo(problem, &p)?; // every selector resolves
     Ok((p, echo))
+}
+
+/// The latest time a preference may name (a deadline, a release, a window's end): the
+/// longest duration an instance may have, [`prefsched_model::MAX_DURATION`].
+pub const MAX_PREFERENCE_TIME: i64 = prefsched_model::MAX_DURATION;
+
+/// What a template read from JSON must mean, as the sentences' grammar makes sure of its
+/// own: times in [0, [`MAX_PREFERENCE_TIME`]], a window that starts before it ends, and
+/// "before" between two different sets.
+fn check_meaning(t: &Template) -> Result<(), String> {
+    let time = |name: &str, v: i64| {
+        if (0..=MAX_PREFERENCE_TIME).contains(&v) {
+            Ok(())
+        } else {
+            Err(format!(
+                "\"{name}\" must be a time from 0 to {MAX_PREFERENCE_TIME}, got {v}"
+            ))
+        }
+    };
+    match t {
+        Template::Avoid { from, to, .. } => {
+            time("start", *from)?;
+            time("end", *to)?;
+            if from >= to {
+                return Err(format!(
+                    "the window must start before it ends, got start {from} and end {to}"
+                ));
+            }
+            Ok(())
+        }
+        Template::Deadline { time: v, .. } | Template::Release { time: v, .. } => time("time", *v),
+        Template::Precede { before, after } if before == after => Err(
+            "\"before\" and \"after\" name the same tasks: a set cannot come before itself".into(),
+        ),
+        _ => Ok(()),
+    }
+}
+
+/// The fields each kind of preference may have in JSON (the `meaning` form, `--prefs` files,
+/// a language model's answer); `None` for an unknown kind.
+pub(crate) fn allowed_fields(kind: &str) -> Option<&'static [&'static str]> {
+    Some(match kind {
+        "early" | "late" | "group" => &["kind", "tasks", "weight", "hard"],
+        "precede" => &["kind", "before", "after", "weight", "hard"],
+        "avoid" => &["kind", "tasks", "start", "end", "weight", "hard"],
+        "deadline" | "release" => &["kind", "tasks", "time", "weight", "hard"],
+        "script" => &["kind", "script", "description", "weight", "hard"],
+        _ => return None,
+    })
 }

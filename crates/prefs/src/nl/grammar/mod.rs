@@ -46,6 +46,14 @@ pub(crate) struct Reading {
 pub(crate) fn translate(lexicon: &Lexicon, sentence: &str) -> Result<Reading, TranslateError> {
     let items = lexicon.lex(&tokenise(sentence));
     let items = attach_times(attach_values(items, lexicon));
+    // Only punctuation, fillers and small words ("!!!...???", "please and thank you"): there
+    // is no preference in it, which is not the same as a preference not understood.
+    if items.iter().all(|it| content(it).is_none()) {
+        return Ok(Reading {
+            preferences: Vec::new(),
+            ignored: Vec::new(),
+        });
+    }
     let ignored = ignored_words(&items);
     let reader = Reader {
         sentence,
@@ -128,6 +136,29 @@ fn unknown_words(items: &[Item]) -> Vec<String> {
     out
 }
 
+/// What an item is to the sentence's content ([`ignored_words`]).
+enum Content {
+    /// A recognised unit.
+    Understood,
+    /// A word the lexicon does not know (and not a stop word).
+    Unknown,
+}
+
+/// Whether `it` is content, and which: `None` for punctuation, the small words (the table's
+/// noun-phrase words, fillers, conjunctions) and stop words.
+fn content(it: &Item) -> Option<Content> {
+    match (&it.tag, it.cue()) {
+        (Tag::Punct | Tag::BadNumber, _) | (_, Some(Cue::Np | Cue::Filler | Cue::Conj)) => None,
+        (Tag::Unknown, _) => {
+            let word = it.text.to_lowercase();
+            let stop =
+                STOP_WORDS.contains(&word.as_str()) || STOP_WORDS.contains(&stem(&word).as_str());
+            (!stop).then_some(Content::Unknown)
+        }
+        _ => Some(Content::Understood),
+    }
+}
+
 /// The words skipped to read a sentence, when they were most of it; else none.
 ///
 /// The rule: the sentence's *content* is its recognised units — each phrase the lexicon
@@ -142,20 +173,16 @@ pub(super) fn ignored_words(items: &[Item]) -> Vec<String> {
     let (mut understood, mut skipped) = (0usize, 0usize);
     let mut unknown: Vec<String> = Vec::new();
     for it in items {
-        match (&it.tag, it.cue()) {
-            (Tag::Punct | Tag::BadNumber, _) | (_, Some(Cue::Np | Cue::Filler | Cue::Conj)) => {}
-            (Tag::Unknown, _) => {
-                let word = it.text.to_lowercase();
-                if STOP_WORDS.contains(&word.as_str()) || STOP_WORDS.contains(&stem(&word).as_str())
-                {
-                    continue;
-                }
+        match content(it) {
+            None => {}
+            Some(Content::Unknown) => {
                 skipped += 1;
+                let word = it.text.to_lowercase();
                 if !unknown.iter().any(|u| u.to_lowercase() == word) {
                     unknown.push(it.text.clone());
                 }
             }
-            _ => understood += 1,
+            Some(Content::Understood) => understood += 1,
         }
     }
     if skipped > understood {

@@ -4,7 +4,7 @@
 use prefsched_model::Problem;
 use serde_json::{json, Map, Value};
 
-use super::super::{preference_and_echo, printable};
+use super::super::{allowed_fields, preference_and_echo, printable};
 use super::*;
 use crate::Preference;
 
@@ -77,18 +77,6 @@ pub(super) fn fenced_blocks(text: &str) -> Vec<(String, String)> {
         rest = &body_start[end + 3..];
     }
     out
-}
-
-/// The fields each kind may have.
-pub(super) fn allowed_fields(kind: &str) -> Option<&'static [&'static str]> {
-    Some(match kind {
-        "early" | "late" | "group" => &["kind", "tasks", "weight", "hard"],
-        "precede" => &["kind", "before", "after", "weight", "hard"],
-        "avoid" => &["kind", "tasks", "start", "end", "weight", "hard"],
-        "deadline" | "release" => &["kind", "tasks", "time", "weight", "hard"],
-        "script" => &["kind", "script", "description", "weight"],
-        _ => return None,
-    })
 }
 
 /// Check an answer completely; the error says what to fix (it goes back to the model).
