@@ -387,6 +387,11 @@ fn solve(
                     &params,
                 );
                 spinner.finish_and_clear();
+                // Numbers too large for the solver come from the input: exit 2, like bad
+                // input; no plan within the bound is an answer: exit 1.
+                if r.status == prefsched_cp::Status::ModelInvalid {
+                    return Err(bad(why));
+                }
                 eprintln!("error: {why}");
                 return Ok(ExitCode::from(1));
             };

@@ -166,6 +166,41 @@ fn install_ctrl_c() {
 }
 
 pub(crate) fn run(args: &SessionArgs) -> Result<ExitCode> {
+    // Listing, resuming and replaying read a database: they never make one.
+    let reads_only = args.list || args.resume.is_some() || args.replay.is_some();
+    let existed = args.db.exists();
+    if reads_only && !existed {
+        return Err(bad(format!(
+            "{}: no such session database (start one with `prefsched session INSTANCE --db {}`)",
+            args.db.display(),
+            args.db.display()
+        )));
+    }
+    if reads_only && std::fs::metadata(&args.db).is_ok_and(|m| m.is_file() && m.len() == 0) {
+        return Err(bad(format!(
+            "{}: an empty file, not a prefsched session database",
+            args.db.display()
+        )));
+    }
+    let result = run_on(args);
+    // A new database that ends up holding no session (bad settings, a bad instance) is not
+    // left behind.
+    if result.is_err() && !existed {
+        let empty = Store::open(&args.db)
+            .and_then(|s| s.list())
+            .is_ok_and(|l| l.is_empty());
+        if empty {
+            for suffix in ["", "-wal", "-shm"] {
+                let mut p = args.db.clone().into_os_string();
+                p.push(suffix);
+                let _ = std::fs::remove_file(p);
+            }
+        }
+    }
+    result
+}
+
+fn run_on(args: &SessionArgs) -> Result<ExitCode> {
     let store = Store::open(&args.db).map_err(session_error)?;
     if args.list {
         let list = store.list().map_err(session_error)?;

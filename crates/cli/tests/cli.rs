@@ -496,3 +496,27 @@ fn diverse_rejects_bad_settings() {
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
 }
+
+/// Times so large that the weighted objective could leave 64 bits: the solver refuses the
+/// model, and the person reads why and what to do (exit 2, like other bad input), not "no
+/// schedule meets the preferences".
+#[test]
+fn times_too_large_for_preferences_are_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(prefsched_testkit::TINY_JSON).unwrap();
+    for t in v["tasks"].as_array_mut().unwrap() {
+        let d = t["duration"].as_i64().unwrap();
+        t["duration"] = serde_json::json!(d * 100_000_000);
+    }
+    let path = dir.path().join("big.json");
+    std::fs::write(&path, v.to_string()).unwrap();
+    let out = run(&[
+        "solve",
+        path.to_str().unwrap(),
+        "--prefer",
+        "Finish colour a first",
+    ]);
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("smaller time units"), "{err}");
+}

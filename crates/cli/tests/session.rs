@@ -256,7 +256,27 @@ fn the_prompt_counts_from_one_and_survives_a_line_that_is_not_text() {
 #[test]
 fn bad_session_input_is_exit_code_2_with_a_clear_message() {
     let (dir, _) = setup();
+    // A database with one session in it.
+    let out = run_in(dir.path(), &session_args(&["tiny.json"]), "quit\n");
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    std::fs::write(dir.path().join("empty.db"), "").unwrap();
     let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["session", "--db", "missing.db", "--list"],
+            "missing.db: no such session database",
+        ),
+        (
+            vec!["session", "--db", "missing.db", "--resume", "1"],
+            "no such session database",
+        ),
+        (
+            vec!["session", "--db", "empty.db", "--list"],
+            "an empty file, not a prefsched session database",
+        ),
+        (
+            vec!["session", "tiny.json", "--db", "new.db", "--shown", "0"],
+            "plans shown must be",
+        ),
         (
             vec!["session", "--db", "s.db", "--resume", "99"],
             "no session 99",
@@ -292,6 +312,11 @@ fn bad_session_input_is_exit_code_2_with_a_clear_message() {
             "{args:?}: expected {needle:?} in {err}"
         );
     }
+    // Nothing made by a refused command: no database where there was none, the empty file
+    // still empty.
+    assert!(!dir.path().join("missing.db").exists());
+    assert!(!dir.path().join("new.db").exists());
+    assert_eq!(std::fs::read(dir.path().join("empty.db")).unwrap().len(), 0);
     // the instance file given as a database is left as it was
     assert_eq!(
         std::fs::read_to_string(dir.path().join("tiny.json")).unwrap(),

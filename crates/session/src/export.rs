@@ -6,18 +6,23 @@ use serde_json::{json, Map, Value};
 use crate::{Round, Session, Stated};
 
 /// `{"makespan", "tasks": [{"id", "agent", "start", "end"}], "penalties": {origin: λ},
-/// "preferences": [{origin, echo, penalty, weight, hard}]}` of a plan of a round (docs/formats.md
+/// "preferences": [{origin, echo, penalty, weight, hard, satisfaction}]}` of a plan of a round (docs/formats.md
 /// §4), or `None` for a plan out of range.
 pub(crate) fn schedule_doc(session: &Session, round: &Round, plan: usize) -> Option<Value> {
     let problem = session.problem();
     let schedule = round.schedule(problem, plan)?;
-    let values = round
-        .compiled(problem)
+    let compiled = round.compiled(problem).ok();
+    let values = compiled
+        .as_ref()
         .map(|c| c.values(&round.plans[plan]))
+        .unwrap_or_default();
+    let satisfaction = compiled
+        .as_ref()
+        .map(|c| c.satisfaction(&round.plans[plan]))
         .unwrap_or_default();
     let mut penalties = Map::new();
     let mut listed = Vec::new();
-    for (p, v) in round.preferences.iter().zip(&values) {
+    for (k, (p, v)) in round.preferences.iter().zip(&values).enumerate() {
         let mut key = p.preference.origin.clone();
         let mut n = 2;
         while penalties.contains_key(&key) {
@@ -28,6 +33,7 @@ pub(crate) fn schedule_doc(session: &Session, round: &Round, plan: usize) -> Opt
         listed.push(json!({
             "origin": p.preference.origin, "echo": p.echo, "penalty": v,
             "weight": p.preference.weight, "hard": p.preference.hard,
+            "satisfaction": satisfaction.get(k).copied().flatten(),
         }));
     }
     let mut doc = serde_json::to_value(&schedule).ok()?;
@@ -102,8 +108,10 @@ impl Session {
                         .map(|s| {
                             json!({
                                 "plan": s.plan, "cluster_size": s.cluster_size,
-                                "description": s.description, "makespan": s.makespan,
+                                "description": s.description,
+                                "feature_order": s.feature_order, "makespan": s.makespan,
                                 "cost": s.cost, "penalties": s.penalties,
+                                "satisfaction": s.satisfaction, "kept": s.kept,
                                 "schedule": schedule_doc(self, r, s.plan),
                             })
                         })

@@ -787,16 +787,20 @@ pub fn compute_round(
     if !aimed.is_empty() {
         let weight = aim::direction_weight(&prefs);
         let mut kappa = aim::direction_costs(problem, compiled, &found, &plans, weight)?;
-        // And the directions no solve aims at (majority values): the round's best plan for
-        // each stays on show too.
-        kappa.extend(aim::watched_costs(
-            problem,
-            compiled,
-            &prefs,
-            &plans,
-            &out.baseline.starts,
-            weight,
-        )?);
+        // Before anything is said, also the directions no solve aims at (majority values):
+        // the round's best plan for each stays on show too. Once the person speaks, the slots
+        // go to what they said and its trade-offs (measured: docs/diverse.md, "Watched
+        // directions").
+        if prefs.is_empty() {
+            kappa.extend(aim::watched_costs(
+                problem,
+                compiled,
+                &prefs,
+                &plans,
+                &out.baseline.starts,
+                weight,
+            )?);
+        }
         let slots = selection.chosen.len().saturating_sub(keep.len());
         for p in aim::cover(&kappa, &keep, slots) {
             let placed = ensure_shown(

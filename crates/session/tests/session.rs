@@ -137,6 +137,20 @@ fn a_session_survives_a_reopen_and_continues() {
         chosen["penalties"]["Finish colour a as early as possible"],
         json!(end_a3(plan))
     );
+    // What each shown plan of a round is in the person's terms travels with the export: the
+    // same satisfaction as the round shows, in the shown plan and in its schedule.
+    let r1 = &s.rounds()[1];
+    let shown = doc["rounds"][1]["shown"].as_array().unwrap();
+    assert_eq!(shown.len(), r1.shown.len());
+    for (d, sh) in shown.iter().zip(&r1.shown) {
+        assert_eq!(d["satisfaction"], json!(sh.satisfaction));
+        assert_eq!(d["kept"], json!(sh.kept));
+        assert_eq!(d["feature_order"], json!(sh.feature_order));
+        assert_eq!(
+            d["schedule"]["preferences"][0]["satisfaction"],
+            json!(sh.satisfaction[0])
+        );
+    }
     assert_eq!(s.chosen_json().unwrap(), {
         let mut c = chosen.clone();
         c["session"] = json!(id.0);
