@@ -762,6 +762,14 @@ fn text_with_no_preference_in_it_is_refused() {
             "{text:?}: {e}"
         );
     }
+    // A time before 0 is refused, not read without its sign.
+    for text in [
+        "Finish the red tasks by time -5",
+        "The red assembly must be done by \u{2212}5",
+    ] {
+        let e = refused(&p, text);
+        assert!(e.to_string().contains("before time 0"), "{text:?}: {e}");
+    }
     // A word it does not know is not "nothing": that stays "could not understand".
     assert!(matches!(
         refused(&p, "make it nicer please"),

@@ -651,7 +651,11 @@ impl Lexicon {
                 (e.tag.clone(), i + e.words.len())
             } else if let Some((v, end)) = parse_number(tokens, i) {
                 (Tag::Number(v), end)
-            } else if tokens[i].norm.starts_with(|c: char| c.is_ascii_digit()) {
+            } else if tokens[i]
+                .norm
+                .trim_start_matches('-')
+                .starts_with(|c: char| c.is_ascii_digit())
+            {
                 (Tag::BadNumber, i + 1)
             } else {
                 (Tag::Unknown, i + 1)

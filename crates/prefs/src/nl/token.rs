@@ -59,6 +59,16 @@ pub(crate) fn tokenise(sentence: &str) -> Vec<Token> {
             word.push(c);
             continue;
         }
+        // A minus sign before a number ("by -5", not "100-120"): kept with it, so that the
+        // grammar refuses a time before 0 instead of reading "5".
+        let minus = matches!(c, '-' | '\u{2212}')
+            && word.is_empty()
+            && chars.get(k + 1).is_some_and(char::is_ascii_digit)
+            && !digits_around(k);
+        if minus {
+            word.push('-');
+            continue;
+        }
         if (c == '.' || c == ':') && glued_digits {
             // "1.5", "10:30": kept whole; the grammar reports them as unreadable numbers.
             word.push(c);

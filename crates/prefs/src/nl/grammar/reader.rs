@@ -56,6 +56,12 @@ impl Reader<'_> {
                 )));
             }
             match (&it.tag, it.cue()) {
+                (Tag::BadNumber, _) if it.text.starts_with('-') => {
+                    return Err(self.fail(format!(
+                        "\"{}\" is before time 0, where every plan starts",
+                        it.text
+                    )))
+                }
                 (Tag::BadNumber, _) => {
                     return Err(self.fail(format!(
                         "could not read the number \"{}\" (times are whole numbers in the \
