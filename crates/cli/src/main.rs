@@ -497,6 +497,7 @@ fn explain(
     let p = load(instance)?;
     let doc = prefs_cmd::read_json(schedule_path)?;
     let written_bound = doc.get("bound").and_then(serde_json::Value::as_i64);
+    let written_scales = doc.get("preferences").cloned();
     let schedule: prefsched_model::Schedule = serde_json::from_value(doc)
         .map_err(|e| bad(format!("{}: not a schedule: {e}", schedule_path.display())))?;
     let violations = prefsched_model::check(&p, &schedule, None);
@@ -584,6 +585,23 @@ fn explain(
     spinner.finish_and_clear();
     let compiled = planned(compiled, "measuring the preferences")?;
     let echoes = prefs_cmd::echo_lines(&p, &preferences);
+    // The same plan, the same percentages: a preference the file measured at this bound
+    // (`solve --json`, a session's schedules) keeps the file's 100 % and 0 % values instead
+    // of those of this run's own baseline and probes.
+    let (compiled, reused) = match written_scales
+        .as_ref()
+        .filter(|_| written_bound == Some(bound))
+    {
+        Some(rows) => reuse_scales(compiled, &echoes, rows),
+        None => (compiled, 0),
+    };
+    if reused > 0 {
+        println!(
+            "({reused} of {} preferences measured as in {})",
+            preferences.len(),
+            schedule_path.display()
+        );
+    }
     println!("satisfaction (100 % = its best within the bound, 0 % = as without preferences):");
     for line in prefs_cmd::satisfaction_lines(&echoes, &compiled, &starts, prefs.details) {
         println!("  {line}");
@@ -608,6 +626,48 @@ fn explain(
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `compiled` with the scales of `rows` (a schedule file's `preferences`) for every scaled
+/// preference whose echo they list with a best and a baseline; how many were taken.
+fn reuse_scales(
+    compiled: prefsched_prefs::Preferences,
+    echoes: &[String],
+    rows: &serde_json::Value,
+) -> (prefsched_prefs::Preferences, usize) {
+    let Some(rows) = rows.as_array() else {
+        return (compiled, 0);
+    };
+    let mut reused = 0;
+    let scales: Vec<Option<prefsched_prefs::Scale>> = compiled
+        .scales
+        .iter()
+        .zip(echoes)
+        .map(|(own, echo)| {
+            let Some(own) = own else {
+                return None;
+            };
+            let written = rows.iter().find_map(|r| {
+                (r.get("echo")?.as_str()? == echo).then_some(())?;
+                let best = r.get("best")?.as_i64()?;
+                let baseline = r.get("baseline")?.as_i64()?;
+                let source = prefsched_prefs::ScaleSource::parse(r.get("scale_source")?.as_str()?)?;
+                (best <= baseline).then_some(prefsched_prefs::Scale {
+                    best,
+                    baseline,
+                    source,
+                })
+            });
+            match written {
+                Some(s) => {
+                    reused += 1;
+                    Some(s)
+                }
+                None => Some(*own),
+            }
+        })
+        .collect();
+    (compiled.with_scales(scales), reused)
 }
 
 /// The result of a run of `plan`: preferences that do not compile for the run's bound are bad

@@ -520,3 +520,51 @@ fn times_too_large_for_preferences_are_bad_input() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("smaller time units"), "{err}");
 }
+
+/// The same plan shows the same percentages in `solve` and in `explain` of the file `solve`
+/// wrote: explain measures each preference the file measured against the file's 100 % and
+/// 0 % values, not those of its own baseline solve.
+#[test]
+fn explain_of_a_solved_file_shows_the_same_satisfaction() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("plan.json");
+    let cs = case_study();
+    let cs = cs.to_str().unwrap();
+    let prefer = [
+        "--prefer",
+        "Finish the red assembly first",
+        "--prefer",
+        "Leave the low-stock parts for later",
+    ];
+    let lines = |out: &std::process::Output| -> Vec<String> {
+        text(&out.stdout)
+            .lines()
+            .chain(text(&out.stderr).lines())
+            .filter(|l| {
+                l.trim_start()
+                    .starts_with(|c: char| c.is_ascii_digit() || c == '-')
+            })
+            .filter(|l| l.contains(" %  tasks with"))
+            .map(|l| l.trim().to_string())
+            .collect()
+    };
+    let mut args = vec![
+        "solve",
+        cs,
+        "--time-limit",
+        "3",
+        "--json",
+        json.to_str().unwrap(),
+    ];
+    args.extend(prefer);
+    let solved = run(&args);
+    assert!(solved.status.success(), "{}", text(&solved.stderr));
+    let mut args = vec!["explain", cs, json.to_str().unwrap(), "--time-limit", "3"];
+    args.extend(prefer);
+    let explained = run(&args);
+    assert!(explained.status.success(), "{}", text(&explained.stderr));
+    let (a, b) = (lines(&solved), lines(&explained));
+    assert_eq!(a.len(), 2, "{a:?}");
+    assert_eq!(a, b);
+    assert!(text(&explained.stdout).contains("2 of 2 preferences measured as in"));
+}

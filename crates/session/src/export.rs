@@ -6,23 +6,20 @@ use serde_json::{json, Map, Value};
 use crate::{Round, Session, Stated};
 
 /// `{"makespan", "tasks": [{"id", "agent", "start", "end"}], "penalties": {origin: λ},
-/// "preferences": [{origin, echo, penalty, weight, hard, satisfaction}]}` of a plan of a round (docs/formats.md
+/// "preferences": [{origin, echo, penalty, weight, hard, coefficient, satisfaction, best,
+/// baseline, scale_source}]}` of a plan of a round (docs/formats.md
 /// §4), or `None` for a plan out of range.
 pub(crate) fn schedule_doc(session: &Session, round: &Round, plan: usize) -> Option<Value> {
     let problem = session.problem();
     let schedule = round.schedule(problem, plan)?;
     let compiled = round.compiled(problem).ok();
+    let starts = &round.plans[plan];
+    let mut penalties = Map::new();
     let values = compiled
         .as_ref()
-        .map(|c| c.values(&round.plans[plan]))
+        .map(|c| c.values(starts))
         .unwrap_or_default();
-    let satisfaction = compiled
-        .as_ref()
-        .map(|c| c.satisfaction(&round.plans[plan]))
-        .unwrap_or_default();
-    let mut penalties = Map::new();
-    let mut listed = Vec::new();
-    for (k, (p, v)) in round.preferences.iter().zip(&values).enumerate() {
+    for (p, v) in round.preferences.iter().zip(&values) {
         let mut key = p.preference.origin.clone();
         let mut n = 2;
         while penalties.contains_key(&key) {
@@ -30,16 +27,17 @@ pub(crate) fn schedule_doc(session: &Session, round: &Round, plan: usize) -> Opt
             n += 1;
         }
         penalties.insert(key, json!(v));
-        listed.push(json!({
-            "origin": p.preference.origin, "echo": p.echo, "penalty": v,
-            "weight": p.preference.weight, "hard": p.preference.hard,
-            "satisfaction": satisfaction.get(k).copied().flatten(),
-        }));
     }
+    // The same per-preference rows as `prefsched solve --json` writes (one owner of the
+    // format), with the round's scales: `explain` on this file measures as the round did.
+    let echoes: Vec<String> = round.preferences.iter().map(|p| p.echo.clone()).collect();
+    let listed = compiled.as_ref().map_or(Value::Array(Vec::new()), |c| {
+        prefsched_prefs::report::preferences_json(&echoes, c, starts)
+    });
     let mut doc = serde_json::to_value(&schedule).ok()?;
     if let Value::Object(m) = &mut doc {
         m.insert("penalties".into(), Value::Object(penalties));
-        m.insert("preferences".into(), Value::Array(listed));
+        m.insert("preferences".into(), listed);
         m.insert("instance".into(), json!(problem.name));
         m.insert("bound".into(), json!(round.bound));
         m.insert("round".into(), json!(round.index));
