@@ -498,7 +498,7 @@ fn explain(
     let doc = prefs_cmd::read_json(schedule_path)?;
     let written_bound = doc.get("bound").and_then(serde_json::Value::as_i64);
     let written_scales = doc.get("preferences").cloned();
-    let schedule: prefsched_model::Schedule = serde_json::from_value(doc)
+    let schedule = prefsched_model::parse_schedule(doc)
         .map_err(|e| bad(format!("{}: not a schedule: {e}", schedule_path.display())))?;
     let violations = prefsched_model::check(&p, &schedule, None);
     if !violations.is_empty() {

@@ -336,6 +336,8 @@ enum Cmd {
     Export(PathBuf),
     Save(PathBuf),
     Quit,
+    /// A command word with an argument it cannot take ("pick abc", "pick -1"): how to use it.
+    Usage(&'static str),
 }
 
 impl Cmd {
@@ -350,14 +352,27 @@ impl Cmd {
             ["help"] | ["?"] => Cmd::Help,
             ["run"] | ["next"] | ["r"] => Cmd::Run,
             ["show"] => Cmd::Show(None),
-            ["show", _] => Cmd::Show(Some(num(1)?)),
-            ["pick", _] => Cmd::Pick(num(1)?),
-            ["why", _] => Cmd::Why(num(1)?),
+            // Not a number where one belongs: the command's usage, not a sentence.
+            ["show", _] => num(1).map_or(
+                Cmd::Usage("show [N]: N is the number of a shown schedule, from 1"),
+                |n| Cmd::Show(Some(n)),
+            ),
+            ["pick", _] => num(1).map_or(
+                Cmd::Usage("pick N: N is the number of a shown schedule, from 1"),
+                Cmd::Pick,
+            ),
+            ["why", _] => num(1).map_or(
+                Cmd::Usage("why N: N is the number of a shown schedule, from 1"),
+                Cmd::Why,
+            ),
             ["details"] => Cmd::Details,
             ["list"] | ["prefs"] | ["preferences"] => Cmd::List,
             ["schedules"] | ["plans"] => Cmd::Schedules,
             ["undo"] => Cmd::Undo,
-            ["remove", _] => Cmd::Remove(num(1)?),
+            ["remove", _] => num(1).map_or(
+                Cmd::Usage("remove N: N is the number of a preference in list, from 1"),
+                Cmd::Remove,
+            ),
             ["edit", _, _] | ["edit", _, _, "hard" | "soft"] => Cmd::Edit(
                 num(1)?,
                 words[2].parse().ok()?,
@@ -583,6 +598,7 @@ impl Ui {
         match cmd {
             Cmd::Help => writeln!(out, "{HELP}")?,
             Cmd::Quit => {}
+            Cmd::Usage(how) => writeln!(out, "usage: {how}")?,
             Cmd::Run => self.run_round(session, out)?,
             Cmd::Show(n) => {
                 let r = self.last_round(session)?;

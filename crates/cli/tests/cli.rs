@@ -568,3 +568,20 @@ fn explain_of_a_solved_file_shows_the_same_satisfaction() {
     assert_eq!(a, b);
     assert!(text(&explained.stdout).contains("2 of 2 preferences measured as in"));
 }
+
+/// A schedule file with a wrong type says where in the file: the task and the field.
+#[test]
+fn a_schedule_with_a_wrong_type_names_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad.json");
+    std::fs::write(
+        &path,
+        r#"{"makespan": 3, "tasks": [{"id": "a1", "agent": "r1", "start": "0", "end": 3}]}"#,
+    )
+    .unwrap();
+    let tiny = prefsched_testkit::data("tiny.json");
+    let out = run(&["explain", tiny.to_str().unwrap(), path.to_str().unwrap()]);
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("tasks[0].start"), "{err}");
+}

@@ -238,7 +238,7 @@ fn an_unanswered_sentence_is_asked_again_on_resume() {
 fn the_prompt_counts_from_one_and_survives_a_line_that_is_not_text() {
     let (dir, _) = setup();
     let mut input = b"Leave colour b for as late as possible\ny\nremove 5\nedit 2 3\n".to_vec();
-    input.extend_from_slice(b"heh \xff\nlist\nquit\n");
+    input.extend_from_slice(b"heh \xff\nlist\npick abc\npick -1\nquit\n");
     let out = run_in(dir.path(), &session_args(&["tiny.json"]), input);
     assert!(out.status.success(), "{}", text(&out.stderr));
     let (stdout, stderr) = (text(&out.stdout), text(&out.stderr));
@@ -246,6 +246,8 @@ fn the_prompt_counts_from_one_and_survives_a_line_that_is_not_text() {
     assert!(both.contains("no preference 5 in force"), "{both}");
     assert!(both.contains("no preference 2 in force"), "{both}");
     assert!(stderr.contains("not UTF-8"), "{stderr}");
+    // A command word with no number is its usage, not a sentence to translate.
+    assert_eq!(stdout.matches("usage: pick N").count(), 2, "{stdout}");
     // The session went on after that line: `list` ran and showed the preference.
     assert!(
         stdout.matches("[1] tasks with colour = b").count() >= 2,

@@ -20,7 +20,8 @@ pub use graph::{lower_bound, topological_order, LowerBound};
 pub use htn::htn_precedences;
 pub use io::{
     feature_to_json, load_plans, load_problem, parse_jobshop, parse_plans, parse_problem,
-    problem_to_json, Diagnostic, JobShop, JobShopFormat, LoadError, PlanSet, MAX_DURATION,
+    parse_schedule, problem_to_json, Diagnostic, JobShop, JobShopFormat, LoadError, PlanSet,
+    MAX_DURATION,
 };
 pub use problem::{Agent, AgentKind, FeatureValue, HtnNode, Problem, Task};
 pub use schedule::{Schedule, ScheduledTask};

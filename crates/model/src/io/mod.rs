@@ -160,7 +160,7 @@ pub fn parse_plans(problem: &Problem, text: &str, file_label: &str) -> Result<Pl
     let mut diagnostics = Vec::new();
     for (i, item) in items.into_iter().enumerate() {
         let path = format!("{key}[{i}]");
-        match serde_json::from_value::<Schedule>(item) {
+        match parse_schedule(item) {
             Err(e) => diagnostics.push(Diagnostic {
                 path,
                 message: format!("not a schedule: {e}"),
@@ -192,6 +192,19 @@ pub fn parse_plans(problem: &Problem, text: &str, file_label: &str) -> Result<Pl
     } else {
         Err(invalid(diagnostics))
     }
+}
+
+/// A schedule from JSON; an error names where in it the problem is ("tasks[3].start: invalid
+/// type: string \"0\", expected i64"), not only what.
+pub fn parse_schedule(value: Value) -> Result<Schedule, String> {
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let at = e.path().to_string();
+        if at == "." {
+            e.inner().to_string()
+        } else {
+            format!("{at}: {}", e.inner())
+        }
+    })
 }
 
 /// Plans read from a file.
