@@ -75,18 +75,7 @@ pub fn directions(problem: &Problem) -> Vec<Direction> {
     let vals = values(problem);
     let mut out = Vec::new();
     for (k, v) in &vals {
-        let s = feature(k, v);
-        let named = vec![(k.clone(), v.clone())];
-        for template in [
-            Template::Early(s.clone()),
-            Template::Late(s.clone()),
-            Template::Group(s),
-        ] {
-            out.push(Direction {
-                template,
-                named: named.clone(),
-            });
-        }
+        out.extend(singles(k, v));
     }
     for (k1, v1) in &vals {
         for (k2, v2) in &vals {
@@ -116,19 +105,24 @@ pub fn watched(problem: &Problem) -> Vec<Direction> {
         if 2 * size <= n || size >= n {
             continue;
         }
-        let s = feature(&k, &v);
-        for template in [
-            Template::Early(s.clone()),
-            Template::Late(s.clone()),
-            Template::Group(s),
-        ] {
-            out.push(Direction {
-                template,
-                named: vec![(k.clone(), v.clone())],
-            });
-        }
+        out.extend(singles(&k, &v));
     }
     out
+}
+
+/// Early, late and grouped for the tasks of one feature value.
+fn singles(name: &str, value: &FeatureValue) -> [Direction; 3] {
+    let s = feature(name, value);
+    let named = vec![(name.to_string(), value.clone())];
+    [
+        Template::Early(s.clone()),
+        Template::Late(s.clone()),
+        Template::Group(s),
+    ]
+    .map(|template| Direction {
+        template,
+        named: named.clone(),
+    })
 }
 
 #[cfg(test)]
