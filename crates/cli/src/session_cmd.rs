@@ -340,6 +340,13 @@ enum Cmd {
     Usage(&'static str),
 }
 
+/// Whether a command's argument was meant as a number ("-1", "2.5", "#3"), though it is not
+/// one a command takes: then the line is that command used wrongly, not a sentence ("pick up
+/// the blue parts", "remove red" stay sentences).
+fn numeric(arg: &str) -> bool {
+    arg.starts_with(|c: char| c.is_ascii_digit() || matches!(c, '-' | '+' | '#'))
+}
+
 impl Cmd {
     /// The command a line is, if it is one (a leading `:` is allowed).
     fn parse(line: &str) -> Option<Cmd> {
@@ -353,26 +360,26 @@ impl Cmd {
             ["run"] | ["next"] | ["r"] => Cmd::Run,
             ["show"] => Cmd::Show(None),
             // Not a number where one belongs: the command's usage, not a sentence.
-            ["show", _] => num(1).map_or(
-                Cmd::Usage("show [N]: N is the number of a shown schedule, from 1"),
-                |n| Cmd::Show(Some(n)),
-            ),
-            ["pick", _] => num(1).map_or(
-                Cmd::Usage("pick N: N is the number of a shown schedule, from 1"),
-                Cmd::Pick,
-            ),
-            ["why", _] => num(1).map_or(
-                Cmd::Usage("why N: N is the number of a shown schedule, from 1"),
-                Cmd::Why,
-            ),
+            ["show", _] if num(1).is_some() => Cmd::Show(num(1)),
+            ["show", a] if numeric(a) => {
+                Cmd::Usage("show [N]: N is the number of a shown schedule, from 1")
+            }
+            ["pick", _] if num(1).is_some() => Cmd::Pick(num(1)?),
+            ["pick", a] if numeric(a) => {
+                Cmd::Usage("pick N: N is the number of a shown schedule, from 1")
+            }
+            ["why", _] if num(1).is_some() => Cmd::Why(num(1)?),
+            ["why", a] if numeric(a) => {
+                Cmd::Usage("why N: N is the number of a shown schedule, from 1")
+            }
             ["details"] => Cmd::Details,
             ["list"] | ["prefs"] | ["preferences"] => Cmd::List,
             ["schedules"] | ["plans"] => Cmd::Schedules,
             ["undo"] => Cmd::Undo,
-            ["remove", _] => num(1).map_or(
-                Cmd::Usage("remove N: N is the number of a preference in list, from 1"),
-                Cmd::Remove,
-            ),
+            ["remove", _] if num(1).is_some() => Cmd::Remove(num(1)?),
+            ["remove", a] if numeric(a) => {
+                Cmd::Usage("remove N: N is the number of a preference in list, from 1")
+            }
             ["edit", _, _] | ["edit", _, _, "hard" | "soft"] => Cmd::Edit(
                 num(1)?,
                 words[2].parse().ok()?,
@@ -987,5 +994,10 @@ mod tests {
         assert_eq!(Cmd::parse("pick up the blue parts early"), None);
         assert_eq!(Cmd::parse("run the inspections together"), None);
         assert_eq!(Cmd::parse("remove red"), None);
+        assert_eq!(Cmd::parse("pick abc"), None);
+        // a number meant, but not one: the command's usage
+        for line in ["pick -1", "pick 2.5", "why #3", "show -2", "remove -1"] {
+            assert!(matches!(Cmd::parse(line), Some(Cmd::Usage(_))), "{line}");
+        }
     }
 }

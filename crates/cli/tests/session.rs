@@ -238,7 +238,7 @@ fn an_unanswered_sentence_is_asked_again_on_resume() {
 fn the_prompt_counts_from_one_and_survives_a_line_that_is_not_text() {
     let (dir, _) = setup();
     let mut input = b"Leave colour b for as late as possible\ny\nremove 5\nedit 2 3\n".to_vec();
-    input.extend_from_slice(b"heh \xff\nlist\npick abc\npick -1\nquit\n");
+    input.extend_from_slice(b"heh \xff\nlist\npick 2.5\npick -1\nquit\n");
     let out = run_in(dir.path(), &session_args(&["tiny.json"]), input);
     assert!(out.status.success(), "{}", text(&out.stderr));
     let (stdout, stderr) = (text(&out.stdout), text(&out.stderr));
