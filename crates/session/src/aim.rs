@@ -468,29 +468,22 @@ pub(crate) fn direction_costs(
     Ok(out)
 }
 
-/// κ of every plan for every watched direction ([`prefsched_prefs::latent::watched`], those
-/// the person has not said): the scale-free cost of the stated preferences plus the direction
+/// κ of every plan for every watched direction ([`prefsched_prefs::latent::watched`]) in a
+/// round where nothing is said yet (the only rounds whose cover watches them): the direction
 /// scaled between the best of `plans` for it (0) and its value on the preference-free plan
-/// `baseline` (its `weight`), so that the cover keeps on show the round's best plan for it
-/// as it does for an aimed one. No solve aims at these; directions no plan improves on the
+/// `baseline` (its `weight`), so that the cover keeps on show the round's best plan for it as
+/// it does for an aimed one. No solve aims at these; directions no plan improves on the
 /// baseline add no row.
 pub(crate) fn watched_costs(
     problem: &Problem,
-    stated: &Preferences,
-    said: &[Preference],
     plans: &[Vec<i64>],
     baseline: &[i64],
+    bound: i64,
     weight: i64,
 ) -> Result<Vec<Vec<f64>>, SessionError> {
-    let keys: Vec<String> = said.iter().map(|p| probe_key(problem, p)).collect();
-    let stated_cost: Vec<f64> = plans.iter().map(|s| stated.scale_free_cost(s)).collect();
     let mut out = Vec::new();
     for d in prefsched_prefs::latent::watched(problem) {
-        let pref = d.preference(weight);
-        if keys.contains(&probe_key(problem, &pref)) {
-            continue;
-        }
-        let alone = Preferences::compile(problem, std::slice::from_ref(&pref), stated.bound)?;
+        let alone = Preferences::compile(problem, &[d.preference(weight)], bound)?;
         let values: Vec<i64> = plans.iter().map(|s| alone.values(s)[0]).collect();
         let base = alone.values(baseline)[0];
         let Some(best) = values.iter().copied().min().filter(|&b| b < base) else {
@@ -500,8 +493,7 @@ pub(crate) fn watched_costs(
         out.push(
             values
                 .iter()
-                .zip(&stated_cost)
-                .map(|(&v, &c)| c + weight as f64 * (v - best) as f64 / span)
+                .map(|&v| weight as f64 * (v - best) as f64 / span)
                 .collect(),
         );
     }
@@ -607,7 +599,7 @@ mod tests {
     }
 
     /// A watched direction gets a row only where some plan beats the baseline for it: 0 at
-    /// the best plan, its weight at the baseline; one the person said gets none.
+    /// the best plan, its weight at the baseline.
     #[test]
     fn watched_rows_scale_between_the_rounds_best_and_the_baseline() {
         let problem = prefsched_testkit::case_study();
@@ -617,7 +609,6 @@ mod tests {
         // Everything 10 later: the same order, so a valid plan, better for every "late".
         let later: Vec<i64> = base.iter().map(|t| t + 10).collect();
         let bound = prefsched_plan::makespan(&problem, &later);
-        let none = Preferences::compile(&problem, &[], bound).unwrap();
         let plans = vec![base.clone(), later];
         let watched = prefsched_prefs::latent::watched(&problem);
         let late: Vec<_> = watched
@@ -626,16 +617,12 @@ mod tests {
             .collect();
         assert_eq!(watched.len(), 6, "inspection = false, low_stock = false");
         assert_eq!(late.len(), 2);
-        let rows = watched_costs(&problem, &none, &[], &plans, &base, 2).unwrap();
+        let rows = watched_costs(&problem, &plans, &base, bound, 2).unwrap();
         assert_eq!(
             rows,
             vec![vec![2.0, 0.0]; 2],
             "only the two late ones improve"
         );
-        // Said, it is the person's own preference, not a watched one.
-        let said = vec![late[0].preference(1)];
-        let rows = watched_costs(&problem, &none, &said, &plans, &base, 2).unwrap();
-        assert_eq!(rows.len(), 1);
     }
 
     /// The cover starts from the kept plans, takes the plan that lowers Σ_d min κ_d most, and

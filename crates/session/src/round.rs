@@ -794,10 +794,9 @@ pub fn compute_round(
         if prefs.is_empty() {
             kappa.extend(aim::watched_costs(
                 problem,
-                compiled,
-                &prefs,
                 &plans,
                 &out.baseline.starts,
+                out.bound,
                 weight,
             )?);
         }
