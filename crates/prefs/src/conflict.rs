@@ -45,8 +45,8 @@ pub struct Conflict {
 }
 
 impl Conflict {
-    /// The conflict in words, quoting each sentence: "These cannot all hold within the bound
-    /// 260: “…”; “…”. Together they need a makespan of 301: α ≥ 1.39 would allow it."
+    /// The conflict in words, quoting each sentence and what it was read as (`echoes`, when
+    /// given): "These cannot all hold within the bound 260: “…” (…); “…” (…). Together they need a makespan of 301: α ≥ 1.39 would allow it."
     pub fn describe(&self, prefs: &[Preference], echoes: &[String], bound: i64) -> String {
         let names = crate::whatif::names(prefs, echoes);
         let quoted: Vec<String> = self
@@ -54,7 +54,15 @@ impl Conflict {
             .iter()
             .map(|&k| {
                 let n = names.get(k).map_or("", |n| n.trim());
-                format!("“{}”", if n.is_empty() { "?" } else { n })
+                let e = echoes.get(k).map_or("", |e| e.trim());
+                // The person's words, then what they were read as (a preference from a file
+                // has only its place there for a name: the meaning says which one it is).
+                match (n.is_empty(), e.is_empty() || e == n) {
+                    (true, true) => "“?”".to_string(),
+                    (true, false) => format!("“{e}”"),
+                    (false, true) => format!("“{n}”"),
+                    (false, false) => format!("“{n}” ({e})"),
+                }
             })
             .collect();
         let one = self.members.len() == 1;
@@ -304,5 +312,54 @@ mod tests {
             assert!(makespan_bound(a, 217) >= t);
             assert!(a <= 1.0 || makespan_bound(a - 0.01, 217) < t, "{t}: {a}");
         }
+    }
+
+    /// Each member is quoted by the person's words and what they were read as; one from a
+    /// file (its origin only a place) by its meaning too, never by the place alone.
+    #[test]
+    fn a_conflict_names_each_member_by_its_words_and_its_meaning() {
+        let pref = |origin: &str| Preference {
+            template: Template::Deadline {
+                tasks: crate::Selector::Agent("human".into()),
+                time: 80,
+            },
+            weight: 1,
+            hard: true,
+            origin: origin.into(),
+        };
+        let prefs = [pref("red by 80"), pref("conf.json[1]"), pref("")];
+        let echoes = [
+            "red: every task ends by 80, hard".to_string(),
+            "blue: every task ends by 80, hard".to_string(),
+            "green: every task ends by 80, hard".to_string(),
+        ];
+        let c = Conflict {
+            members: vec![0, 1, 2],
+            minimal: true,
+            needs_makespan: None,
+            smallest_alpha: None,
+            no_alpha: true,
+        };
+        let words = c.describe(&prefs, &echoes, 260);
+        assert!(
+            words.contains("“red by 80” (red: every task ends by 80, hard)"),
+            "{words}"
+        );
+        assert!(
+            words.contains("“conf.json[1]” (blue: every task ends by 80, hard)"),
+            "{words}"
+        );
+        assert!(
+            words.contains("“green: every task ends by 80, hard”"),
+            "{words}"
+        );
+        assert!(!words.contains('?'), "{words}");
+        // Without echoes, the words alone.
+        let one = Conflict {
+            members: vec![0],
+            ..c
+        };
+        let bare = one.describe(&prefs[..1], &[], 260);
+        assert!(bare.contains("“red by 80”."), "{bare}");
     }
 }
