@@ -185,7 +185,10 @@ mod tests {
         let dangling = dir.path().join("dangling.json");
         std::os::unix::fs::symlink("made.json", &dangling).unwrap();
         write_atomic(&dangling, b"x").unwrap();
-        assert_eq!(std::fs::read_to_string(dir.path().join("made.json")).unwrap(), "x");
+        assert_eq!(
+            std::fs::read_to_string(dir.path().join("made.json")).unwrap(),
+            "x"
+        );
     }
 
     #[test]

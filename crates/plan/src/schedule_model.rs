@@ -8,14 +8,28 @@ use prefsched_model::{
     check, lower_bound, topological_order, LowerBound, Problem, Schedule, Violation,
 };
 
+/// Why a solve found no plan, in words ([`PlanError::NoPlan`]).
+fn no_plan(status: Status) -> String {
+    match status {
+        // CP-SAT refuses a model whose sums could leave 64 bits: the instance's times (or a
+        // preference's) are too large for weighing preferences against the makespan.
+        Status::ModelInvalid => "the solver refused the model (model_invalid): its weighted \
+             objective could overflow with this instance's times; use smaller time units \
+             (e.g. seconds instead of milliseconds)"
+            .to_string(),
+        s => format!("no plan found: the solver returned {s}"),
+    }
+}
+
 /// Errors of building or solving a scheduling model.
 #[derive(Debug, thiserror::Error)]
 pub enum PlanError {
     /// The backend failed (see [`CpError`]).
     #[error(transparent)]
     Cp(#[from] CpError),
-    /// The seed solve found no plan (infeasible, or the limit came first).
-    #[error("no plan found: the solver returned {status}")]
+    /// The seed solve found no plan (infeasible, or the limit came first; or the model was
+    /// refused as too large for 64-bit sums, said in the person's terms).
+    #[error("{}", no_plan(*status))]
     NoPlan {
         /// The solver's status.
         status: Status,

@@ -282,14 +282,10 @@ pub fn why_no_plan(
         }
     }
     if outcome.status == Status::ModelInvalid {
-        // CP-SAT refuses a model whose sums could leave 64 bits: the instance's times (or a
-        // preference's) are too large for weighing preferences against the makespan.
-        return format!(
-            "the solver refused the model with these preferences (model_invalid): the \
-             weighted objective could overflow with this instance's times (bound {}); use \
-             smaller time units (e.g. seconds instead of milliseconds)",
-            outcome.bound.bound
-        );
+        return PlanError::NoPlan {
+            status: outcome.status,
+        }
+        .to_string();
     }
     format!(
         "no schedule meets the preferences within the bound {} ({})",

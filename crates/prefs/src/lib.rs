@@ -67,12 +67,22 @@ pub enum PrefError {
     /// A selector that matches no task.
     #[error("no task has {0}")]
     EmptySet(String),
-    /// A weight that is not positive.
-    #[error("weight must be a positive integer, got {0}")]
+    /// A weight outside [1, [`MAX_WEIGHT`]].
+    #[error("a weight must be a whole number from 1 to {MAX_WEIGHT}, got {0}")]
     BadWeight(i64),
     /// A preference script failed (syntax, a sandbox limit, a primitive's error).
     #[error("script error: {0}")]
     Script(#[from] ScriptError),
+}
+
+/// The largest weight a preference may have: weights are importance ratios (scale-free
+/// weighting), and the objective's coefficients must stay far from 64-bit overflow. The one
+/// owner of the rule: sentences, JSON meanings, the sessions and every front end check it.
+pub const MAX_WEIGHT: i64 = 1_000_000;
+
+/// Whether `weight` is one a preference may have: a whole number from 1 to [`MAX_WEIGHT`].
+pub fn weight_ok(weight: i64) -> bool {
+    (1..=MAX_WEIGHT).contains(&weight)
 }
 
 /// A hard constraint `min ≤ expr ≤ max` on every plan (from a script).

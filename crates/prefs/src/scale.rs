@@ -370,9 +370,9 @@ fn probe(
     })
 }
 
-/// Check that a preference list can be weighed (every weight positive).
+/// Check that a preference list can be weighed (every weight in [1, [`crate::MAX_WEIGHT`]]).
 pub(crate) fn check_weights(prefs: &[Preference]) -> Result<(), PrefError> {
-    match prefs.iter().find(|p| p.weight <= 0) {
+    match prefs.iter().find(|p| !crate::weight_ok(p.weight)) {
         Some(p) => Err(PrefError::BadWeight(p.weight)),
         None => Ok(()),
     }

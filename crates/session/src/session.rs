@@ -5,7 +5,7 @@ use std::collections::BTreeSet;
 
 use prefsched_cp::{Backend, StopToken};
 use prefsched_model::{Problem, Schedule};
-use prefsched_prefs::{echo, meaning_of, Preference, Translator};
+use prefsched_prefs::{echo, meaning_of, Preference, Translator, MAX_WEIGHT};
 use serde_json::{json, Value};
 
 use crate::records::{Event, Pending, PreferenceEntry, Stated, Utterance, Verdict};
@@ -16,8 +16,6 @@ use crate::{
 
 /// Longest sentence accepted, in characters.
 const MAX_SENTENCE: usize = 2000;
-/// Largest weight accepted.
-const MAX_WEIGHT: i64 = 1_000_000;
 
 /// One person's elicitation loop, loaded from a [`Store`]. Every change is written in one
 /// transaction and applied to this object only after it committed. When someone else changed
@@ -59,7 +57,7 @@ fn check_hard(p: &Preference, hard: Option<bool>) -> Result<(), SessionError> {
 /// Whether a weight is one a preference may have (a whole number from 1 to 1,000,000): what
 /// [`Session::confirm`] and every front end check.
 pub fn check_weight(weight: i64) -> Result<(), SessionError> {
-    if (1..=MAX_WEIGHT).contains(&weight) {
+    if prefsched_prefs::weight_ok(weight) {
         Ok(())
     } else {
         Err(SessionError::BadInput(format!(

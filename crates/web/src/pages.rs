@@ -326,12 +326,13 @@ fn preference_box(
             s,
             r#"<form method="post" action="/sessions/{id}/answer" class="inline">
 <input type="hidden" name="utterance" value="{n}">
-<label>weight <input type="number" name="weight" min="1" max="1000" value="{weight}"></label>
+<label>weight <input type="number" name="weight" min="1" max="{max}" value="{weight}"></label>
 <label><input type="checkbox" name="hard" value="on"{}> hard (must hold)</label>
 <button type="submit" name="action" value="confirm" class="confirm">Confirm</button>
 <button type="submit" name="action" value="reject" class="secondary reject">Not what I meant</button></form></div>"#,
             if hard { " checked" } else { "" },
             n = u.index,
+            max = prefsched_prefs::MAX_WEIGHT,
         );
     }
     let active: Vec<_> = session.active().collect();
@@ -345,7 +346,7 @@ fn preference_box(
                 s,
                 r#"<li data-pref="{n}"><span class="tag{}">{}</span> {} <span class="muted">— “{}”</span>
 <form method="post" action="/sessions/{id}/prefs/{n}" class="inline">
-<label>weight <input type="number" name="weight" min="1" max="1000" value="{}"></label>{}
+<label>weight <input type="number" name="weight" min="1" max="{max}" value="{}"></label>{}
 <button type="submit" name="action" value="save" class="secondary">Save</button>
 <button type="submit" name="action" value="remove" class="danger">Remove</button></form></li>"#,
                 if e.preference.hard { " hard" } else { "" },
@@ -366,6 +367,7 @@ fn preference_box(
                     String::new()
                 },
                 n = e.index,
+                max = prefsched_prefs::MAX_WEIGHT,
             );
         }
         s.push_str("</ul>");

@@ -346,6 +346,11 @@ fn to_params(params: &SolveParams) -> proto::SatParameters {
         num_workers: Some(params.workers.max(1) as i32),
         random_seed: Some((params.seed % (i32::MAX as u64)) as i32),
         log_search_progress: Some(params.log),
+        // Ctrl-C is the program's (a stop token): CP-SAT's own handler would interrupt only
+        // the solve under way (a session's round would go on with its next solve) and, once
+        // that solve ends, leave SIGINT at its default, so a later Ctrl-C would kill the
+        // process without keeping anything.
+        catch_sigint_signal: Some(false),
         solution_pool_size: (params.pool_size > 0).then(|| (params.pool_size + 1) as i32),
         fill_additional_solutions_in_response: (params.pool_size > 0).then_some(true),
         ..Default::default()
@@ -453,9 +458,11 @@ impl CpSat {
         // value than that of the solution it returns (0.05 deterministic s on the case study
         // with three preferences: reported 218291, solution 215035, status FEASIBLE). A
         // solution better than reported is kept (its value is ours); one worse than reported
-        // is a wrong answer.
+        // is a wrong answer. The reported value is a double: above 2^53 it is only exact to
+        // a few units in its last place, so that much is allowed.
         if let Some(o) = result.objective {
-            if o as f64 > reported + 0.5 {
+            let ulps = 4.0 * f64::EPSILON * reported.abs();
+            if o as f64 > reported + 0.5 + ulps {
                 return Err(CpError::WrongSolution {
                     backend: "cpsat",
                     detail: format!(
@@ -533,5 +540,15 @@ mod tests {
         let b = m.new_bool("b");
         assert_eq!(lit(b.into()), 1);
         assert_eq!(lit(!b), -2);
+    }
+
+    /// Ctrl-C stays the program's: CP-SAT is told not to install its own SIGINT handler.
+    #[test]
+    fn parameters_leave_ctrl_c_to_the_program() {
+        let p = to_params(&SolveParams::default());
+        assert_eq!(p.catch_sigint_signal, Some(false));
+        let (_, bytes) = encode(&Model::new(), &SolveParams::default()).unwrap();
+        let decoded = proto::SatParameters::decode(bytes.as_slice()).unwrap();
+        assert_eq!(decoded.catch_sigint_signal, Some(false));
     }
 }

@@ -257,7 +257,7 @@ pub fn echo(problem: &Problem, p: &Preference) -> Result<String, PrefError> {
             )
         }
     };
-    if p.weight <= 0 {
+    if !crate::weight_ok(p.weight) {
         return Err(PrefError::BadWeight(p.weight));
     }
     let strength = if p.enforced() {
@@ -574,7 +574,7 @@ pub(crate) fn preference_and_echo(
             .as_i64()
             .ok_or_else(|| bad("\"weight\" must be an integer".into()))?,
     };
-    if weight <= 0 {
+    if !crate::weight_ok(weight) {
         return Err(PrefError::BadWeight(weight).into());
     }
     let hard = match obj.get("hard") {

@@ -291,7 +291,7 @@ impl Reader<'_> {
             .weight
             .or(modality.strength.as_ref().map(|(w, _)| *w))
             .unwrap_or(1);
-        if weight <= 0 {
+        if !crate::weight_ok(weight) {
             return Err(crate::PrefError::BadWeight(weight).into());
         }
         Ok(templates
