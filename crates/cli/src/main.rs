@@ -21,7 +21,7 @@ use std::time::Duration;
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use prefsched_cp::{backend_for, BackendChoice, SolveParams, StopToken};
-use prefsched_model::{load_problem, lower_bound, Problem};
+use prefsched_model::{load_problem, lower_bound, words::count, Problem};
 use prefsched_plan::{Baseline, PlanError};
 use prefsched_render::{text_gantt, ColorKey, TextOptions};
 
@@ -233,11 +233,11 @@ pub(crate) fn load(path: &Path) -> Result<Problem> {
 pub(crate) fn describe(p: &Problem) -> String {
     let lb = lower_bound(p);
     format!(
-        "{}: {} tasks, {} agents, {} precedence pairs ({} after transitive reduction), makespan lower bound {} (critical path {}, largest agent load {})",
+        "{}: {}, {}, {} ({} after transitive reduction), makespan lower bound {} (critical path {}, largest agent load {})",
         p.name,
-        p.tasks.len(),
-        p.agents.len(),
-        p.precedence_count_full,
+        count(p.tasks.len(), "task"),
+        count(p.agents.len(), "agent"),
+        count(p.precedence_count_full, "precedence pair"),
         p.precedences.len(),
         lb.value(),
         lb.critical_path,

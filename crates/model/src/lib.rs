@@ -14,6 +14,7 @@ pub mod metrics;
 mod problem;
 mod schedule;
 mod vocabulary;
+pub mod words;
 
 pub use check::{check, Violation, MAX_TIME};
 pub use graph::{lower_bound, topological_order, LowerBound};

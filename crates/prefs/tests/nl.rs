@@ -777,6 +777,10 @@ fn text_with_no_preference_in_it_is_refused() {
     ));
     let e = refused(&p, ")");
     assert_eq!(e.to_string(), "no preference found in \")\"");
+    // Control characters quoted back are escaped: a sentence cannot drive the terminal.
+    let e = refused(&p, "\u{0}\u{1b}[31mred early").to_string();
+    assert!(!e.chars().any(char::is_control), "{e:?}");
+    assert!(e.contains("\\u{1b}"), "{e}");
     // A real sentence around punctuation still reads.
     assert_eq!(
         translate(&p, "(Finish assembly red as soon as possible.)").len(),

@@ -4,7 +4,7 @@
 
 use std::fmt::Write as _;
 
-use prefsched_model::Problem;
+use prefsched_model::{words::count, Problem};
 use prefsched_render::ColorKey;
 use prefsched_session::{Round, Session, SessionInfo, Verdict};
 
@@ -418,10 +418,10 @@ pub(crate) fn session_page(
     let _ = write!(
         body,
         r#"<h1>{} <span class="muted">· session #{id}</span></h1>
-<p class="muted">{} tasks, {} agents · <a href="/sessions/{id}/export.json" download>export the session (JSON)</a></p>"#,
+<p class="muted">{}, {} · <a href="/sessions/{id}/export.json" download>export the session (JSON)</a></p>"#,
         esc(session.name()),
-        problem.tasks.len(),
-        problem.agents.len(),
+        count(problem.tasks.len(), "task"),
+        count(problem.agents.len(), "agent"),
     );
     if progress.running {
         body.push_str(&progress_box(session, progress));
@@ -476,10 +476,10 @@ pub(crate) fn session_page(
     // Round navigation and view controls.
     let _ = write!(
         body,
-        r#"<h2><span class="round-number" data-round="{}">Round {}</span> <span class="muted">· {} plans found, {} shown · t_opt {} ({}), bound {}{}</span></h2><p>"#,
+        r#"<h2><span class="round-number" data-round="{}">Round {}</span> <span class="muted">· {} found, {} shown · t_opt {} ({}), bound {}{}</span></h2><p>"#,
         current.index,
         current.index,
-        current.plans.len(),
+        count(current.plans.len(), "plan"),
         current.shown.len(),
         current.t_opt,
         esc(&current.t_opt_status),

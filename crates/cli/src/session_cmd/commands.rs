@@ -42,38 +42,51 @@ impl Cmd {
         let lower: Vec<String> = words.iter().map(|w| w.to_lowercase()).collect();
         let num = |i: usize| -> Option<usize> { words.get(i)?.parse().ok() };
         let w: Vec<&str> = lower.iter().map(String::as_str).collect();
+        // A file name is the rest of the line (it may hold spaces).
+        let rest = || {
+            let after = line.trim_start();
+            let cut = after.find(char::is_whitespace).unwrap_or(after.len());
+            PathBuf::from(after[cut..].trim())
+        };
+        const SHOW: &str = "show [N]: N is the number of a shown schedule, from 1";
+        const PICK: &str = "pick N: N is the number of a shown schedule, from 1";
+        const WHY: &str = "why N: N is the number of a shown schedule, from 1";
+        const REMOVE: &str = "remove N: N is the number of a preference in list, from 1";
+        const EDIT: &str = "edit N W [hard|soft]: N is the number of a preference in list, \
+                            W its new weight (a whole number from 1), then hard or soft if you \
+                            want to change that too";
         Some(match w.as_slice() {
             ["help"] | ["?"] => Cmd::Help,
             ["run"] | ["next"] | ["r"] => Cmd::Run,
             ["show"] => Cmd::Show(None),
-            // Not a number where one belongs: the command's usage, not a sentence.
+            // Not a number where one belongs, or more than the command takes: the command's
+            // usage, not a sentence.
             ["show", _] if num(1).is_some() => Cmd::Show(num(1)),
-            ["show", a] if numeric(a) => {
-                Cmd::Usage("show [N]: N is the number of a shown schedule, from 1")
-            }
+            ["show", a, ..] if numeric(a) => Cmd::Usage(SHOW),
             ["pick", _] if num(1).is_some() => Cmd::Pick(num(1)?),
-            ["pick", a] if numeric(a) => {
-                Cmd::Usage("pick N: N is the number of a shown schedule, from 1")
-            }
+            ["pick"] => Cmd::Usage(PICK),
+            ["pick", a, ..] if numeric(a) => Cmd::Usage(PICK),
             ["why", _] if num(1).is_some() => Cmd::Why(num(1)?),
-            ["why", a] if numeric(a) => {
-                Cmd::Usage("why N: N is the number of a shown schedule, from 1")
-            }
+            ["why"] => Cmd::Usage(WHY),
+            ["why", a, ..] if numeric(a) => Cmd::Usage(WHY),
             ["details"] => Cmd::Details,
             ["list"] | ["prefs"] | ["preferences"] => Cmd::List,
             ["schedules"] | ["plans"] => Cmd::Schedules,
             ["undo"] => Cmd::Undo,
             ["remove", _] if num(1).is_some() => Cmd::Remove(num(1)?),
-            ["remove", a] if numeric(a) => {
-                Cmd::Usage("remove N: N is the number of a preference in list, from 1")
+            ["remove"] => Cmd::Usage(REMOVE),
+            ["remove", a, ..] if numeric(a) => Cmd::Usage(REMOVE),
+            ["edit", _, b] | ["edit", _, b, "hard" | "soft"]
+                if num(1).is_some() && b.parse::<i64>().is_ok() =>
+            {
+                Cmd::Edit(num(1)?, b.parse().ok()?, w.get(3).map(|h| *h == "hard"))
             }
-            ["edit", _, _] | ["edit", _, _, "hard" | "soft"] => Cmd::Edit(
-                num(1)?,
-                words[2].parse().ok()?,
-                w.get(3).map(|h| *h == "hard"),
-            ),
-            ["export", _] => Cmd::Export(PathBuf::from(words[1])),
-            ["save", _] => Cmd::Save(PathBuf::from(words[1])),
+            ["edit"] => Cmd::Usage(EDIT),
+            ["edit", a, ..] if numeric(a) => Cmd::Usage(EDIT),
+            ["export"] => Cmd::Usage("export FILE: write the whole session as JSON to FILE"),
+            ["save"] => Cmd::Usage("save FILE: write the picked schedule as JSON to FILE"),
+            ["export", ..] => Cmd::Export(rest()),
+            ["save", ..] => Cmd::Save(rest()),
             ["quit"] | ["exit"] | ["q"] => Cmd::Quit,
             _ => return None,
         })
@@ -147,5 +160,31 @@ mod tests {
         for line in ["pick -1", "pick 2.5", "why #3", "show -2", "remove -1"] {
             assert!(matches!(Cmd::parse(line), Some(Cmd::Usage(_))), "{line}");
         }
+        // a command without what it needs, or with more than it takes: its usage
+        for line in [
+            "pick",
+            "why",
+            "remove",
+            "edit",
+            "edit 1",
+            "edit 1 NaN",
+            "edit 1 5 maybe",
+            "pick 2 3",
+            "show 3 4",
+            "why 1 2",
+            "save",
+            "export",
+        ] {
+            assert!(matches!(Cmd::parse(line), Some(Cmd::Usage(_))), "{line}");
+        }
+        // a file name may hold spaces
+        assert_eq!(
+            Cmd::parse("export my session.json"),
+            Some(Cmd::Export("my session.json".into()))
+        );
+        assert_eq!(
+            Cmd::parse(":save  plan one.json "),
+            Some(Cmd::Save("plan one.json".into()))
+        );
     }
 }

@@ -210,18 +210,24 @@ fn run_on(args: &SessionArgs) -> Result<ExitCode> {
             println!("no sessions in {}", args.db.display());
         }
         for s in list {
+            // The pick as the session numbered it: schedule N of the round's shown ones.
+            let picked = s.chosen.map(|c| {
+                let shown = store.load(s.id).ok().and_then(|session| {
+                    let r = session.rounds().get(c.round)?;
+                    r.shown.iter().position(|x| x.plan == c.plan)
+                });
+                match shown {
+                    Some(k) => format!(", picked schedule {} of round {}", k + 1, c.round),
+                    None => format!(", picked a plan of round {}", c.round),
+                }
+            });
             println!(
-                "session {}: {} — {} round{}, {} preference{} in force{}",
+                "session {}: {} — {}, {} in force{}",
                 s.id,
                 s.name,
-                s.rounds,
-                if s.rounds == 1 { "" } else { "s" },
-                s.active_preferences,
-                if s.active_preferences == 1 { "" } else { "s" },
-                s.chosen.map_or(String::new(), |c| format!(
-                    ", picked plan {} of round {}",
-                    c.plan, c.round
-                ))
+                prefsched_model::words::count(s.rounds, "round"),
+                prefsched_model::words::count(s.active_preferences, "preference"),
+                picked.unwrap_or_default()
             );
         }
         return Ok(ExitCode::SUCCESS);
@@ -363,7 +369,9 @@ impl Ui {
         if let Some(p) = session.pending() {
             writeln!(out, "Still waiting for your answer on {:?}:", p.text)?;
             writeln!(out, "{}", p.summary())?;
-            self.ask(session, &p, input, out)?;
+            if self.ask(session, &p, input, out)? {
+                return self.farewell(session, out);
+            }
         }
         loop {
             write!(out, "> ")?;
@@ -387,9 +395,18 @@ impl Ui {
                         }
                     }
                 }
-                None => self.sentence(session, line, input, out)?,
+                None => {
+                    if self.sentence(session, line, input, out)? {
+                        break;
+                    }
+                }
             }
         }
+        self.farewell(session, out)
+    }
+
+    /// The last line: where the session is kept and how to go on with it.
+    fn farewell(&self, session: &Session, out: &mut dyn Write) -> Result<()> {
         writeln!(
             out,
             "Session {} is saved in {}; continue with: prefsched session --db {} --resume {}",
@@ -401,13 +418,15 @@ impl Ui {
         Ok(())
     }
 
+    /// A sentence said: its reading, then the question whether to add it. `true` when the
+    /// person ended the session at the question.
     fn sentence(
         &mut self,
         session: &mut Session,
         text: &str,
         input: &mut dyn BufRead,
         out: &mut dyn Write,
-    ) -> Result<()> {
+    ) -> Result<bool> {
         match session.say(text, self.translator.as_ref(), &self.translator_name) {
             Ok(p) => {
                 writeln!(out, "{}", p.summary())?;
@@ -416,21 +435,21 @@ impl Ui {
             Err(e) if recoverable(&e) => {
                 writeln!(out, "Sorry: {e}")?;
                 writeln!(out, "(Nothing was added. Type help for the commands.)")?;
-                Ok(())
+                Ok(false)
             }
             Err(e) => Err(e.into()),
         }
     }
 
-    /// Ask whether to add a pending preference, until answered (end of input leaves it
-    /// pending, to be asked again on --resume).
+    /// Ask whether to add a pending preference, until answered. `quit` or the end of input
+    /// leaves it pending, to be asked again on --resume, and ends the session (`true`).
     fn ask(
         &mut self,
         session: &mut Session,
         p: &Pending,
         input: &mut dyn BufRead,
         out: &mut dyn Write,
-    ) -> Result<()> {
+    ) -> Result<bool> {
         loop {
             write!(
                 out,
@@ -439,10 +458,14 @@ impl Ui {
             out.flush()?;
             let Some(answer) = read_line(input)? else {
                 writeln!(out, "\n(left unanswered; asked again when you resume)")?;
-                return Ok(());
+                return Ok(true);
             };
             let answer = answer.trim().to_lowercase();
             let result = match answer.as_str() {
+                "quit" | "exit" | "q" => {
+                    writeln!(out, "(left unanswered; asked again when you resume)")?;
+                    return Ok(true);
+                }
                 "" | "y" | "yes" => session.confirm(p.utterance, None, None).map(Some),
                 "n" | "no" => session.reject(p.utterance).map(|_| None),
                 "hard" => session.confirm(p.utterance, None, Some(true)).map(Some),
@@ -450,7 +473,11 @@ impl Ui {
                 a => match a.trim_start_matches("weight").trim().parse::<i64>() {
                     Ok(w) => session.confirm(p.utterance, Some(w), None).map(Some),
                     Err(_) => {
-                        writeln!(out, "Please answer y, n, a weight, hard or soft.")?;
+                        writeln!(
+                            out,
+                            "Please answer y, n, a weight, hard or soft (or quit: it is asked \
+                             again when you resume)."
+                        )?;
                         continue;
                     }
                 },
@@ -462,11 +489,11 @@ impl Ui {
                         writeln!(out, "Added [{}] {}", e + 1, entry.echo)?;
                     }
                     writeln!(out, "Type run for the next round, or say more.")?;
-                    return Ok(());
+                    return Ok(false);
                 }
                 Ok(None) => {
                     writeln!(out, "Not added.")?;
-                    return Ok(());
+                    return Ok(false);
                 }
                 Err(e @ SessionError::BadInput(_)) => writeln!(out, "{e}")?,
                 Err(e) => return Err(e.into()),
@@ -510,10 +537,24 @@ impl Ui {
                 let r = self.last_round(session)?;
                 let i = self.shown_index(r, n)?;
                 if r.preferences.is_empty() {
-                    writeln!(
-                        out,
-                        "No preferences in force: schedule {n} is as short as any."
-                    )?;
+                    // The round's plans were made before anything was said; what is in
+                    // force now counts from the next run.
+                    let now = session.active().count();
+                    if now == 0 {
+                        writeln!(
+                            out,
+                            "No preferences in force: schedule {n} is as short as any."
+                        )?;
+                    } else {
+                        writeln!(
+                            out,
+                            "Round {} was made before any preference was in force, so there \
+                             is nothing to weigh in schedule {n} yet. Type run to make plans with \
+                             the {} in force now, then ask why again.",
+                            r.index,
+                            prefsched_model::words::count(now, "preference")
+                        )?;
+                    }
                 } else {
                     writeln!(
                         out,
@@ -648,9 +689,9 @@ impl Ui {
         let ms = r.makespans(session.problem());
         writeln!(
             out,
-            "Round {}: {} plans in {:.1} s (makespan {}–{}, bound {}), {} shown{}.",
+            "Round {}: {} in {:.1} s (makespan {}–{}, bound {}), {} shown{}.",
             r.index,
-            r.plans.len(),
+            prefsched_model::words::count(r.plans.len(), "plan"),
             r.solve_seconds + r.select_seconds,
             ms.iter().min().unwrap_or(&0),
             ms.iter().max().unwrap_or(&0),

@@ -109,7 +109,9 @@ pub struct Translation {
 pub enum TranslateError {
     /// The sentence could not be read completely.
     #[error(
-        "could not understand \"{sentence}\": {reason}; recognised: {}",
+        "could not understand \"{}\": {}; recognised: {}",
+        visible(sentence),
+        visible(reason),
         list_or_nothing(recognised)
     )]
     NotUnderstood {
@@ -135,6 +137,20 @@ pub enum TranslateError {
     #[cfg(feature = "llm")]
     #[error(transparent)]
     Llm(#[from] llm::LlmError),
+}
+
+/// Text as it may go to a terminal: control characters (an escape sequence, a NUL) written
+/// as escapes ("\u{1b}"), so a sentence quoted back cannot drive the terminal.
+fn visible(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_debug().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }
 
 fn list_or_nothing(items: &[String]) -> String {
@@ -241,8 +257,7 @@ pub fn echo(problem: &Problem, p: &Preference) -> Result<String, PrefError> {
                 problem.horizon().max(1),
                 &crate::ScriptLimits::default(),
             )?;
-            let plural =
-                |n: usize, what: &str| format!("{n} {what}{}", if n == 1 { "" } else { "s" });
+            let plural = prefsched_model::words::count;
             let description = printable(description, 200);
             format!(
                 "script{}: {}, {} over {}",
