@@ -471,6 +471,25 @@ fn weights_and_hardness() {
         refused(&p, "Delay the green tasks, weight 0."),
         TranslateError::Invalid(PrefError::BadWeight(0))
     ));
+    // One limit for every weight, also one said in the sentence.
+    let e = refused(&p, "Delay the green tasks, weight 99999999999.");
+    assert!(
+        matches!(
+            e,
+            TranslateError::Invalid(PrefError::BadWeight(99_999_999_999))
+        ),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("from 1 to 1000000"), "{e}");
+    // Relative importance says how much, and wins over an intensity word beside it.
+    assert_eq!(w("Delay the blue tasks, it matters twice as much."), 2);
+    assert_eq!(
+        w("Delay the blue tasks, it is three times as important."),
+        3
+    );
+    assert_eq!(w("Delay the blue tasks, ten times as important."), 10);
+    assert_eq!(w("Delay the blue tasks, it is less important."), 1);
+    assert_eq!(w("Delay the blue tasks, half as important."), 1);
 }
 
 #[test]

@@ -33,7 +33,7 @@ use super::lexicon::{Cue, Dir, Kind, Rel};
 
 use Cue::{
     Conj, Everything, Filler, Free, Hard, HardNeg, Hours, Keep, Marker, Neg, Np, Soft, Speaker,
-    StartVerb, Strength, Time, TimeFiller, To, Unavail, WeightWord,
+    StartVerb, Strength, Time, TimeFiller, Times, To, Unavail, WeightWord,
 };
 
 /// Early cue, `Kind(Early, false)`.
@@ -464,6 +464,28 @@ pub(crate) const CUES: &[(&str, Cue)] = &[
     ("high priority", Strength(5)),
     ("highest priority", Strength(5)),
     ("above all", Strength(5)),
+    // Relative importance: "twice as important" is weight 2 against the default 1 (weights
+    // are whole numbers, so "half as important" and "less important" are the least, 1).
+    ("twice as important", Times(2)),
+    ("twice as much", Times(2)),
+    ("two times as important", Times(2)),
+    ("two times as much", Times(2)),
+    ("double the weight", Times(2)),
+    ("three times as important", Times(3)),
+    ("three times as much", Times(3)),
+    ("thrice as important", Times(3)),
+    ("triple the weight", Times(3)),
+    ("four times as important", Times(4)),
+    ("four times as much", Times(4)),
+    ("five times as important", Times(5)),
+    ("five times as much", Times(5)),
+    ("ten times as important", Times(10)),
+    ("ten times as much", Times(10)),
+    ("half as important", Times(1)),
+    ("half as much", Times(1)),
+    ("less important", Times(1)),
+    ("not as important", Times(1)),
+    ("matters less", Times(1)),
     ("important", Strength(3)),
     ("matters", Strength(3)),
     ("slightly", Strength(1)),

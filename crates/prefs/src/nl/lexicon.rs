@@ -135,6 +135,9 @@ pub(crate) enum Cue {
     Soft(bool),
     /// An intensity word and its weight ("really" → 5, "slightly" → 1).
     Strength(i64),
+    /// A relative importance and its weight ("twice as important" → 2): it says how much, so
+    /// it wins over an intensity word in the same clause ("it matters twice as much").
+    Times(i64),
     /// "weight", before a number.
     WeightWord,
     /// A conjunction between clauses ("and", "also", "but").

@@ -186,6 +186,9 @@ pub(super) struct Modality {
     polite: bool,
     /// An intensity word's weight.
     pub(super) strength: Option<(i64, String)>,
+    /// Whether `strength` is a relative importance ("twice as important"), which an
+    /// intensity word in the same clause does not override.
+    pub(super) relative: bool,
     /// An explicit weight.
     pub(super) weight: Option<i64>,
 }
@@ -202,8 +205,14 @@ impl Modality {
                     m.soft.get_or_insert_with(|| it.text.clone());
                 }
                 (_, Some(Cue::Soft(false))) => m.polite = true,
-                (_, Some(Cue::Strength(w))) if m.strength.as_ref().is_none_or(|(s, _)| w > *s) => {
+                (_, Some(Cue::Strength(w)))
+                    if !m.relative && m.strength.as_ref().is_none_or(|(s, _)| w > *s) =>
+                {
                     m.strength = Some((w, it.text.clone()));
+                }
+                (_, Some(Cue::Times(w))) if !m.relative => {
+                    m.strength = Some((w, it.text.clone()));
+                    m.relative = true;
                 }
                 (Tag::Weight(w), _) => m.weight = Some(*w),
                 _ => {}

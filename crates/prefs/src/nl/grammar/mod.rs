@@ -117,7 +117,7 @@ fn recognised(it: &Item) -> Option<String> {
         (_, Some(Cue::Unavail)) => format!("unavailable (\"{q}\")"),
         (_, Some(Cue::Hard)) => format!("hard (\"{q}\")"),
         (_, Some(Cue::Soft(_))) => format!("soft (\"{q}\")"),
-        (_, Some(Cue::Strength(w))) => format!("weight {w} (\"{q}\")"),
+        (_, Some(Cue::Strength(w) | Cue::Times(w))) => format!("weight {w} (\"{q}\")"),
         (_, Some(Cue::Speaker)) => format!("the speaker (\"{q}\")"),
         (_, Some(Cue::Everything)) => format!("every task (\"{q}\")"),
         (_, Some(Cue::Hours)) => format!("hours (\"{q}\")"),
