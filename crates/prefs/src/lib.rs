@@ -23,6 +23,7 @@ pub mod conflict;
 mod expr;
 pub mod latent;
 pub mod nl;
+pub mod relation;
 pub mod report;
 pub mod scale;
 pub mod script;

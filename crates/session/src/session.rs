@@ -151,6 +151,44 @@ impl Session {
             })
     }
 
+    /// What the person should know before adding `pending`: each of its preferences that says
+    /// again what one in force says (it would count twice), or pulls the opposite way from one
+    /// in force or from another of the same sentence (they are weighed against each other,
+    /// and neither can be met fully). Plain sentences, for every front end.
+    pub fn notes(&self, pending: &Pending) -> Vec<String> {
+        use prefsched_prefs::relation::{relation, Relation};
+        let problem = &self.problem;
+        let mut out = Vec::new();
+        for (k, it) in pending.items.iter().enumerate() {
+            for e in self.active() {
+                match relation(problem, &it.preference, &e.preference) {
+                    Some(Relation::Same) => out.push(format!(
+                        "Note: “{}” is in force already; adding it again counts it twice \
+                         (to make it count more, edit its weight instead).",
+                        e.echo
+                    )),
+                    Some(Relation::Opposite) => out.push(format!(
+                        "Note: this pulls the opposite way from “{}”, which is in force: the \
+                         two are weighed against each other and neither can be met fully.",
+                        e.echo
+                    )),
+                    None => {}
+                }
+            }
+            for other in &pending.items[..k] {
+                if relation(problem, &it.preference, &other.preference) == Some(Relation::Opposite)
+                {
+                    out.push(format!(
+                        "Note: this sentence asks for opposite things, “{}” and “{}”: they \
+                         are weighed against each other and neither can be met fully.",
+                        other.echo, it.echo
+                    ));
+                }
+            }
+        }
+        out
+    }
+
     /// Read the session again from the store.
     pub fn reload(&mut self) -> Result<(), SessionError> {
         *self = self.store.load(self.id)?;

@@ -698,3 +698,39 @@ fn ignored_words_are_shown_and_kept() {
     assert!(q.items[0].ignored.is_empty());
     assert!(!q.summary().contains("ignored"), "{}", q.summary());
 }
+
+/// Before a preference is added, the person hears when it repeats one in force, pulls the
+/// opposite way from one, or when one sentence asks for opposite things.
+#[test]
+fn notes_tell_of_repeats_and_opposite_pulls() {
+    let store = Store::in_memory().unwrap();
+    let problem = prefsched_testkit::case_study();
+    let mut s = store.create(&problem, settings(), "notes").unwrap();
+    let say = |s: &mut prefsched_session::Session, text: &str| {
+        let p = s.say(text, &OfflineTranslator, "offline").unwrap();
+        let notes = s.notes(&p);
+        (p, notes)
+    };
+    let (p, notes) = say(&mut s, "Finish the red assembly as early as possible");
+    assert!(notes.is_empty(), "{notes:?}");
+    s.confirm(p.utterance, None, None).unwrap();
+    let (p, notes) = say(&mut s, "The red tasks first, it is twice as important");
+    assert_eq!(notes.len(), 1, "{notes:?}");
+    assert!(notes[0].contains("in force already"), "{notes:?}");
+    s.reject(p.utterance).unwrap();
+    let (p, notes) = say(&mut s, "Leave the red assembly for as late as possible");
+    assert_eq!(notes.len(), 1, "{notes:?}");
+    assert!(notes[0].contains("opposite way"), "{notes:?}");
+    s.reject(p.utterance).unwrap();
+    let (_, notes) = say(
+        &mut s,
+        "Do the blue assembly before the green and the green before the blue",
+    );
+    assert!(
+        notes.iter().any(|n| n.contains("opposite things")),
+        "{notes:?}"
+    );
+    // Unrelated: nothing to say.
+    let (_, notes) = say(&mut s, "Do all my inspections in one go");
+    assert!(notes.is_empty(), "{notes:?}");
+}

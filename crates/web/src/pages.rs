@@ -322,6 +322,14 @@ fn preference_box(
         for it in &u.items {
             let _ = write!(s, r#"<div class="echo">{}</div>"#, esc(&it.summary()));
         }
+        let pending = prefsched_session::Pending {
+            utterance: u.index,
+            text: u.text.clone(),
+            items: u.items.clone(),
+        };
+        for note in session.notes(&pending) {
+            let _ = write!(s, r#"<div class="note">{}</div>"#, esc(&note));
+        }
         let _ = write!(
             s,
             r#"<form method="post" action="/sessions/{id}/answer" class="inline">

@@ -430,6 +430,9 @@ impl Ui {
         match session.say(text, self.translator.as_ref(), &self.translator_name) {
             Ok(p) => {
                 writeln!(out, "{}", p.summary())?;
+                for note in session.notes(&p) {
+                    writeln!(out, "{note}")?;
+                }
                 self.ask(session, &p, input, out)
             }
             Err(e) if recoverable(&e) => {
