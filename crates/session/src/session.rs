@@ -54,6 +54,21 @@ fn check_hard(p: &Preference, hard: Option<bool>) -> Result<(), SessionError> {
     Ok(())
 }
 
+/// Why an answer to a sentence that is no longer waiting for one is refused, in words.
+fn not_pending(u: &Utterance) -> SessionError {
+    let what = match u.verdict {
+        Verdict::Accepted => "was added already",
+        Verdict::Rejected => "was turned down already",
+        Verdict::NotUnderstood => "was not understood, so there is nothing to add",
+        Verdict::Pending => "is waiting for an answer",
+    };
+    SessionError::BadInput(format!(
+        "sentence {} (“{}”) {what}; say it again to add it",
+        u.index + 1,
+        u.text
+    ))
+}
+
 /// Whether a weight is one a preference may have (a whole number from 1 to 1,000,000): what
 /// [`Session::confirm`] and every front end check.
 pub fn check_weight(weight: i64) -> Result<(), SessionError> {
@@ -272,11 +287,11 @@ impl Session {
     ) -> Result<Pending, SessionError> {
         let text = text.trim();
         if text.is_empty() {
-            return Err(SessionError::BadInput("say: the sentence is empty".into()));
+            return Err(SessionError::BadInput("the sentence is empty".into()));
         }
         if text.chars().count() > MAX_SENTENCE {
             return Err(SessionError::BadInput(format!(
-                "say: a sentence may have at most {MAX_SENTENCE} characters"
+                "a sentence may have at most {MAX_SENTENCE} characters"
             )));
         }
         let outcome = translator
@@ -410,10 +425,7 @@ impl Session {
     ) -> Result<Vec<usize>, SessionError> {
         let u = self.utterance(utterance)?;
         if u.verdict != Verdict::Pending {
-            return Err(SessionError::BadInput(format!(
-                "utterance {utterance} is {}, not pending",
-                u.verdict.as_str()
-            )));
+            return Err(not_pending(u));
         }
         if let Some(w) = weight {
             check_weight(w)?;
@@ -460,10 +472,7 @@ impl Session {
     pub fn reject(&mut self, utterance: usize) -> Result<(), SessionError> {
         let u = self.utterance(utterance)?;
         if u.verdict != Verdict::Pending {
-            return Err(SessionError::BadInput(format!(
-                "utterance {utterance} is {}, not pending",
-                u.verdict.as_str()
-            )));
+            return Err(not_pending(u));
         }
         self.commit(
             |tx| {

@@ -604,19 +604,24 @@ async fn start_round(State(st): State<AppState>, Path(id): Path<String>) -> Resp
 }
 
 async fn cancel(State(st): State<AppState>, Path(id): Path<String>) -> Response {
-    match parse_id(&id) {
-        Ok(id) => {
-            st.jobs.cancel(id.0);
-            to_session(id)
-        }
-        Err(e) => e.into_response(),
-    }
-}
-
-async fn status(State(st): State<AppState>, Path(id): Path<String>) -> Response {
     let id = match parse_id(&id) {
         Ok(id) => id,
         Err(e) => return e.into_response(),
+    };
+    // An unknown session is a 404 here, not a redirect to a page that does not exist.
+    let store = st.store.clone();
+    if let Err(e) = blocking(move || Ok(store.info(id).map(|_| ())?)).await {
+        return e.into_response();
+    }
+    st.jobs.cancel(id.0);
+    to_session(id)
+}
+
+async fn status(State(st): State<AppState>, Path(id): Path<String>) -> Response {
+    // A JSON endpoint: every error is JSON too, a malformed id as much as an unknown one.
+    let id = match parse_id(&id) {
+        Ok(id) => id,
+        Err(e) => return (e.status(), Json(json!({ "error": e.message() }))).into_response(),
     };
     let progress = st.jobs.progress(id.0);
     let failure = st.jobs.peek_failure(id.0);

@@ -460,7 +460,21 @@ fn bad_input_gives_a_clear_message_and_never_costs_the_session() {
             assert!(r.body.contains("role=\"alert\""), "{path}: {}", r.body);
         }
     }
+    // The status endpoint answers JSON, also for an id that is not a number.
+    for path in [
+        "/sessions/abc/status",
+        "/sessions/0/status",
+        "/sessions/999/status",
+    ] {
+        let r = srv.get(path);
+        assert_eq!(r.status, 404, "{path}");
+        assert!(r.content_type.starts_with("application/json"), "{path}");
+        assert!(r.body.contains("\"error\""), "{path}: {}", r.body);
+    }
     let r = srv.post("/sessions/999/rounds", &[]);
+    assert_eq!(r.status, 404);
+    // Cancelling an unknown session says so; it does not send the browser to a missing page.
+    let r = srv.post("/sessions/999/cancel", &[]);
     assert_eq!(r.status, 404);
 
     // After all that, the session is intact and continues.
