@@ -168,7 +168,7 @@ fn progress_bar(len: u64) -> ProgressBar {
     }
     let pb = ProgressBar::new(len);
     pb.set_style(
-        ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} {elapsed}")
+        ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} {elapsed_precise}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     pb.enable_steady_tick(Duration::from_millis(200));

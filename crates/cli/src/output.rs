@@ -14,7 +14,7 @@ pub(crate) fn spinner(msg: &str) -> ProgressBar {
     }
     let pb = ProgressBar::new_spinner();
     pb.set_style(
-        ProgressStyle::with_template("{spinner} {msg} {elapsed}")
+        ProgressStyle::with_template("{spinner} {msg} {elapsed_precise}")
             .unwrap_or_else(|_| ProgressStyle::default_spinner()),
     );
     pb.set_message(msg.to_string());

@@ -38,6 +38,12 @@ pub(crate) struct ServeArgs {
 }
 
 pub(crate) fn run(args: &ServeArgs) -> Result<ExitCode> {
+    if args.db.is_dir() {
+        return Err(bad(format!(
+            "--db {}: is a folder; give the path of a session database file",
+            args.db.display()
+        )));
+    }
     let mut config = WebConfig::new(args.db.clone(), args.port);
     if let Some(w) = args.workers {
         config.workers = usize::from(w);

@@ -234,6 +234,35 @@ fn an_unanswered_sentence_is_asked_again_on_resume() {
     );
 }
 
+/// `quit` at the question ends the session and keeps the sentence to be asked again; a
+/// command without its argument is its usage; a repeat and an opposite pull are told.
+#[test]
+fn quit_at_the_question_keeps_the_sentence_and_commands_explain_themselves() {
+    let (dir, db) = setup();
+    let input = "Leave colour b for as late as possible\ny\nedit 1\nwhy\nexport\n\
+                 Finish colour b as early as possible\nn\n\
+                 Leave colour b for as late as possible\nquit\nlist\n";
+    let out = run_in(dir.path(), &session_args(&["tiny.json"]), input);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    for usage in ["usage: edit N W", "usage: why N", "usage: export FILE"] {
+        assert!(stdout.contains(usage), "{usage}: {stdout}");
+    }
+    assert!(stdout.contains("pulls the opposite way"), "{stdout}");
+    assert!(stdout.contains("is in force already"), "{stdout}");
+    assert!(stdout.contains("left unanswered"), "{stdout}");
+    // `list` after quit was never read: the session ended at the question.
+    let after = stdout.split("left unanswered").nth(1).unwrap();
+    assert!(!after.contains("[1]"), "{after}");
+    assert!(after.contains("--resume 1"), "{after}");
+    let s = Store::open(&db).unwrap().load(SessionId(1)).unwrap();
+    assert_eq!(s.active().count(), 1);
+    assert!(
+        s.pending().is_some(),
+        "the last sentence waits for its answer"
+    );
+}
+
 #[test]
 fn the_prompt_counts_from_one_and_survives_a_line_that_is_not_text() {
     let (dir, _) = setup();

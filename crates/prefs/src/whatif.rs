@@ -7,6 +7,8 @@
 //! hand says what i buys and what it costs ("without 'inspections in one go': red early
 //! 100 % instead of 62 %, makespan 231 instead of 260").
 
+use std::fmt::Write as _;
+
 use prefsched_cp::{Backend, SolveParams, Status};
 use prefsched_model::Problem;
 use prefsched_plan::{
@@ -142,15 +144,17 @@ pub fn describe_without(
     } else {
         format!("makespan {m} instead of {now_makespan}")
     });
+    let mut line = format!("without “{}”: {}", name(w.dropped), parts.join(", "));
     if let (Some(Some(a)), Some(Some(b))) = (w.satisfaction.get(w.dropped), now.get(w.dropped)) {
-        parts.push(format!(
-            "(“{}” itself {} instead of {})",
+        let _ = write!(
+            line,
+            " (“{}” itself {} instead of {})",
             name(w.dropped),
             pct(*a),
             pct(*b)
-        ));
+        );
     }
-    format!("without “{}”: {}", name(w.dropped), parts.join(", "))
+    line
 }
 
 /// The satisfaction at which a preference counts as kept: the trade-offs on show keep each

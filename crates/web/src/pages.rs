@@ -274,7 +274,7 @@ fn progress_box(session: &Session, p: &RoundProgress) -> String {
 <div class="panel" id="progress" data-status="/sessions/{id}/status"><h2>Round {n} is running</h2>
 <progress max="{max}" value="{done}"></progress> <span class="progress-text">{msg}</span>
 <form method="post" action="/sessions/{id}/cancel" class="inline"><button type="submit" class="danger" id="cancel"{dis}>Cancel round</button></form>
-<p class="muted">Cancelling keeps the plans found so far.</p></div>"#,
+<p class="muted">Cancelling keeps the plans found so far. Preferences said or changed now count from the next round.</p></div>"#,
         n = session.rounds().len(),
         max = p.steps,
         done = p.done,
@@ -620,7 +620,7 @@ pub(crate) fn session_page(
                 .coverage
                 .iter()
                 .enumerate()
-                .map(|(k, c)| format!("P{} {:.0}%", k + 1, 100.0 * c))
+                .map(|(k, c)| format!("P{} {:.0} %", k + 1, 100.0 * c))
                 .collect::<Vec<_>>()
                 .join(", ")
         },

@@ -171,6 +171,13 @@ pub(crate) fn run(args: &SessionArgs) -> Result<ExitCode> {
     // Listing, resuming and replaying read a database: they never make one.
     let reads_only = args.list || args.resume.is_some() || args.replay.is_some();
     let existed = args.db.exists();
+    if args.db.is_dir() {
+        return Err(bad(format!(
+            "--db {}: is a folder; give the path of a session database file (e.g. {}/sessions.db)",
+            args.db.display(),
+            args.db.display()
+        )));
+    }
     if reads_only && !existed {
         return Err(bad(format!(
             "{}: no such session database (start one with `prefsched session INSTANCE --db {}`)",
@@ -300,10 +307,18 @@ fn replay_session(store: &Store, id: &str, args: &SessionArgs) -> Result<ExitCod
     });
     bar.finish_and_clear();
     let report = report.map_err(session_error)?;
+    if report.rounds.is_empty() {
+        println!("session {id} has no rounds yet: nothing to replay");
+        return Ok(ExitCode::SUCCESS);
+    }
     for r in &report.rounds {
         match (&r.skipped, &r.difference) {
             (Some(why), _) => println!("round {}: not compared: {why}", r.index),
-            (None, None) => println!("round {}: the same {} plans", r.index, r.plans.0),
+            (None, None) => println!(
+                "round {}: the same {}",
+                r.index,
+                prefsched_model::words::count(r.plans.0, "plan")
+            ),
             (None, Some(d)) => println!("round {}: DIFFERENT: {d}", r.index),
         }
     }
@@ -478,8 +493,8 @@ impl Ui {
                     Err(_) => {
                         writeln!(
                             out,
-                            "Please answer y, n, a weight, hard or soft (or quit: it is asked \
-                             again when you resume)."
+                            "Please answer y, n, a weight, hard or soft. (quit leaves it \
+                             unanswered: it is asked again when you resume.)"
                         )?;
                         continue;
                     }
@@ -764,7 +779,7 @@ impl Ui {
             }
             if details {
                 line.push_str(&format!(
-                    "; shown plans span {:.0}% of its range",
+                    "; shown plans span {:.0} % of its range",
                     100.0 * r.coverage.get(k).copied().unwrap_or(0.0)
                 ));
             }

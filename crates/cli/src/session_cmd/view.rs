@@ -47,7 +47,7 @@ pub(crate) fn progress_bar() -> ProgressBar {
     }
     let pb = ProgressBar::new(1);
     pb.set_style(
-        ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} {elapsed}")
+        ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} {elapsed_precise}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     pb.enable_steady_tick(Duration::from_millis(200));
