@@ -43,10 +43,15 @@ def main() -> None:
     for i, s in enumerate(shown):
         print(f"  {i}. makespan {s.makespan}: {s.description}")
 
-    # What the person says, checked before use.
-    first = next(iter(problem.features))
-    value = problem.features[first][0]
-    sentence = f"Finish the {first} {value} tasks as early as possible"
+    # What the person says, checked before use: about the first value of a feature with
+    # named values ("the assembly red tasks"), else about a yes/no feature ("the check tasks").
+    named = [(f, v) for f, vs in problem.features.items() for v in vs if isinstance(v, str)]
+    if named:
+        first, value = named[0]
+        sentence = f"Finish the {first} {value} tasks as early as possible"
+    else:
+        first = next(f for f, vs in problem.features.items() if True in vs)
+        sentence = f"Finish the {first} tasks as early as possible"
     pref = prefsched.translate(problem, sentence)
     print(f"you said: {sentence!r}\nI understood: {pref.echo}")
     mine = problem.solve(prefer=[pref], time_limit=10)

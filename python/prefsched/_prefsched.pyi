@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from os import PathLike
-from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Union
+from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Union, overload
 
 ORTOOLS_VERSION: str
 ORTOOLS_LIB_ENV: str
@@ -55,10 +55,12 @@ class Schedule:
         """Task id → end."""
     @property
     def penalties(self) -> Dict[str, int]:
-        """Preference (its sentence) → raw penalty λ."""
+        """Preference (its sentence; "sentence (2)" for a second one of it) → raw penalty λ."""
     @property
     def satisfaction(self) -> Dict[str, Optional[float]]:
-        """Preference → satisfaction (1.0: its best within the bound; 0.0: as without it)."""
+        """Preference → satisfaction (1.0: its best within the bound; 0.0: as without it;
+        above 1.0 only where the time-boxed probe for its best was cut short and this plan beat
+        it)."""
     @property
     def preferences(self) -> List[Dict[str, Any]]: ...
     @property
@@ -75,6 +77,9 @@ class Schedule:
     def gantt_svg(self, color_by: Optional[str] = None) -> str: ...
     def to_pandas(self) -> Any:
         """One row per task as a pandas DataFrame (needs pandas)."""
+    def __eq__(self, other: object) -> bool:
+        """The same problem, and every task with the same agent, start and end."""
+    def __hash__(self) -> int: ...
 
 class PlanSet:
     """The plans of `Problem.diverse`; iterating goes over `all`."""
@@ -96,7 +101,10 @@ class PlanSet:
     @property
     def backend(self) -> str: ...
     def __len__(self) -> int: ...
+    @overload
     def __getitem__(self, i: int) -> Schedule: ...
+    @overload
+    def __getitem__(self, i: slice) -> List[Schedule]: ...
     def __iter__(self) -> Iterator[Schedule]: ...
 
 class Problem:
@@ -108,6 +116,9 @@ class Problem:
     def from_json(text: str) -> Problem: ...
     @staticmethod
     def from_dict(d: Mapping[str, Any]) -> Problem: ...
+    def __eq__(self, other: object) -> bool:
+        """The same instance (agents, tasks, features, HTN)."""
+    def __hash__(self) -> int: ...
     @property
     def name(self) -> str: ...
     @property

@@ -309,3 +309,124 @@ def test_ctrl_c_stops_a_solve_and_returns_the_best_so_far():
     assert_valid(problem, s)
     assert s.makespan <= s.to_dict()["bound"]
     assert set(s.satisfaction) == set(three)
+
+
+def test_time_limits_over_a_day_are_bad_input_not_a_panic(problem):
+    for call in (
+        lambda: problem.solve(time_limit=1e20),
+        lambda: problem.diverse(k=1, round_time=1e300),
+        lambda: problem.diverse(k=1, round_dtime=1e300),
+        lambda: problem.diverse(k=1, time_limit=86_401),
+    ):
+        with pytest.raises(prefsched.BadInput, match="at most a day"):
+            call()
+
+
+def test_what_a_progress_callable_raises_is_raised(problem):
+    calls = []
+
+    def boom(event):
+        calls.append(event)
+        raise ValueError("boom")
+
+    with pytest.raises(ValueError, match="boom"):
+        problem.diverse(k=3, round_dtime=0.05, progress=boom)
+    assert len(calls) == 1  # the first exception stops the run: no call after it
+
+    def stop(event):
+        raise KeyboardInterrupt
+
+    # KeyboardInterrupt from the callable is Ctrl-C: the plans found so far come back.
+    out = problem.diverse(k=3, round_dtime=0.05, progress=stop)
+    assert out.stopped and len(out) >= 1
+    assert len(out.rounds) < 4
+    with pytest.raises(TypeError, match="callable"):
+        problem.diverse(k=2, round_dtime=0.05, progress="not callable")
+
+
+def test_one_sentence_saying_two_things_has_two_keys():
+    tiny = prefsched.Problem.load(DATA / "tiny.json")
+    both = "colour a before colour b and colour b before colour a"
+    s = tiny.solve(prefer=[both])
+    rows = s.preferences
+    assert len(rows) == 2
+    keys = [r["key"] for r in rows]
+    assert keys == [both, f"{both} (2)"]
+    assert set(s.satisfaction) == set(keys) == set(s.penalties)
+    assert [s.satisfaction[k] for k in keys] == [r["satisfaction"] for r in rows]
+
+
+def test_hard_on_a_kind_that_cannot_hold_as_a_rule_is_bad_input(problem):
+    early = {"kind": "early", "tasks": {"assembly": "red"}, "hard": True}
+    with pytest.raises(prefsched.BadInput, match="cannot be hard"):
+        problem.solve(prefer=[early])
+    with pytest.raises(prefsched.BadInput, match="cannot be hard"):
+        problem.diverse(k=1, round_dtime=0.05, prefer=[early])
+
+
+def test_numpy_numbers_are_json_and_nan_names_its_field():
+    np = pytest.importorskip("numpy")
+    p = prefsched.Problem.load(DATA / "tiny.json")
+    d = p.to_dict()
+    d["tasks"][0]["duration"] = np.int64(d["tasks"][0]["duration"])
+    assert prefsched.Problem.from_dict(d) == p
+    d["tasks"][0]["duration"] = float("nan")
+    with pytest.raises(prefsched.BadInput, match=r"tasks\[0\]\.duration: nan"):
+        prefsched.Problem.from_dict(d)
+    sat = p.solve(prefer=[{"kind": "early", "tasks": {"check": np.bool_(True)}}]).satisfaction
+    assert list(sat.values()) == [pytest.approx(1.0)]
+
+
+def test_interrupts_in_argument_conversion_are_not_bad_input():
+    class Stop(dict):
+        def items(self):
+            raise KeyboardInterrupt
+
+    p = prefsched.Problem.load(DATA / "tiny.json")
+    with pytest.raises(KeyboardInterrupt):
+        prefsched.Problem.from_dict(Stop(p.to_dict()))
+
+
+def test_problems_and_schedules_compare_by_value_and_pickle(problem):
+    import copy
+    import pickle
+
+    again = prefsched.Problem.load(CASE_STUDY)
+    assert again == problem and hash(again) == hash(problem) and again is not problem
+    assert prefsched.Problem.load(DATA / "tiny.json") != problem
+    s = problem.solve(time_limit=10, workers=1)
+    t = problem.solve(time_limit=10, workers=1)
+    assert s == t and hash(s) == hash(t)
+    for copied in (pickle.loads(pickle.dumps(s)), copy.deepcopy(s)):
+        assert copied == s and copied.to_dict() == s.to_dict()
+    assert pickle.loads(pickle.dumps(problem)) == problem
+    # An unpickled schedule is checked again: a broken one is refused.
+    broken = s.to_dict()
+    broken["tasks"][0]["start"] = -5
+    with pytest.raises(prefsched.BadInput):
+        prefsched.Schedule._from_json(problem, json.dumps(broken))
+
+
+def test_plan_sets_slice_and_count_their_rounds(problem, plans):
+    assert [x.to_dict() for x in plans[1:3]] == [plans[1].to_dict(), plans[2].to_dict()]
+    assert len(plans[::-1]) == len(plans) and plans[::-1][0] == plans[-1]
+    assert f"{len(plans.rounds)} rounds" in repr(plans)
+
+
+def test_select_counts_a_plan_given_twice_once(problem, plans):
+    s = plans[0]
+    shown = problem.select([s, s, s], n=2)
+    assert len(shown) == 1 and shown[0] == s
+
+
+def test_features_named_like_columns_keep_the_columns():
+    pytest.importorskip("pandas")
+    p = prefsched.Problem.load(DATA / "tiny.json")
+    d = p.to_dict()
+    for t in d["tasks"]:
+        t["features"]["start"] = "x"
+    q = prefsched.Problem.from_dict(d)
+    s = q.solve()
+    df = s.to_pandas()
+    assert list(df["start"]) == [s.starts[t] for t in df["task"]]
+    assert set(df["feature:start"]) == {"x"}

@@ -101,3 +101,45 @@ def test_session_bad_input(tmp_path: Path, problem):
     not_a_db.write_text("hello, this is not SQLite" * 100)
     with pytest.raises(prefsched.BadInput):
         prefsched.Session(not_a_db, problem)
+
+
+def test_progress_events_are_dicts_of_numbers(problem):
+    s = prefsched.Session(":memory:", problem, settings=SETTINGS)
+    events = []
+    s.run_round(progress=events.append)
+    assert events[0] == {"event": "Started", "steps": events[0]["steps"], "round": 0}
+    assert events[-1]["event"] == "Finished" and events[-1]["seconds"] > 0
+    done = [e for e in events if e["event"] == "SolveDone"]
+    assert done and all(isinstance(e["plans"], int) and e["plans"] >= 1 for e in done)
+    assert {e["event"] for e in events} <= {
+        "Started", "SolveStarted", "SolveDone", "Aiming", "Selecting", "Finished"
+    }
+
+
+def test_a_session_used_while_another_thread_runs_a_round_says_it_is_busy():
+    import threading
+    import time
+
+    big = prefsched.Problem.load(ROOT / "data" / "instances" / "t150-high-s1.json")
+    s = prefsched.Session(":memory:", big, settings={
+        "k": 2, "round_limit": {"deterministic": 0.2}, "seed_limit": {"deterministic": 0.5}, "aim": 0,
+    })
+    worker = threading.Thread(target=s.run_round)
+    worker.start()
+    time.sleep(1.0)
+    try:
+        with pytest.raises(prefsched.Error, match="busy"):
+            s.rounds
+    finally:
+        worker.join(timeout=300)
+    assert not worker.is_alive()
+    assert s.rounds == 1
+
+
+def test_a_database_path_that_cannot_be_one_is_bad_input(tmp_path: Path, problem):
+    with pytest.raises(prefsched.BadInput, match="does not exist"):
+        prefsched.Session(tmp_path / "no" / "such" / "s.db", problem)
+    with pytest.raises(prefsched.BadInput, match="is a folder"):
+        prefsched.Session(tmp_path, problem)
+    with pytest.raises(prefsched.BadInput, match="at most a day"):
+        prefsched.Session(":memory:", problem, settings={"round_limit": {"wall_seconds": 1e300}})

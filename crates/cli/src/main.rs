@@ -20,7 +20,7 @@ use std::time::Duration;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use prefsched_cp::{backend_for, BackendChoice, SolveParams, StopToken};
+use prefsched_cp::{backend_for, BackendChoice, CpError, SolveParams, StopToken};
 use prefsched_model::{load_problem, lower_bound, words::count, Problem};
 use prefsched_plan::{Baseline, PlanError};
 use prefsched_render::{text_gantt, ColorKey, TextOptions};
@@ -153,13 +153,13 @@ pub(crate) fn parse_backend(s: &str) -> Result<BackendChoice, String> {
 }
 
 pub(crate) fn parse_seconds(s: &str) -> Result<f64, String> {
-    // At most a day: the sessions' rule for limits, and what a Duration always holds.
-    match s.parse::<f64>() {
-        Ok(x) if x.is_finite() && x > 0.0 && x <= 86_400.0 => Ok(x),
-        _ => Err(format!(
-            "{s:?} is not a positive number of seconds of at most a day (86400)"
-        )),
-    }
+    // At most a day: the one rule for limits (`check_seconds`), also the sessions' and Python's.
+    let x: f64 = s
+        .parse()
+        .map_err(|_| format!("{s:?} is not a number of seconds"))?;
+    prefsched_plan::check_seconds(x)
+        .map(|_| x)
+        .map_err(|e| format!("{s:?}: {e}"))
 }
 
 fn main() -> ExitCode {
@@ -675,6 +675,10 @@ fn reuse_scales(
 pub(crate) fn planned<T>(r: Result<T, PlanError>, what: &'static str) -> Result<T> {
     match r {
         Err(PlanError::Terms(e)) => Err(bad(e.to_string())),
+        // Numbers of the instance too large for the backend's integers: the input's doing.
+        Err(PlanError::Cp(e @ CpError::Overflow { .. })) => Err(bad(format!(
+            "{e}: use smaller time units, or --backend cpsat (64-bit)"
+        ))),
         other => other.context(what),
     }
 }

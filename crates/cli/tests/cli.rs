@@ -521,6 +521,21 @@ fn times_too_large_for_preferences_are_bad_input() {
     assert!(err.contains("smaller time units"), "{err}");
 }
 
+/// Durations beyond 32 bits on Pumpkin (a 32-bit solver): bad input that says what to do,
+/// not a solver failure.
+#[test]
+fn times_too_large_for_pumpkin_are_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(prefsched_testkit::TINY_JSON).unwrap();
+    v["tasks"][0]["duration"] = serde_json::json!(1_i64 << 31);
+    let path = dir.path().join("big.json");
+    std::fs::write(&path, v.to_string()).unwrap();
+    let out = run(&["solve", path.to_str().unwrap(), "--backend", "pumpkin"]);
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("smaller time units"), "{err}");
+}
+
 /// The same plan shows the same percentages in `solve` and in `explain` of the file `solve`
 /// wrote: explain measures each preference the file measured against the file's 100 % and
 /// 0 % values, not those of its own baseline solve.

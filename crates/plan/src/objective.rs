@@ -302,6 +302,24 @@ pub fn solve_bound(
     solve_baseline(problem, backend, alpha, params).map(|b| b.bound)
 }
 
+/// The longest time limit a run accepts, in seconds (a day): what a `Duration` always holds
+/// and what no interactive run needs more of. The one rule for the CLI's flags, the sessions'
+/// limits and Python's arguments.
+pub const MAX_LIMIT_SECONDS: f64 = 86_400.0;
+
+/// Whether `seconds` is a time limit a run accepts (positive, finite, at most
+/// [`MAX_LIMIT_SECONDS`]); the error says what is wrong, for the caller to prefix with the flag
+/// or argument that gave it.
+pub fn check_seconds(seconds: f64) -> Result<std::time::Duration, String> {
+    if seconds.is_finite() && seconds > 0.0 && seconds <= MAX_LIMIT_SECONDS {
+        Ok(std::time::Duration::from_secs_f64(seconds))
+    } else {
+        Err(format!(
+            "{seconds} is not a positive number of seconds of at most a day ({MAX_LIMIT_SECONDS})"
+        ))
+    }
+}
+
 /// The largest bound factor a run accepts: a plan 100 times the optimal makespan is no
 /// longer "near the best", and ⌊α·t_opt⌋ stays far inside 64 bits.
 pub const MAX_ALPHA: f64 = 100.0;

@@ -40,7 +40,7 @@ pub use nl::{
 };
 pub use scale::{probe_key, Probed, Scale, ScaleSource, Weighting, RESOLUTION};
 pub use script::{ScriptError, ScriptErrorKind, ScriptLimits};
-pub use template::{Selector, Template};
+pub use template::{Selector, Template, CANNOT_BE_HARD};
 
 use prefsched_cp::LinearExpr;
 use prefsched_model::Problem;

@@ -55,10 +55,11 @@ pub fn rows<'a>(echoes: &'a [String], compiled: &'a Preferences, starts: &[i64])
 pub fn preferences_json(echoes: &[String], compiled: &Preferences, starts: &[i64]) -> Value {
     rows(echoes, compiled, starts)
         .into_iter()
-        .map(|r| {
+        .zip(keys(compiled))
+        .map(|(r, key)| {
             let (p, scale) = (r.preference, r.scale);
             json!({
-                "origin": p.origin, "echo": r.echo, "penalty": r.value,
+                "origin": p.origin, "key": key, "echo": r.echo, "penalty": r.value,
                 "weight": p.weight, "hard": p.hard, "coefficient": r.coefficient,
                 "satisfaction": scale.map(|s| s.satisfaction(r.value)),
                 "best": scale.map(|s| s.best),
@@ -70,14 +71,34 @@ pub fn preferences_json(echoes: &[String], compiled: &Preferences, starts: &[i64
 }
 
 /// Each preference's penalty λ on `starts`, keyed by its origin (the `penalties` object of
-/// the schedule JSON).
+/// the schedule JSON); see [`keys`] for origins that repeat.
 pub fn penalties_json(compiled: &Preferences, starts: &[i64]) -> Value {
     Value::Object(
-        compiled
-            .items
-            .iter()
+        keys(compiled)
+            .into_iter()
             .zip(compiled.values(starts))
-            .map(|(c, v)| (c.preference.origin.clone(), json!(v)))
+            .map(|(k, v)| (k, json!(v)))
             .collect(),
     )
+}
+
+/// One key per compiled preference: its origin (the sentence or file place it came from), with
+/// " (2)", " (3)", … after the second and later preferences of the same origin (one sentence
+/// can say several things, and a sentence can be said twice), so that no key hides another.
+pub fn keys(compiled: &Preferences) -> Vec<String> {
+    let mut seen: std::collections::HashMap<&str, usize> = std::collections::HashMap::new();
+    compiled
+        .items
+        .iter()
+        .map(|c| {
+            let origin = c.preference.origin.as_str();
+            let n = seen.entry(origin).or_insert(0);
+            *n += 1;
+            if *n == 1 {
+                origin.to_string()
+            } else {
+                format!("{origin} ({n})")
+            }
+        })
+        .collect()
 }

@@ -132,6 +132,12 @@ pub enum Template {
     },
 }
 
+/// Why a preference of a kind that cannot hold as a rule is refused as hard (the one wording,
+/// for sentences, JSON preferences and the sessions): see [`Template::can_be_hard`].
+pub const CANNOT_BE_HARD: &str = "this kind of preference cannot be hard (only an order, a \
+window to avoid, a deadline or a release time can hold as a rule); keep it soft and give it a \
+larger weight instead";
+
 impl Template {
     /// Whether the kind can be required to be met fully (λ = 0): precede, avoid, deadline and
     /// release; early, late and group always have some cost, and a script states its own hard

@@ -481,6 +481,16 @@ fn weights_and_hardness() {
         "{e:?}"
     );
     assert!(e.to_string().contains("from 1 to 1000000"), "{e}");
+    // A weight that is no whole number is said to be one, not read as a time.
+    for bad in ["weight -3", "weight 99999999999999999999999", "weight 2.5"] {
+        let e = refused(&p, &format!("Delay the green tasks, {bad}."));
+        let msg = e.to_string();
+        assert!(
+            msg.contains("a weight must be a whole number"),
+            "{bad}: {msg}"
+        );
+        assert!(!msg.contains("time"), "{bad}: {msg}");
+    }
     // Relative importance says how much, and wins over an intensity word beside it.
     assert_eq!(w("Delay the blue tasks, it matters twice as much."), 2);
     assert_eq!(
@@ -838,6 +848,15 @@ fn json_preferences_that_mean_nothing_are_refused() {
         (
             serde_json::json!({"kind": "early", "tasks": red, "bogus": 1}),
             "unknown field \"bogus\" for kind \"early\"",
+        ),
+        // Hard only where the kind can hold as a rule, as for sentences and sessions.
+        (
+            serde_json::json!({"kind": "early", "tasks": red, "hard": true}),
+            "cannot be hard",
+        ),
+        (
+            serde_json::json!({"kind": "group", "tasks": red, "hard": true}),
+            "cannot be hard",
         ),
     ] {
         let e = preference_from_meaning(&p, &meaning, "test").unwrap_err();

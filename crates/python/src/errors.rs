@@ -42,6 +42,10 @@ pub(crate) fn failure(msg: impl Into<String>) -> PyErr {
 pub(crate) fn cp(e: CpError) -> PyErr {
     match e {
         CpError::Library(_) => SolverUnavailable::new_err(e.to_string()),
+        // Numbers of the instance too large for the backend's integers: the input's doing.
+        CpError::Overflow { .. } => bad(format!(
+            "{e}: use smaller time units, or backend=\"cpsat\" (64-bit)"
+        )),
         other => failure(other.to_string()),
     }
 }

@@ -17,6 +17,7 @@ mod errors;
 mod interrupt;
 mod preference;
 mod problem;
+mod progress;
 mod schedule;
 mod session;
 

@@ -23,6 +23,7 @@ use crate::convert::{from_py, to_py};
 use crate::errors::{bad, cp, failure, plan};
 use crate::interrupt;
 use crate::preference::{echoes, gather};
+use crate::progress::Progress;
 use crate::schedule::{PyPlanSet, PySchedule};
 
 /// A task-allocation problem: agents (the human and the robots), tasks with an agent, a
@@ -77,12 +78,13 @@ fn check_workers(workers: Option<usize>) -> PyResult<()> {
     }
 }
 
+/// A time limit argument: positive, finite, at most a day (`check_seconds`, the CLI's rule).
 fn positive_seconds(name: &str, s: Option<f64>) -> PyResult<Option<f64>> {
     match s {
-        Some(x) if !(x.is_finite() && x > 0.0) => Err(bad(format!(
-            "{name}: {x} is not a positive number of seconds"
-        ))),
-        other => Ok(other),
+        Some(x) => prefsched_plan::check_seconds(x)
+            .map(|_| Some(x))
+            .map_err(|e| bad(format!("{name}: {e}"))),
+        None => Ok(None),
     }
 }
 
@@ -102,19 +104,12 @@ fn with_preferences(
     doc["preferences"] = report::preferences_json(&echoes, terms, starts);
 }
 
-/// A progress callback's call for one event (errors in the callback are ignored: progress
-/// must never break a solve).
-fn tell(callback: Option<&Py<PyAny>>, event: Value) {
-    if let Some(cb) = callback {
-        Python::attach(|py| {
-            if let Ok(ev) = to_py(py, &event) {
-                let _ = cb.call1(py, (ev,));
-            }
-        });
-    }
-}
-
 impl PyProblem {
+    /// The instance JSON as text (what pickling keeps).
+    pub(crate) fn json_text(&self) -> String {
+        prefsched_model::problem_to_json(&self.problem).to_string()
+    }
+
     /// A solved schedule as a Python `Schedule`.
     fn schedule(&self, schedule: Schedule, doc: Value) -> PySchedule {
         PySchedule::new(self.problem.clone(), schedule, doc)
@@ -133,6 +128,7 @@ impl PyProblem {
             return Ok((starts, Some(set.bound)));
         }
         let mut out = Vec::new();
+        let mut seen = std::collections::HashSet::new();
         let mut bounds = Vec::new();
         let iter = plans
             .try_iter()
@@ -148,7 +144,12 @@ impl PyProblem {
             let text = json!({ "all": [&doc] }).to_string();
             let set = prefsched_model::parse_plans(&self.problem, &text, &format!("plans[{k}]"))
                 .map_err(|e| bad(e.to_string()))?;
-            out.extend(set.plans);
+            // The same plan given twice is one plan (it could otherwise be shown twice).
+            for plan in set.plans {
+                if seen.insert(plan.clone()) {
+                    out.push(plan);
+                }
+            }
             bounds.push(doc.get("bound").and_then(Value::as_i64));
         }
         let bound = match bounds.first() {
@@ -260,7 +261,10 @@ impl PyProblem {
     ///
     /// `backend`: "auto" (the portfolio: CP-SAT and Pumpkin race, the first proof wins; Pumpkin
     /// alone with a warning when the CP-SAT library does not load), "cpsat", "pumpkin" or
-    /// "portfolio". `time_limit` in seconds (None: until proven). `workers`: threads (None:
+    /// "portfolio". `time_limit` in seconds, per solve (None: until proven): with `prefer`
+    /// the run is the makespan solve, a probe per soft preference (each at most
+    /// min(time_limit, 2 s)) and the preference solve, each with its own limit, so it can
+    /// take several times `time_limit`, as `prefsched solve`. `workers`: threads (None:
     /// every core, as `prefsched solve`). Ctrl-C stops the search and returns the best
     /// schedule so far (`interrupted` is then True).
     #[pyo3(signature = (time_limit=None, backend="auto", workers=None, seed=0, prefer=None, alpha=1.2))]
@@ -313,7 +317,8 @@ impl PyProblem {
             return Ok(self.schedule(schedule, doc));
         };
         // Stopped before the preferences' solve found a plan: the best found so far is the
-        // preference-free plan (each preference at 0 %), when it breaks no hard one.
+        // preference-free plan (each preference at 0 %, or 100 % on a scale whose best is its
+        // own value), when it breaks no hard one.
         let fallback = || -> Option<(Schedule, Vec<i64>)> {
             use prefsched_plan::ObjectiveTerms;
             let starts = schedule.starts(&p)?;
@@ -394,12 +399,11 @@ impl PyProblem {
             ..DiverseConfig::default()
         };
         let b = backend.as_ref();
-        let cb = progress.as_ref();
-        let run = interrupt::run(py, &stop, || {
+        let reporter = Progress::new(py, progress.as_ref(), &stop)?;
+        let mut run = interrupt::run(py, &stop, || {
             let mut on_progress = |ev: prefsched_plan::Progress| {
                 if let prefsched_plan::Progress::RoundDone(r) = ev {
-                    tell(
-                        cb,
+                    reporter.tell(
                         json!({"round": r.round, "of": k, "status": r.status.as_str(),
                                "plans": r.plans_total, "seconds": r.seconds}),
                     );
@@ -413,6 +417,7 @@ impl PyProblem {
                 &mut on_progress,
             )
         })?;
+        reporter.settle(py, &mut run)?;
         let out = run.value.map_err(|e| plan(e, "diverse plan generation"))?;
         if out.all.is_empty() {
             return Err(match run.signal {
@@ -520,6 +525,26 @@ impl PyProblem {
                 Ok(self.schedule(Schedule::from_starts(&p, s), doc))
             })
             .collect()
+    }
+
+    /// Pickling (and `copy.deepcopy`, `multiprocessing`) goes through the instance JSON.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let load = py.get_type::<PyProblem>().getattr("from_json")?;
+        Ok((load, (self.json_text(),)))
+    }
+
+    /// Two problems are equal when their instances are (the same instance JSON).
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .extract::<PyRef<'_, PyProblem>>()
+            .is_ok_and(|o| Arc::ptr_eq(&self.problem, &o.problem) || *self.problem == *o.problem)
+    }
+
+    fn __hash__(&self) -> u64 {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        self.json_text().hash(&mut h);
+        h.finish()
     }
 
     fn __repr__(&self) -> String {

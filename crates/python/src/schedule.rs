@@ -6,11 +6,12 @@ use prefsched_model::{feature_to_json, Problem, Schedule};
 use prefsched_render::{svg_gantt, ColorKey};
 use pyo3::exceptions::{PyImportError, PyIndexError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyDict, PyList, PySlice};
 use serde_json::Value;
 
 use crate::convert::to_py;
 use crate::errors::bad;
+use crate::problem::PyProblem;
 
 /// One schedule: every task's start on its agent, checked by prefsched's independent checker.
 ///
@@ -86,7 +87,8 @@ impl PySchedule {
     }
 
     /// Each preference's raw penalty λ on this schedule, keyed by where the preference came
-    /// from (its sentence); empty without preferences.
+    /// from (its sentence; " (2)", " (3)", … after a second or later preference of the same
+    /// sentence); empty without preferences.
     #[getter]
     fn penalties<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         match self.doc.get("penalties") {
@@ -96,16 +98,24 @@ impl PySchedule {
     }
 
     /// Each preference's satisfaction as a fraction (1.0 = its best within the bound, 0.0 = as
-    /// with no preference; below 0 is worse than that), keyed like `penalties`; `None` for a
-    /// preference measured on no scale (a hard one).
+    /// with no preference; below 0 is worse than that; above 1.0 only where the time-boxed
+    /// probe for its best was cut short and this plan beat it: `preferences` gives the
+    /// `scale_source`), keyed like `penalties`; `None` for a preference measured on no scale
+    /// (a hard one).
     #[getter]
     fn satisfaction<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         if let Some(Value::Array(prefs)) = self.doc.get("preferences") {
             for p in prefs {
-                let origin = p.get("origin").and_then(Value::as_str).unwrap_or_default();
+                // `key`: the origin, numbered when it repeats (as `penalties`); documents
+                // written before keys existed have only the origin.
+                let key = p
+                    .get("key")
+                    .or_else(|| p.get("origin"))
+                    .and_then(Value::as_str)
+                    .unwrap_or_default();
                 d.set_item(
-                    origin,
+                    key,
                     to_py(py, p.get("satisfaction").unwrap_or(&Value::Null))?,
                 )?;
             }
@@ -181,7 +191,8 @@ impl PySchedule {
     }
 
     /// One row per task (`task`, `agent`, `start`, `end`, `duration` and a column per
-    /// feature) as a pandas DataFrame; needs pandas.
+    /// feature, named `feature:NAME` when the feature's name is one of those five) as a pandas
+    /// DataFrame; needs pandas.
     fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let pandas = py.import("pandas").map_err(|e| {
             PyImportError::new_err(format!("Schedule.to_pandas needs pandas ({e})"))
@@ -215,9 +226,60 @@ impl PySchedule {
                     .unwrap_or(Value::Null);
                 values.append(to_py(py, &v)?)?;
             }
-            cols.set_item(name, values)?;
+            // A feature named like a column above keeps those columns: it gets a prefix.
+            let column = if CORE_COLUMNS.contains(&name.as_str()) {
+                format!("feature:{name}")
+            } else {
+                name
+            };
+            cols.set_item(column, values)?;
         }
         pandas.call_method1("DataFrame", (cols,))
+    }
+
+    /// Pickling (and `copy.deepcopy`, `multiprocessing`) keeps the problem and the schedule
+    /// document; unpickling reads and checks the schedule again, as a schedule dict would be.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Reduced<'py>> {
+        let load = py.get_type::<PySchedule>().getattr("_from_json")?;
+        let problem = Py::new(
+            py,
+            PyProblem {
+                problem: self.problem.clone(),
+            },
+        )?;
+        Ok((load, (problem, self.doc.to_string())))
+    }
+
+    /// A schedule of `problem` from its document (what `__reduce__` keeps), read and checked.
+    #[staticmethod]
+    fn _from_json(problem: PyRef<'_, PyProblem>, text: &str) -> PyResult<PySchedule> {
+        let doc: Value =
+            serde_json::from_str(text).map_err(|e| bad(format!("schedule: not JSON: {e}")))?;
+        let all = serde_json::json!({ "all": [&doc] }).to_string();
+        let set = prefsched_model::parse_plans(&problem.problem, &all, "schedule")
+            .map_err(|e| bad(e.to_string()))?;
+        let starts = set
+            .plans
+            .first()
+            .ok_or_else(|| bad("schedule: no plan in the document"))?;
+        let schedule = Schedule::from_starts(&problem.problem, starts);
+        Ok(PySchedule::new(problem.problem.clone(), schedule, doc))
+    }
+
+    /// Two schedules are equal when they are of equal problems and every task has the same
+    /// agent, start and end (the facts of the runs that found them do not count).
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other.extract::<PyRef<'_, PySchedule>>().is_ok_and(|o| {
+            self.schedule == o.schedule
+                && (Arc::ptr_eq(&self.problem, &o.problem) || *self.problem == *o.problem)
+        })
+    }
+
+    fn __hash__(&self) -> u64 {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        self.schedule.hash(&mut h);
+        h.finish()
     }
 
     fn __repr__(&self) -> String {
@@ -234,6 +296,12 @@ impl PySchedule {
         )
     }
 }
+
+/// What `Schedule.__reduce__` gives pickle: the loader and its arguments.
+type Reduced<'py> = (Bound<'py, PyAny>, (Py<PyProblem>, String));
+
+/// The columns `to_pandas` always has, before the features'.
+const CORE_COLUMNS: [&str; 5] = ["task", "agent", "start", "end", "duration"];
 
 /// The plans of `Problem.diverse` (Algorithm 1): `best` the plans of each round (Π_b), `all`
 /// every distinct plan found (Π_all), all within `bound` = ⌊α·t_opt⌋. Iterating goes over
@@ -295,7 +363,19 @@ impl PyPlanSet {
     fn __len__(&self) -> usize {
         self.all.len()
     }
-    fn __getitem__(&self, py: Python<'_>, i: isize) -> PyResult<Py<PySchedule>> {
+    /// `plans[i]` (negative counts from the end) or `plans[a:b:c]` (a list).
+    fn __getitem__(&self, py: Python<'_>, index: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        if let Ok(slice) = index.cast::<PySlice>() {
+            let ix = slice.indices(self.all.len() as isize)?;
+            let mut picked = Vec::with_capacity(ix.slicelength);
+            let mut k = ix.start;
+            for _ in 0..ix.slicelength {
+                picked.push(self.all[k as usize].clone_ref(py));
+                k += ix.step;
+            }
+            return Ok(PyList::new(py, picked)?.into_any().unbind());
+        }
+        let i: isize = index.extract()?;
         let n = self.all.len() as isize;
         let k = if i < 0 { i + n } else { i };
         if k < 0 || k >= n {
@@ -303,7 +383,7 @@ impl PyPlanSet {
                 "plan {i} out of range ({n} plans)"
             )));
         }
-        Ok(self.all[k as usize].clone_ref(py))
+        Ok(self.all[k as usize].clone_ref(py).into_any())
     }
     fn __iter__(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         let list = PyList::new(py, self.all.iter().map(|s| s.clone_ref(py)))?;
@@ -316,7 +396,7 @@ impl PyPlanSet {
             self.t_opt_status,
             self.bound,
             self.all.len(),
-            self.best.len()
+            self.rounds.as_array().map_or(0, Vec::len)
         )
     }
 }

@@ -3,7 +3,7 @@
 //! plan, export — so a session started in Python can be continued in the terminal or the web.
 
 use std::path::PathBuf;
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::{Arc, Mutex, MutexGuard, TryLockError};
 
 use prefsched_cp::{backend_for, StopToken};
 use prefsched_session::{Session, SessionError, SessionId, Settings, Store};
@@ -15,6 +15,7 @@ use crate::errors::{bad, failure, session};
 use crate::interrupt;
 use crate::preference::{translator_named, PyPreference};
 use crate::problem::PyProblem;
+use crate::progress::Progress;
 use crate::schedule::PySchedule;
 
 /// One person's loop, stored in a SQLite file: `Session(db_path, problem)` starts a new one,
@@ -30,10 +31,20 @@ pub(crate) struct PySession {
 }
 
 impl PySession {
+    /// The session, or an error at once when another thread holds it (a round running there):
+    /// waiting here with the GIL held would stop that round from calling back into Python,
+    /// and waiting without it would leave Ctrl-C unheard.
     fn lock(&self) -> PyResult<MutexGuard<'_, Session>> {
-        self.inner
-            .lock()
-            .map_err(|_| failure("the session is unusable after an earlier failure"))
+        match self.inner.try_lock() {
+            Ok(guard) => Ok(guard),
+            Err(TryLockError::WouldBlock) => Err(failure(
+                "the session is busy: another thread is using it (a round is running); \
+                 call it again when that call has returned",
+            )),
+            Err(TryLockError::Poisoned(_)) => {
+                Err(failure("the session is unusable after an earlier failure"))
+            }
+        }
     }
 
     /// The shown plans of round `r` as `Schedule`s (with description and satisfaction).
@@ -66,6 +77,26 @@ impl PySession {
             })
             .collect()
     }
+}
+
+/// A database path that cannot be one is bad input, as the terminal session's `--db`: a folder,
+/// or a file in a folder that does not exist.
+fn check_db_path(path: &std::path::Path) -> PyResult<()> {
+    if path.is_dir() {
+        return Err(bad(format!(
+            "db_path {}: is a folder; give the path of a session database file",
+            path.display()
+        )));
+    }
+    let parent = path.parent().filter(|p| !p.as_os_str().is_empty());
+    if let Some(dir) = parent.filter(|d| !d.is_dir()) {
+        return Err(bad(format!(
+            "db_path {}: the folder {} does not exist",
+            path.display(),
+            dir.display()
+        )));
+    }
+    Ok(())
 }
 
 /// The settings of a new session: the defaults, with the fields given replacing theirs
@@ -107,6 +138,9 @@ impl PySession {
         translator: &str,
     ) -> PyResult<PySession> {
         translator_named(translator)?;
+        if db_path.as_os_str() != ":memory:" {
+            check_db_path(&db_path)?;
+        }
         let store = if db_path.as_os_str() == ":memory:" {
             Store::in_memory()
         } else {
@@ -198,23 +232,19 @@ impl PySession {
         let stop = StopToken::new();
         let index = s.rounds().len();
         let b = backend.as_ref();
-        let cb = progress.as_ref();
+        let reporter = Progress::new(py, progress.as_ref(), &stop)?;
         let session_ref: &mut Session = &mut s;
-        let run = interrupt::run(py, &stop, || {
+        let mut run = interrupt::run(py, &stop, || {
             let mut on_event = |ev: prefsched_session::RoundEvent| {
-                if let Some(cb) = cb {
-                    let text = format!("{ev:?}");
-                    Python::attach(|py| {
-                        if let Ok(ev) = to_py(py, &json!({"round": index, "event": text})) {
-                            let _ = cb.call1(py, (ev,));
-                        }
-                    });
-                }
+                let mut doc = ev.to_json();
+                doc["round"] = json!(index);
+                reporter.tell(doc);
             };
             session_ref
                 .run_round(b, Some(&stop), &mut on_event)
                 .map(|_| ())
         })?;
+        reporter.settle(py, &mut run)?;
         match (run.value, run.signal) {
             (Err(SessionError::StoppedBeforeAnyPlan), Some(sig)) => return Err(sig),
             (r, _) => r.map_err(session)?,

@@ -62,6 +62,32 @@ pub enum RoundEvent {
     },
 }
 
+impl RoundEvent {
+    /// The event as a JSON object for scripts: `event` is the variant's name (`"SolveDone"`),
+    /// the fields beside it under their own names.
+    pub fn to_json(&self) -> Value {
+        match *self {
+            RoundEvent::Started { steps } => json!({"event": "Started", "steps": steps}),
+            RoundEvent::SolveStarted { solve, of } => {
+                json!({"event": "SolveStarted", "solve": solve, "of": of})
+            }
+            RoundEvent::SolveDone {
+                solve,
+                of,
+                status,
+                plans,
+                seconds,
+            } => json!({"event": "SolveDone", "solve": solve, "of": of, "status": status,
+                        "plans": plans, "seconds": seconds}),
+            RoundEvent::Aiming { directions } => {
+                json!({"event": "Aiming", "directions": directions})
+            }
+            RoundEvent::Selecting { plans } => json!({"event": "Selecting", "plans": plans}),
+            RoundEvent::Finished { seconds } => json!({"event": "Finished", "seconds": seconds}),
+        }
+    }
+}
+
 /// A preference in force in a round.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct InForce {

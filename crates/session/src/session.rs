@@ -45,10 +45,7 @@ pub struct Session {
 fn check_hard(p: &Preference, hard: Option<bool>) -> Result<(), SessionError> {
     if hard == Some(true) && !p.template.can_be_hard() {
         return Err(SessionError::BadInput(
-            "this kind of preference cannot be hard (only an order, a window to avoid, a \
-             deadline or a release time can hold as a rule); keep it soft and give it a \
-             larger weight instead"
-                .into(),
+            prefsched_prefs::CANNOT_BE_HARD.into(),
         ));
     }
     Ok(())

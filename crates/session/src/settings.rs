@@ -97,13 +97,16 @@ fn limit_from(v: &Value) -> Option<Limit> {
         return Some(Limit::Deterministic(d));
     }
     let s = v.get("wall_seconds").and_then(Value::as_f64)?;
-    (s.is_finite() && s > 0.0).then(|| Limit::Wall(Duration::from_secs_f64(s)))
+    // Any positive number is read; `validate` then refuses what `check_seconds` does not
+    // accept (a number too large for a `Duration` reads as the largest one).
+    (s.is_finite() && s > 0.0)
+        .then(|| Limit::Wall(Duration::try_from_secs_f64(s).unwrap_or(Duration::MAX)))
 }
 
 fn limit_ok(l: Limit) -> bool {
     match l {
         Limit::Deterministic(d) => d.is_finite() && d > 0.0 && d <= 1e6,
-        Limit::Wall(d) => d > Duration::ZERO && d <= Duration::from_secs(86_400),
+        Limit::Wall(d) => prefsched_plan::check_seconds(d.as_secs_f64()).is_ok(),
     }
 }
 

@@ -608,6 +608,9 @@ pub(crate) fn preference_and_echo(
         )));
     }
     check_meaning(&template).map_err(bad)?;
+    if hard && !template.can_be_hard() {
+        return Err(bad(format!("\"hard\": {}", crate::CANNOT_BE_HARD)));
+    }
     let p = Preference {
         template,
         weight,

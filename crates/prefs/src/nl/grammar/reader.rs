@@ -55,7 +55,20 @@ impl Reader<'_> {
                     self.lexicon.selectable()
                 )));
             }
+            // The word "weight" (past any linking words) before it: a number meant as a weight.
+            let after_weight = items[..k]
+                .iter()
+                .rev()
+                .find(|p| !is_link(p))
+                .is_some_and(|p| p.cue() == Some(Cue::WeightWord));
             match (&it.tag, it.cue()) {
+                (Tag::BadNumber, _) if after_weight => {
+                    return Err(self.fail(format!(
+                        "a weight must be a whole number from 1 to {}, got \"{}\"",
+                        crate::MAX_WEIGHT,
+                        it.text
+                    )))
+                }
                 (Tag::BadNumber, _) if it.text.starts_with('-') => {
                     return Err(self.fail(format!(
                         "\"{}\" is before time 0, where every plan starts",
