@@ -382,9 +382,17 @@ def test_interrupts_in_argument_conversion_are_not_bad_input():
         def items(self):
             raise KeyboardInterrupt
 
+    class StopList(list):
+        def __iter__(self):
+            raise KeyboardInterrupt
+
     p = prefsched.Problem.load(DATA / "tiny.json")
     with pytest.raises(KeyboardInterrupt):
         prefsched.Problem.from_dict(Stop(p.to_dict()))
+    with pytest.raises(KeyboardInterrupt):
+        p.solve(prefer=StopList(["Finish colour a first"]))
+    with pytest.raises(prefsched.BadInput, match="a list of sentences"):
+        p.solve(prefer=3)
 
 
 def test_problems_and_schedules_compare_by_value_and_pickle(problem):
@@ -411,6 +419,8 @@ def test_plan_sets_slice_and_count_their_rounds(problem, plans):
     assert [x.to_dict() for x in plans[1:3]] == [plans[1].to_dict(), plans[2].to_dict()]
     assert len(plans[::-1]) == len(plans) and plans[::-1][0] == plans[-1]
     assert f"{len(plans.rounds)} rounds" in repr(plans)
+    with pytest.raises(IndexError):
+        plans[2**70]
 
 
 def test_select_counts_a_plan_given_twice_once(problem, plans):
@@ -425,8 +435,10 @@ def test_features_named_like_columns_keep_the_columns():
     d = p.to_dict()
     for t in d["tasks"]:
         t["features"]["start"] = "x"
+        t["features"]["feature:start"] = "y"
     q = prefsched.Problem.from_dict(d)
     s = q.solve()
     df = s.to_pandas()
     assert list(df["start"]) == [s.starts[t] for t in df["task"]]
-    assert set(df["feature:start"]) == {"x"}
+    # Each feature keeps a column of its own, whatever it is named.
+    assert {set(df[c]).pop() for c in df.columns if "start" in c and c != "start"} == {"x", "y"}

@@ -97,6 +97,9 @@ def test_session_bad_input(tmp_path: Path, problem):
     s.run_round()
     with pytest.raises(prefsched.BadInput, match="no shown plan 99"):
         s.pick(99)
+    with pytest.raises(prefsched.BadInput, match="no shown plan -99"):
+        s.pick(-99)
+    assert s.pick(-1) == s.shown[-1]  # negative counts from the end, as a list's index
     not_a_db = tmp_path / "text.db"
     not_a_db.write_text("hello, this is not SQLite" * 100)
     with pytest.raises(prefsched.BadInput):

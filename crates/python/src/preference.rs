@@ -6,6 +6,7 @@ use prefsched_prefs::{
     meaning_of, preference_from_meaning, report::echo_lines, LlmTranslator, OfflineTranslator,
     Preference, Translator,
 };
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use serde_json::Value;
 
@@ -131,11 +132,16 @@ pub(crate) fn gather(
         ));
     }
     let mut out = Vec::new();
-    for (k, item) in prefer
-        .try_iter()
-        .map_err(|_| bad("prefer: a list of sentences, Preference objects or dicts"))?
-        .enumerate()
-    {
+    // Not iterable is bad input; anything else raised while iterating (KeyboardInterrupt,
+    // MemoryError, the object's own error) is raised as it is.
+    let iter = prefer.try_iter().map_err(|e| {
+        if e.is_instance_of::<PyTypeError>(prefer.py()) {
+            bad("prefer: a list of sentences, Preference objects or dicts")
+        } else {
+            e
+        }
+    })?;
+    for (k, item) in iter.enumerate() {
         let item = item?;
         if let Ok(s) = item.extract::<String>() {
             let t = OfflineTranslator

@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use prefsched_model::{feature_to_json, Problem, Schedule};
 use prefsched_render::{svg_gantt, ColorKey};
-use pyo3::exceptions::{PyImportError, PyIndexError};
+use pyo3::exceptions::{PyImportError, PyIndexError, PyOverflowError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PySlice};
 use serde_json::Value;
@@ -226,12 +226,12 @@ impl PySchedule {
                     .unwrap_or(Value::Null);
                 values.append(to_py(py, &v)?)?;
             }
-            // A feature named like a column above keeps those columns: it gets a prefix.
-            let column = if CORE_COLUMNS.contains(&name.as_str()) {
-                format!("feature:{name}")
-            } else {
-                name
-            };
+            // A feature named like a column above keeps those columns: it gets a prefix (again,
+            // while the name is taken, so that no feature hides another).
+            let mut column = name;
+            while CORE_COLUMNS.contains(&column.as_str()) || cols.contains(&column)? {
+                column = format!("feature:{column}");
+            }
             cols.set_item(column, values)?;
         }
         pandas.call_method1("DataFrame", (cols,))
@@ -375,7 +375,17 @@ impl PyPlanSet {
             }
             return Ok(PyList::new(py, picked)?.into_any().unbind());
         }
-        let i: isize = index.extract()?;
+        let i: isize = match index.extract() {
+            Ok(i) => i,
+            // Beyond any index, as a list says it.
+            Err(e) if e.is_instance_of::<PyOverflowError>(py) => {
+                return Err(PyIndexError::new_err(format!(
+                    "plan {index} out of range ({} plans)",
+                    self.all.len()
+                )))
+            }
+            Err(e) => return Err(e),
+        };
         let n = self.all.len() as isize;
         let k = if i < 0 { i + n } else { i };
         if k < 0 || k >= n {

@@ -38,8 +38,9 @@ impl PySession {
         match self.inner.try_lock() {
             Ok(guard) => Ok(guard),
             Err(TryLockError::WouldBlock) => Err(failure(
-                "the session is busy: another thread is using it (a round is running); \
-                 call it again when that call has returned",
+                "the session is busy: a call of it is running (a round, in another thread or \
+                 the one whose progress callable this is); call it again when that call has \
+                 returned",
             )),
             Err(TryLockError::Poisoned(_)) => {
                 Err(failure("the session is unusable after an earlier failure"))
@@ -224,7 +225,9 @@ impl PySession {
 
     /// Run the next round with the preferences in force (Algorithm 1, aimed solves, then the
     /// selection) and store it; returns the plans shown. Ctrl-C ends the round early, keeping
-    /// what it found. `progress`: a callable given a dict per step (`round`, `event`).
+    /// what it found. `progress`: a callable given a dict per step (`round`, `event`); an
+    /// exception it raises stops the round like Ctrl-C (a round that had found plans is kept,
+    /// as `shown` then tells) and is raised.
     #[pyo3(signature = (progress=None))]
     fn run_round(&self, py: Python<'_>, progress: Option<Py<PyAny>>) -> PyResult<Vec<PySchedule>> {
         let mut s = self.lock()?;
@@ -292,14 +295,21 @@ impl PySession {
     }
 
     /// Pick plan `i` of the last round's shown plans (0-based, as the list `run_round`
-    /// returned; the terminal's `pick N` counts from 1) as the final schedule; returns it.
-    fn pick(&self, i: usize) -> PyResult<PySchedule> {
+    /// returned, negative from the end; the terminal's `pick N` counts from 1) as the final
+    /// schedule; returns it.
+    fn pick(&self, i: i64) -> PyResult<PySchedule> {
         let mut s = self.lock()?;
         let Some(r) = s.rounds().len().checked_sub(1) else {
             return Err(bad("pick: no round has run yet"));
         };
         let shown = &s.rounds()[r].shown;
-        let Some(plan) = shown.get(i).map(|sh| sh.plan) else {
+        // Negative counts from the end, as a list's index.
+        let n = shown.len() as i64;
+        let at = if i < 0 { i + n } else { i };
+        let found = usize::try_from(at)
+            .ok()
+            .and_then(|k| shown.get(k).map(|sh| (k, sh.plan)));
+        let Some((i, plan)) = found else {
             return Err(bad(format!(
                 "pick: no shown plan {i} (round {r} shows {}, numbered from 0)",
                 shown.len()
