@@ -442,3 +442,12 @@ def test_features_named_like_columns_keep_the_columns():
     assert list(df["start"]) == [s.starts[t] for t in df["task"]]
     # Each feature keeps a column of its own, whatever it is named.
     assert {set(df[c]).pop() for c in df.columns if "start" in c and c != "start"} == {"x", "y"}
+
+
+def test_diverse_names_conflicting_hard_preferences():
+    tiny = prefsched.Problem.load(DATA / "tiny.json")
+    a = "The colour a tasks must be done by 7"
+    b = "The colour b tasks must be done by 7"
+    with pytest.raises(prefsched.Error, match="cannot all hold together") as e:
+        tiny.diverse(k=2, round_dtime=0.05, prefer=[a, b])
+    assert a in str(e.value) and b in str(e.value)

@@ -146,3 +146,15 @@ def test_a_database_path_that_cannot_be_one_is_bad_input(tmp_path: Path, problem
         prefsched.Session(tmp_path, problem)
     with pytest.raises(prefsched.BadInput, match="at most a day"):
         prefsched.Session(":memory:", problem, settings={"round_limit": {"wall_seconds": 1e300}})
+
+
+def test_a_round_with_conflicting_hard_preferences_names_them():
+    tiny = prefsched.Problem.load(ROOT / "data" / "tiny.json")
+    s = prefsched.Session(":memory:", tiny, settings={"k": 2, "round_limit": {"deterministic": 0.05}})
+    a = s.say("The colour a tasks must be done by 7")
+    b = s.say("The colour b tasks must be done by 7")
+    assert a.hard and b.hard
+    with pytest.raises(prefsched.Error, match="cannot all hold together") as e:
+        s.run_round()
+    assert a.sentence in str(e.value) and b.sentence in str(e.value)
+    assert s.rounds == 0 and len(s.preferences) == 2  # the session is kept as it was

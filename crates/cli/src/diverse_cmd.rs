@@ -6,10 +6,12 @@ use std::time::Duration;
 
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
-use prefsched_cp::backend_for;
+use prefsched_cp::{backend_for, Status};
 use prefsched_model::metrics::{normalised_l1, stats};
 use prefsched_model::Problem;
-use prefsched_plan::{diverse, DiverseConfig, DiverseOutcome, Plan, Progress, RoundStart};
+use prefsched_plan::{
+    diverse, DiverseConfig, DiverseOutcome, Plan, PlanError, Progress, RoundStart,
+};
 use prefsched_prefs::Preferences;
 use serde_json::{json, Value};
 
@@ -127,6 +129,26 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
         &mut on_progress,
     );
     bar.finish_and_clear();
+    // No plan because the hard preferences cannot all hold: say which (as `solve` does).
+    if let Err(PlanError::NoPlan {
+        status: Status::Infeasible,
+    }) = &out
+    {
+        let spinner = output::spinner("looking for the conflicting preferences");
+        let echoes = crate::prefs_cmd::echo_lines(&p, &preferences);
+        let why = prefsched_prefs::conflict::hard_conflict(
+            &p,
+            backend.as_ref(),
+            &preferences,
+            &echoes,
+            config.alpha,
+            &config.seed_params(),
+        );
+        spinner.finish_and_clear();
+        if let Ok(Some(why)) = why {
+            anyhow::bail!("diverse plan generation: {why}");
+        }
+    }
     let out = crate::planned(out, "diverse plan generation")?;
     print_summary(&p, &out);
     if !preferences.is_empty() {

@@ -600,3 +600,28 @@ fn a_schedule_with_a_wrong_type_names_the_field() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("tasks[0].start"), "{err}");
 }
+
+/// Hard preferences that cannot hold together: `diverse` names them as `solve` does (a minimal
+/// conflicting set with each sentence), exit 1, not the solver's bare "infeasible".
+#[test]
+fn diverse_names_conflicting_hard_preferences() {
+    let tiny = prefsched_testkit::data("tiny.json");
+    let a = "The colour a tasks must be done by 7";
+    let b = "The colour b tasks must be done by 7";
+    let out = run(&[
+        "diverse",
+        tiny.to_str().unwrap(),
+        "--k",
+        "2",
+        "--round-dtime",
+        "0.05",
+        "--prefer",
+        a,
+        "--prefer",
+        b,
+    ]);
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("cannot all hold together"), "{err}");
+    assert!(err.contains(a) && err.contains(b), "{err}");
+}

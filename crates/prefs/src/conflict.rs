@@ -262,6 +262,37 @@ fn needed_makespan(
     })
 }
 
+/// Whether the hard preferences among `prefs` can hold together within ⌊α·t_opt⌋; when they
+/// cannot, a minimal conflicting set in words (each member with its `echoes` line) with the
+/// smallest α that would allow them. `None`: no hard preference, or no conflict found (feasible,
+/// or undecided in the time box). Its own makespan solve decides the bound (a run that found no
+/// plan has none to pass on). What a session checks before a round and what `diverse` (CLI and
+/// Python) says when a round found no plan.
+pub fn hard_conflict(
+    problem: &Problem,
+    backend: &dyn Backend,
+    prefs: &[Preference],
+    echoes: &[String],
+    alpha: f64,
+    params: &SolveParams,
+) -> Result<Option<String>, PlanError> {
+    let any_hard = prefs
+        .iter()
+        .any(|p| p.enforced() || matches!(p.template, Template::Script { .. }));
+    if !any_hard {
+        return Ok(None);
+    }
+    let bound = prefsched_plan::solve_bound(problem, backend, alpha, params)?;
+    let compiled = Preferences::compile(problem, prefs, bound.bound)
+        .map_err(|e| PlanError::Terms(Box::new(e)))?;
+    Ok(
+        match check_hard(problem, backend, &compiled, &bound, params)? {
+            HardCheck::Conflict(c) => Some(c.describe(prefs, echoes, bound.bound)),
+            HardCheck::Feasible | HardCheck::Unknown => None,
+        },
+    )
+}
+
 /// Why a preference solve found no plan, in words: a minimal set of conflicting hard
 /// preferences (with the smallest α that would allow it) when the solve proved infeasibility
 /// and one is found, else the bound and the solver's status. What `prefsched solve` and

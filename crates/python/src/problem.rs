@@ -11,7 +11,7 @@ use prefsched_cp::{
 use prefsched_model::{
     feature_to_json, load_problem, lower_bound, parse_problem, Problem, Schedule,
 };
-use prefsched_plan::{diverse, makespan, solve_then_preferred, DiverseConfig, Plan};
+use prefsched_plan::{diverse, makespan, solve_then_preferred, DiverseConfig, Plan, PlanError};
 use prefsched_prefs::{report, Preference, Preferences, Uncompiled, Weighting};
 use prefsched_select::{Method, SelectConfig};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyUserWarning};
@@ -418,6 +418,27 @@ impl PyProblem {
             )
         })?;
         reporter.settle(py, &mut run)?;
+        // No plan because the hard preferences cannot all hold: say which (as `solve` does).
+        if let Err(PlanError::NoPlan {
+            status: prefsched_cp::Status::Infeasible,
+        }) = &run.value
+        {
+            let echoes = echoes(&p, &preferences);
+            let params = config.seed_params();
+            let why = py.detach(|| {
+                prefsched_prefs::conflict::hard_conflict(
+                    &p,
+                    b,
+                    &preferences,
+                    &echoes,
+                    alpha,
+                    &params,
+                )
+            });
+            if let Ok(Some(why)) = why {
+                return Err(failure(format!("diverse plan generation: {why}")));
+            }
+        }
         let out = run.value.map_err(|e| plan(e, "diverse plan generation"))?;
         if out.all.is_empty() {
             return Err(match run.signal {

@@ -5,7 +5,8 @@
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex, MutexGuard, TryLockError};
 
-use prefsched_cp::{backend_for, StopToken};
+use prefsched_cp::{backend_for, Status, StopToken};
+use prefsched_plan::PlanError;
 use prefsched_session::{Session, SessionError, SessionId, Settings, Store};
 use pyo3::prelude::*;
 use serde_json::{json, Value};
@@ -250,6 +251,33 @@ impl PySession {
         reporter.settle(py, &mut run)?;
         match (run.value, run.signal) {
             (Err(SessionError::StoppedBeforeAnyPlan), Some(sig)) => return Err(sig),
+            // No plan because the hard preferences cannot all hold: say which, as the
+            // terminal session does; the session is kept as it was.
+            (
+                Err(SessionError::Plan(PlanError::NoPlan {
+                    status: Status::Infeasible,
+                })),
+                _,
+            ) => {
+                let session_ref: &Session = &s;
+                let found = py.detach(|| {
+                    prefsched_session::hard_conflict(
+                        session_ref.problem(),
+                        session_ref.settings(),
+                        &session_ref.in_force(),
+                        b,
+                    )
+                });
+                let why = match found {
+                    Ok(Some(msg)) => format!("no plan meets the preferences in force: {msg}"),
+                    _ => "no plan meets the preferences in force within the bound".into(),
+                };
+                return Err(failure(format!(
+                    "{why} (the terminal session on this database, `prefsched session --resume \
+                     {}`, can remove one or make it soft)",
+                    s.id()
+                )));
+            }
             (r, _) => r.map_err(session)?,
         }
         self.shown_of(&s, index)

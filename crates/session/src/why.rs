@@ -74,26 +74,16 @@ pub fn hard_conflict(
     in_force: &[crate::InForce],
     backend: &dyn Backend,
 ) -> Result<Option<String>, SessionError> {
-    use prefsched_prefs::conflict::{check_hard, HardCheck};
     let prefs: Vec<prefsched_prefs::Preference> =
         in_force.iter().map(|p| p.preference.clone()).collect();
-    if !prefs.iter().any(prefsched_prefs::Preference::enforced)
-        && !prefs
-            .iter()
-            .any(|p| matches!(p.template, prefsched_prefs::Template::Script { .. }))
-    {
-        return Ok(None);
-    }
+    let echoes: Vec<String> = in_force.iter().map(|p| p.echo.clone()).collect();
     let params = settings.seed_params(None);
-    let bound = prefsched_plan::solve_bound(problem, backend, settings.alpha, &params)?;
-    let compiled = prefsched_prefs::Preferences::compile(problem, &prefs, bound.bound)?;
-    Ok(
-        match check_hard(problem, backend, &compiled, &bound, &params)? {
-            HardCheck::Conflict(c) => {
-                let echoes: Vec<String> = in_force.iter().map(|p| p.echo.clone()).collect();
-                Some(c.describe(&prefs, &echoes, bound.bound))
-            }
-            HardCheck::Feasible | HardCheck::Unknown => None,
-        },
-    )
+    Ok(prefsched_prefs::conflict::hard_conflict(
+        problem,
+        backend,
+        &prefs,
+        &echoes,
+        settings.alpha,
+        &params,
+    )?)
 }

@@ -187,6 +187,12 @@ impl DiverseConfig {
         p
     }
 
+    /// The parameters of the run's seed solve (its makespan solve): also what a check made
+    /// after the run (e.g. of conflicting hard preferences) solves under.
+    pub fn seed_params(&self) -> SolveParams {
+        self.params(self.seed_limit, 0)
+    }
+
     /// Whether a stop request came.
     pub(super) fn stopped(&self) -> bool {
         self.stop.as_ref().is_some_and(StopToken::is_stopped)

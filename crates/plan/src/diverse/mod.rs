@@ -59,7 +59,7 @@ pub fn diverse<C: CompileTerms + ?Sized>(
         round: 0,
         of: config.k,
     });
-    let seed_params = config.params(config.seed_limit, 0);
+    let seed_params = config.seed_params();
     // (the baseline and bound, compiled terms, W, the seed solve's model and result).
     let (baseline, compiled, scale, sm, raw) = if terms.is_empty() {
         let mut sm = ScheduleModel::new(problem, None);
