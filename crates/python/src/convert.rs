@@ -36,9 +36,9 @@ pub(crate) fn to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAn
     })
 }
 
-/// The walk from Python data to JSON text: `json.dumps` after turning numpy scalars and arrays
-/// (anything with `.item()` of shape `()`, or `.tolist()`) into plain values, and refusing
-/// numbers JSON cannot hold (NaN, ±inf) with the path of the field that holds one.
+/// From Python data to JSON text: `json.dumps`, and where it refuses, a walk that turns numpy
+/// scalars and arrays (anything with `.item()` of shape `()`, or `.tolist()`) into plain values
+/// and refuses numbers JSON cannot hold (NaN, ±inf) with the path of the field that holds one.
 const PLAIN: &std::ffi::CStr = cr#"
 import json, math
 
@@ -67,7 +67,12 @@ def _plain(o, path):
     raise TypeError(f"{path}: {type(o).__name__} is not JSON data")
 
 def dumps(o, path):
-    return json.dumps(_plain(o, path), allow_nan=False)
+    # Plain data at the C encoder's speed; the walk only for what it refuses (numpy values,
+    # NaN, other types), to convert them or to say where they are.
+    try:
+        return json.dumps(o, allow_nan=False)
+    except (TypeError, ValueError):
+        return json.dumps(_plain(o, path), allow_nan=False)
 "#;
 
 static PLAIN_MODULE: PyOnceLock<Py<PyModule>> = PyOnceLock::new();
