@@ -6,12 +6,10 @@ use std::time::Duration;
 
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
-use prefsched_cp::{backend_for, Status};
+use prefsched_cp::backend_for;
 use prefsched_model::metrics::{normalised_l1, stats};
 use prefsched_model::Problem;
-use prefsched_plan::{
-    diverse, DiverseConfig, DiverseOutcome, Plan, PlanError, Progress, RoundStart,
-};
+use prefsched_plan::{diverse, DiverseConfig, DiverseOutcome, Plan, Progress, RoundStart};
 use prefsched_prefs::Preferences;
 use serde_json::{json, Value};
 
@@ -130,22 +128,17 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
     );
     bar.finish_and_clear();
     // No plan because the hard preferences cannot all hold: say which (as `solve` does).
-    if let Err(PlanError::NoPlan {
-        status: Status::Infeasible,
-    }) = &out
-    {
+    if let Err(e) = &out {
         let spinner = output::spinner("looking for the conflicting preferences");
-        let echoes = crate::prefs_cmd::echo_lines(&p, &preferences);
-        let why = prefsched_prefs::conflict::hard_conflict(
+        let why = prefsched_prefs::conflict::why_diverse_failed(
             &p,
             backend.as_ref(),
             &preferences,
-            &echoes,
-            config.alpha,
-            &config.seed_params(),
+            &config,
+            e,
         );
         spinner.finish_and_clear();
-        if let Ok(Some(why)) = why {
+        if let Some(why) = why {
             anyhow::bail!("diverse plan generation: {why}");
         }
     }

@@ -293,6 +293,37 @@ pub fn hard_conflict(
     )
 }
 
+/// Why a `diverse` run over `prefs` ended in `err`, in words, when it is their hard ones
+/// conflicting ([`hard_conflict`], each member with its echo); `None` for any other error or
+/// when no conflict is found. What `prefsched diverse` and Python's `diverse` report.
+pub fn why_diverse_failed(
+    problem: &Problem,
+    backend: &dyn Backend,
+    prefs: &[Preference],
+    config: &prefsched_plan::DiverseConfig,
+    err: &PlanError,
+) -> Option<String> {
+    if !matches!(
+        err,
+        PlanError::NoPlan {
+            status: Status::Infeasible
+        }
+    ) {
+        return None;
+    }
+    let echoes = crate::report::echo_lines(problem, prefs);
+    hard_conflict(
+        problem,
+        backend,
+        prefs,
+        &echoes,
+        config.alpha,
+        &config.seed_params(),
+    )
+    .ok()
+    .flatten()
+}
+
 /// Why a preference solve found no plan, in words: a minimal set of conflicting hard
 /// preferences (with the smallest α that would allow it) when the solve proved infeasibility
 /// and one is found, else the bound and the solver's status. What `prefsched solve` and

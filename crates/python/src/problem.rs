@@ -11,7 +11,7 @@ use prefsched_cp::{
 use prefsched_model::{
     feature_to_json, load_problem, lower_bound, parse_problem, Problem, Schedule,
 };
-use prefsched_plan::{diverse, makespan, solve_then_preferred, DiverseConfig, Plan, PlanError};
+use prefsched_plan::{diverse, makespan, solve_then_preferred, DiverseConfig, Plan};
 use prefsched_prefs::{report, Preference, Preferences, Uncompiled, Weighting};
 use prefsched_select::{Method, SelectConfig};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyUserWarning};
@@ -419,23 +419,11 @@ impl PyProblem {
         })?;
         reporter.settle(py, &mut run)?;
         // No plan because the hard preferences cannot all hold: say which (as `solve` does).
-        if let Err(PlanError::NoPlan {
-            status: prefsched_cp::Status::Infeasible,
-        }) = &run.value
-        {
-            let echoes = echoes(&p, &preferences);
-            let params = config.seed_params();
+        if let Err(e) = &run.value {
             let why = py.detach(|| {
-                prefsched_prefs::conflict::hard_conflict(
-                    &p,
-                    b,
-                    &preferences,
-                    &echoes,
-                    alpha,
-                    &params,
-                )
+                prefsched_prefs::conflict::why_diverse_failed(&p, b, &preferences, &config, e)
             });
-            if let Ok(Some(why)) = why {
+            if let Some(why) = why {
                 return Err(failure(format!("diverse plan generation: {why}")));
             }
         }
