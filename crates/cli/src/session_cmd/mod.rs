@@ -11,8 +11,8 @@ use std::sync::Mutex;
 use anyhow::{Context, Result};
 use prefsched_cp::{backend_for, Backend, BackendChoice, Status, StopToken};
 use prefsched_plan::{Limit, PlanError};
-use prefsched_prefs::{ScaleSource, Translator};
-use prefsched_render::{text_gantt, ColorKey, TextOptions};
+use prefsched_prefs::Translator;
+use prefsched_render::{ColorKey, TextOptions};
 use prefsched_session::{Pending, Round, Session, SessionError, SessionId, Settings, Store};
 
 mod commands;
@@ -21,7 +21,7 @@ mod view;
 use crate::prefs_cmd::TranslatorChoice;
 use crate::{bad, describe, load, output, parse_backend, parse_seconds};
 use commands::{read_line, Cmd, HELP};
-use view::{cell, satisfaction_words};
+use view::satisfaction_words;
 pub(crate) use view::{progress, progress_bar};
 
 /// How rounds run: the settings of a new session (or changes to a resumed one).
@@ -700,144 +700,5 @@ impl Ui {
             other => other?.clone(),
         };
         self.print_round(session, &round, out)
-    }
-
-    /// The round's summary, its shown schedules, and the best one's chart.
-    fn print_round(&self, session: &Session, r: &Round, out: &mut dyn Write) -> Result<()> {
-        let ms = r.makespans(session.problem());
-        writeln!(
-            out,
-            "Round {}: {} in {:.1} s (makespan {}–{}, bound {}), {} shown{}.",
-            r.index,
-            prefsched_model::words::count(r.plans.len(), "plan"),
-            r.solve_seconds + r.select_seconds,
-            ms.iter().min().unwrap_or(&0),
-            ms.iter().max().unwrap_or(&0),
-            r.bound,
-            r.shown.len(),
-            if r.stopped { " (stopped early)" } else { "" }
-        )?;
-        let best = r.representative();
-        let np = r.preferences.len();
-        let details = self.details;
-        let mut header = format!("  {:>3}  {:>8}", "#", "makespan");
-        for k in 0..np {
-            header.push_str(&format!("  {:>6}", format!("P{}", k + 1)));
-            if details {
-                header.push_str(&format!("  {:>6}", format!("λ{}", k + 1)));
-            }
-        }
-        if np > 0 && details {
-            header.push_str(&format!("  {:>8}", "cost"));
-        }
-        header.push_str("  stands for  what sets it apart");
-        writeln!(out, "{header}")?;
-        for (i, s) in r.shown.iter().enumerate() {
-            let mut line = format!(
-                "  {:>3}{} {:>8}",
-                i + 1,
-                if Some(i) == best { "*" } else { " " },
-                s.makespan
-            );
-            for (k, v) in s.penalties.iter().enumerate() {
-                line.push_str(&format!("  {:>6}", cell(r, k, s)));
-                if details {
-                    line.push_str(&format!("  {v:>6}"));
-                }
-            }
-            if np > 0 && details {
-                line.push_str(&format!("  {:>8}", s.cost));
-            }
-            line.push_str(&format!(
-                "  {:>4} plan{}  {}{}",
-                s.cluster_size,
-                if s.cluster_size == 1 { " " } else { "s" },
-                if s.kept {
-                    "(kept from last round) "
-                } else {
-                    ""
-                },
-                s.description
-            ));
-            writeln!(out, "{line}")?;
-        }
-        for (k, p) in r.preferences.iter().enumerate() {
-            let mut line = format!("  P{} = [{}] {}", k + 1, p.entry.wrapping_add(1), p.echo);
-            if let Some(Some(sc)) = r.scales.get(k) {
-                line.push_str(&format!(
-                    "; 100 % = {} (its best within the bound{}), 0 % = {} (no preferences)",
-                    sc.best,
-                    match sc.source {
-                        ScaleSource::Proven => "",
-                        ScaleSource::Probe => ", best found",
-                        ScaleSource::Estimated => ", estimated",
-                        ScaleSource::Plans => ", over the plans found",
-                        ScaleSource::Aimed => ", best found by a short solve",
-                    },
-                    sc.baseline
-                ));
-            }
-            if details {
-                line.push_str(&format!(
-                    "; shown plans span {:.0} % of its range",
-                    100.0 * r.coverage.get(k).copied().unwrap_or(0.0)
-                ));
-            }
-            writeln!(out, "{line}")?;
-        }
-        for t in r.trade_offs() {
-            writeln!(out, "  {}", t.words(r, &|k| format!("P{}", k + 1)))?;
-        }
-        if let Some(t) = r.tension(session.problem()) {
-            writeln!(out, "  {t}")?;
-        }
-        if np > 0 {
-            writeln!(
-                out,
-                "  P = how well each preference is met (100 % = its best within the bound); * = the best balance shown"
-            )?;
-            if details {
-                writeln!(
-                    out,
-                    "  cost = makespan + {}·Σ c·λ (c: each preference's weight over its range); λ = its penalty",
-                    r.scale
-                )?;
-            }
-        } else {
-            writeln!(out, "  * = the shortest shown")?;
-        }
-        if let Some(i) = best {
-            self.print_gantt(session, r, i, out)?;
-        }
-        Ok(())
-    }
-
-    fn print_gantt(
-        &self,
-        session: &Session,
-        r: &Round,
-        i: usize,
-        out: &mut dyn Write,
-    ) -> Result<()> {
-        let s = &r.shown[i];
-        let Some(schedule) = r.schedule(session.problem(), s.plan) else {
-            return Ok(());
-        };
-        let words = satisfaction_words(r, &s.satisfaction);
-        writeln!(
-            out,
-            "Schedule {} of round {} (makespan {}{}{}):",
-            i + 1,
-            r.index,
-            s.makespan,
-            if words.is_empty() { "" } else { "; " },
-            words
-        )?;
-        write!(
-            out,
-            "{}",
-            text_gantt(session.problem(), &schedule, &self.key, &self.text)
-        )?;
-        Ok(())
     }
 }
