@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use anyhow::Result;
 use prefsched_model::Problem;
 use prefsched_prefs::{
-    echo, ignored_note, preference_from_meaning, LlmConfig, LlmTranslator, OfflineTranslator,
-    Preference, Preferences, ScaleSource, Template, Translator, Weighting,
+    echo, preference_from_meaning, LlmConfig, LlmTranslator, OfflineTranslator, Preference,
+    Preferences, ScaleSource, Template, Translator, Weighting,
 };
 
 use crate::{bad, output};
@@ -183,8 +183,7 @@ pub(crate) fn gather(problem: &Problem, args: &PrefArgs) -> Result<Gathered> {
             spinner.finish_and_clear();
         }
         let t = t.map_err(|e| bad(format!("--prefer {s:?}: {e}")))?;
-        let note = ignored_note(&t.ignored);
-        notes.extend(t.preferences.iter().map(|_| note.clone()));
+        notes.extend((0..t.preferences.len()).map(|k| t.note(k)));
         out.extend(t.preferences);
     }
     Ok(Gathered {

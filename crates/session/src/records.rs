@@ -61,6 +61,9 @@ pub struct Stated {
     /// ([`prefsched_prefs::Translation::ignored`]); empty otherwise and for preferences not
     /// read from a sentence.
     pub ignored: Vec<String>,
+    /// What the translation said about how it read this preference
+    /// ([`prefsched_prefs::Translation::notes`]), e.g. that a must-word was kept as a wish.
+    pub note: Option<String>,
 }
 
 impl Stated {
@@ -71,6 +74,9 @@ impl Stated {
         });
         if !self.ignored.is_empty() {
             v["ignored"] = json!(self.ignored);
+        }
+        if let Some(n) = &self.note {
+            v["note"] = json!(n);
         }
         v
     }
@@ -84,7 +90,7 @@ impl Stated {
             self.tasks,
             if self.tasks == 1 { "" } else { "s" }
         );
-        if let Some(note) = ignored_note(&self.ignored) {
+        for note in self.note.iter().cloned().chain(ignored_note(&self.ignored)) {
             line.push(' ');
             line.push_str(&note);
         }
@@ -147,6 +153,7 @@ impl Utterance {
                         Some(v) => serde_json::from_value(v.clone())
                             .map_err(|e| format!("ignored: {e}"))?,
                     },
+                    note: it.get("note").and_then(Value::as_str).map(str::to_string),
                     meaning,
                 })
             })

@@ -268,6 +268,7 @@ impl Session {
             size,
             hard_constraints: hard.len(),
             ignored: Vec::new(),
+            note: None,
         })
     }
 
@@ -299,10 +300,12 @@ impl Session {
                     return Err(SessionError::BadInput(format!("no preference in {text:?}")));
                 }
                 t.preferences
-                    .into_iter()
-                    .map(|p| {
-                        let mut stated = self.stated(p, text)?;
+                    .iter()
+                    .enumerate()
+                    .map(|(k, p)| {
+                        let mut stated = self.stated(p.clone(), text)?;
                         stated.ignored.clone_from(&t.ignored);
+                        stated.note = t.notes.get(k).cloned().flatten();
                         Ok(stated)
                     })
                     .collect::<Result<Vec<_>, _>>()
@@ -437,6 +440,7 @@ impl Session {
                 p.hard = hard.unwrap_or(p.hard);
                 let mut stated = self.stated(p, &it.preference.origin)?;
                 stated.ignored.clone_from(&it.ignored);
+                stated.note.clone_from(&it.note);
                 Ok(stated)
             })
             .collect::<Result<_, SessionError>>()?;

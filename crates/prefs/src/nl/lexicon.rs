@@ -121,8 +121,18 @@ pub(crate) enum Cue {
     Neg,
     /// A negation that also makes the preference hard ("never", "cannot").
     HardNeg,
-    /// An unavailability ("busy", "away", "on a break").
+    /// An unavailability ("busy", "away", "unavailable").
     Unavail,
+    /// An unavailability that has an end ("a break", "lunch", "a meeting"): with a window it
+    /// is one, with a single time it is refused (when does it end?).
+    Pause,
+    /// "except", "apart from", "excluding": a set minus another, which a selector cannot say.
+    Except,
+    /// "the rest", "the others", "everything else": the tasks not named, which a selector
+    /// cannot say.
+    Rest,
+    /// "does not matter", "do not care": the sentence says a thing is *not* wanted either way.
+    Indifferent,
     /// "free": unavailable in "keep/leave … free", otherwise ambiguous (available?).
     Free,
     /// "keep", "leave": turns a later "free" into an unavailability.
@@ -213,7 +223,7 @@ impl Item {
                 | Tag::FeatureName(_)
                 | Tag::Ambiguous(_)
                 | Tag::KindWord { .. }
-                | Tag::Cue(Cue::Speaker | Cue::Everything)
+                | Tag::Cue(Cue::Speaker | Cue::Everything | Cue::Rest)
         )
     }
 }
@@ -264,12 +274,64 @@ impl Entry {
                     None => w.stem == t.stem,
                 }
         });
-        words_match
-            && (!self.capital
-                || (i > 0
-                    && tokens[i].raw.chars().count() == 1
-                    && tokens[i].raw.chars().all(char::is_uppercase)))
+        words_match && (!self.capital || letter_value(tokens, i))
     }
+
+    /// Whether this entry is a time word ending in "at" ("done at", "finish at"): it is one
+    /// only before a time ("done at 150"), so that "done at the end" is read as "at the end".
+    fn needs_time_after(&self) -> bool {
+        matches!(self.tag, Tag::Cue(Cue::Time(_)))
+            && self.words.len() > 1
+            && self.words.last().is_some_and(|w| w.stem == "at")
+    }
+}
+
+/// Whether the one-letter word at `tokens[i]` is a value of one letter ("A", "b"), not a word
+/// of the sentence. A capital letter is a value, except "A" and "I" opening a sentence
+/// before a word outside the fixed table ("A delivery arrives at 120", "I want…"); "A first,
+/// then B" and "A and C early" name assembly A. A small letter is a value unless it is "a",
+/// "i" or a word of the fixed table ("t 150").
+fn letter_value(tokens: &[Token], i: usize) -> bool {
+    let raw = &tokens[i].raw;
+    let mut chars = raw.chars();
+    let (Some(c), None) = (chars.next(), chars.next()) else {
+        return false;
+    };
+    if !c.is_alphabetic() {
+        return false;
+    }
+    let fixed_word = |t: &Token| {
+        CUES.iter()
+            .any(|(text, _)| phrase(text).first().is_some_and(|w| w.stem == t.stem))
+    };
+    if c.is_uppercase() {
+        let opens = i == 0
+            || tokens[i - 1].punct
+                && matches!(tokens[i - 1].norm.as_str(), "." | "!" | "?" | ";" | ":");
+        if !opens {
+            return true;
+        }
+        match c {
+            'I' => false,
+            'A' => tokens.get(i + 1).is_none_or(|n| {
+                n.punct || n.norm.starts_with(|d: char| d.is_ascii_digit()) || fixed_word(n)
+            }),
+            _ => true,
+        }
+    } else {
+        !matches!(c, 'a' | 'i') && !fixed_word(&tokens[i])
+    }
+}
+
+/// Whether `tokens[i]` can be the time after a time word: a number (digits or words) or
+/// "time", "t".
+fn time_follows(tokens: &[Token], i: usize) -> bool {
+    tokens.get(i).is_some_and(|t| {
+        !t.punct
+            && (t.norm.starts_with(|d: char| d.is_ascii_digit())
+                || matches!(t.norm.as_str(), "time" | "t")
+                || parse_number(tokens, i).is_some())
+    })
 }
 
 /// How a feature's values look.
@@ -646,7 +708,10 @@ impl Lexicon {
             }
             let mut best: Option<&Entry> = None;
             for e in &self.entries {
-                if e.matches(tokens, i) && best.is_none_or(|b| e.words.len() > b.words.len()) {
+                if e.matches(tokens, i)
+                    && (!e.needs_time_after() || time_follows(tokens, i + e.words.len()))
+                    && best.is_none_or(|b| e.words.len() > b.words.len())
+                {
                     best = Some(e);
                 }
             }

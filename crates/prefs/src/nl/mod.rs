@@ -15,7 +15,10 @@
 //! 2. **Lexicon** (`lexicon`), matched longest phrase first:
 //!    - from the problem: feature names and their words ("low stock", "lowstock"), string
 //!      values alone and with their feature ("red", "red assembly", "assembly red"; a value
-//!      that is a common word, such as "A", only with its feature or as a capital letter),
+//!      that is a common word only with its feature; a one-letter value such as "A" or "B" also
+//!      alone as a capital letter, or as a small one other than "a" and "i" — but "I" opening a
+//!      sentence, and "A" opening one before a word outside the fixed table, are the words:
+//!      "A delivery arrives at 120"),
 //!      boolean features by name ("inspection tasks", "tasks that need low-stock parts") and
 //!      negated ("non-inspection", "without low stock"), integer features with a number
 //!      ("priority 2"), agent ids ("robot2", "robot 2", "robot two"), agent kinds and the word
@@ -62,10 +65,19 @@
 //! tasks; an unknown value ("the purple assembly" lists the known ones); two kinds in one
 //! clause ("together as late as possible"); two values of one feature or sets joined by
 //! "and" (a union, which a selector cannot say); every task ("everything"); a window without
-//! a negation ("do red between 100 and 120"); a latest start; negated early/late/group; a
-//! number that no rule uses; hours and clock times; an ambiguous word; an unknown word inside
-//! a task description ("the final inspection tasks", which would otherwise silently widen the
-//! set to all inspection tasks). Other unknown words are ignored, but listed in every error.
+//! a negation ("do red between 100 and 120"); a latest start (also "never start red after
+//! 100", which is not "finish by 100"); a break with one time ("a break after 100": when does
+//! it end?); negated early/late/group ("red first is a bad idea"); a number that no rule
+//! uses; hours and clock times; an ambiguous word; an unknown word inside a task description
+//! ("the final inspection tasks", "the red tasks that are heavy", which would otherwise
+//! silently widen the set to all inspection or red tasks); and, anywhere in the sentence, what
+//! a preference cannot say and would otherwise read as its opposite: an exception
+//! ("everything except red", "apart from", "excluding"), the tasks not named ("red first and
+//! the rest later": not red late), indifference ("it doesn't matter if red comes before
+//! blue"), a choice between clauses ("red first or blue first"). A clause without tasks of
+//! its own is about those of the clause before, but not when it holds a word not understood
+//! ("red first and purple last" is refused, not read as red late). Other unknown words are
+//! ignored, but listed in every error.
 //!
 //! **Ignored words:** a sentence that is read only by skipping most of what it says is
 //! suspect, so its [`Translation::ignored`] lists the skipped words and every echo ends with
@@ -102,6 +114,25 @@ pub struct Translation {
     /// more unknown words than recognised units, see the [module documentation](self));
     /// empty for a sentence read without skipping much. As written, each once.
     pub ignored: Vec<String>,
+    /// Per preference, what the reading adds to its plain echo, e.g. that a must-word was
+    /// kept as a weighed wish because that kind cannot be a rule (the offline [`echo`] lines
+    /// hold it already); `None` for most.
+    pub notes: Vec<Option<String>>,
+}
+
+impl Translation {
+    /// What preference `k`'s echo adds to the plain [`echo`]: its note, then the
+    /// [`ignored_note`] of the sentence; `None` when neither.
+    pub fn note(&self, k: usize) -> Option<String> {
+        let parts: Vec<String> = [
+            self.notes.get(k).cloned().flatten(),
+            ignored_note(&self.ignored),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        (!parts.is_empty()).then(|| parts.join(" "))
+    }
 }
 
 /// Why a sentence did not become preferences.
@@ -180,6 +211,7 @@ impl Translator for OfflineTranslator {
         let lexicon = lexicon::Lexicon::new(problem);
         let grammar::Reading {
             preferences,
+            notes,
             ignored,
         } = grammar::translate(&lexicon, sentence)?;
         if preferences.is_empty() {
@@ -187,21 +219,24 @@ impl Translator for OfflineTranslator {
                 sentence: sentence.to_string(),
             });
         }
-        let note = ignored_note(&ignored);
-        let echo = preferences
+        let mut t = Translation {
+            preferences,
+            echo: Vec::new(),
+            ignored,
+            notes,
+        };
+        t.echo = t
+            .preferences
             .iter()
-            .map(|p| {
-                echo(problem, p).map(|e| match &note {
+            .enumerate()
+            .map(|(k, p)| {
+                echo(problem, p).map(|e| match t.note(k) {
                     Some(n) => format!("{e} {n}"),
                     None => e,
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(Translation {
-            preferences,
-            echo,
-            ignored,
-        })
+        Ok(t)
     }
 }
 

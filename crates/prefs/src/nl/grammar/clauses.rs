@@ -8,13 +8,44 @@ pub(super) fn is_boundary(it: &Item) -> bool {
     it.tag == Tag::Punct || it.cue() == Some(Cue::Conj)
 }
 
-/// Whether a piece of a sentence says a kind: a kind cue, a time, or a complete ordering.
+/// The piece of `clause` that holds item `p`: from the boundary before it (or the start) to
+/// the next boundary (or the end), as a range of indices.
+fn piece_of(clause: &[Item], p: usize) -> std::ops::Range<usize> {
+    let start = (0..=p.min(clause.len().saturating_sub(1)))
+        .rev()
+        .find(|&k| is_boundary(&clause[k]))
+        .unwrap_or(0);
+    let end = (p + 1..clause.len())
+        .find(|&k| is_boundary(&clause[k]))
+        .unwrap_or(clause.len());
+    start..end
+}
+
+/// Whether the word at `p` is negated: a negation in its own piece of the sentence (no
+/// punctuation or conjunction between them), before or after it ("don't do B before A", "B
+/// before A is not allowed"). A negation elsewhere negates something else: in "red before
+/// blue, not after" or "if it's not too much trouble, red before blue" the "not" is not about
+/// "before".
+pub(super) fn negated(clause: &[Item], p: usize) -> bool {
+    clause[piece_of(clause, p)]
+        .iter()
+        .any(|it| matches!(it.cue(), Some(Cue::Neg | Cue::HardNeg)))
+}
+
+/// Whether the piece holding item `p` names tasks of its own.
+pub(super) fn piece_has_tasks(clause: &[Item], p: usize) -> bool {
+    clause[piece_of(clause, p)].iter().any(Item::is_mention)
+}
+
+/// Whether a piece of a sentence says a kind: a kind cue, a time, or a complete ordering. A
+/// negated kind cue in a piece without tasks ("…, not later", "…, not last") is a contrast
+/// with the clause before, not a clause of its own.
 pub(super) fn has_signal(clause: &[Item]) -> bool {
-    clause.iter().any(|it| {
-        matches!(
-            it.tag,
-            Tag::Cue(Cue::Kind(..)) | Tag::When(..) | Tag::Window(..)
-        )
+    let mentions = clause.iter().any(Item::is_mention);
+    clause.iter().enumerate().any(|(p, it)| match it.tag {
+        Tag::Cue(Cue::Kind(..)) => mentions || !negated(clause, p),
+        Tag::When(..) | Tag::Window(..) => true,
+        _ => false,
     }) || !orderings(clause).is_empty()
 }
 
@@ -58,15 +89,12 @@ pub(super) struct Ordering {
 
 /// The complete orderings of a clause: an ordering word with tasks on both sides ("A before
 /// B", "B after A"), or opening the clause with its own tasks and the main clause's ("after
-/// A, B"). A negation turns them round ("don't do B before A"), except "until", which
-/// expects one ("don't start B until A is done").
+/// A, B"). A negation of the ordering word ([`negated`]) turns them round ("don't do B
+/// before A"), except "until", which expects one ("don't start B until A is done").
 pub(super) fn orderings(clause: &[Item]) -> Vec<Ordering> {
     let mentions: Vec<usize> = (0..clause.len())
         .filter(|&k| clause[k].is_mention())
         .collect();
-    let neg = clause
-        .iter()
-        .any(|it| matches!(it.cue(), Some(Cue::Neg | Cue::HardNeg)));
     let mut out = Vec::new();
     for (p, it) in clause.iter().enumerate() {
         let Some(Cue::Order { dir, sub, time }) = it.cue() else {
@@ -93,6 +121,7 @@ pub(super) fn orderings(clause: &[Item]) -> Vec<Ordering> {
         if left.is_empty() || right.is_empty() {
             continue;
         }
+        let neg = negated(clause, p);
         let forward = (dir == Dir::Forward) != (neg && time != Some(Rel::Until));
         let (first, second) = if forward {
             (left, right)
@@ -133,9 +162,7 @@ pub(super) fn chain(clause: &[Item]) -> Option<Vec<Ordering>> {
     if groups.iter().any(Vec::is_empty) {
         return None;
     }
-    let neg = clause
-        .iter()
-        .any(|it| matches!(it.cue(), Some(Cue::Neg | Cue::HardNeg)));
+    let neg = words.iter().any(|w| negated(clause, w.0));
     let until = words.iter().any(|w| w.2 == Some(Rel::Until));
     let forward = (dir == Dir::Forward) != (neg && !until);
     Some(
@@ -221,18 +248,42 @@ impl Modality {
         m
     }
 
-    pub(super) fn any(&self) -> bool {
-        self.hard.is_some()
-            || self.soft.is_some()
-            || self.polite
-            || self.strength.is_some()
-            || self.weight.is_some()
+    /// Whether the clause says hard or soft (a must-word, a soft or a polite word).
+    fn says_hardness(&self) -> bool {
+        self.hard.is_some() || self.soft.is_some() || self.polite
     }
 
-    /// Later clauses without strength words of their own take the latest ones said.
+    /// The modality a clause is read with: its own, and hard or soft as `carried` says when
+    /// it says neither ("I must have orange by 150 and red by 200": both hard). Weights do not
+    /// carry: "really" or "weight 3" is about the clause it is in ("it's really important that
+    /// red finishes early, and blue can wait": blue keeps weight 1).
+    pub(super) fn with_carried(&self, carried: &Modality) -> Modality {
+        let mut m = self.clone();
+        if !self.says_hardness() {
+            m.hard.clone_from(&carried.hard);
+            m.soft.clone_from(&carried.soft);
+            m.polite = carried.polite;
+        }
+        m
+    }
+
+    /// What later clauses of the same sentence take over: the latest hard or soft said.
     pub(super) fn absorb(&mut self, own: &Modality) {
-        if own.any() {
-            *self = own.clone();
+        if own.says_hardness() {
+            *self = Modality {
+                hard: own.hard.clone(),
+                soft: own.soft.clone(),
+                polite: own.polite,
+                ..Modality::default()
+            };
         }
     }
+}
+
+/// Whether a clause opens a new sentence (it starts after ".", "!", "?" or ";"): nothing said
+/// before it carries into it.
+pub(super) fn opens_sentence(clause: &[Item]) -> bool {
+    clause
+        .first()
+        .is_some_and(|it| it.tag == Tag::Punct && matches!(it.text.as_str(), "." | "!" | "?" | ";"))
 }

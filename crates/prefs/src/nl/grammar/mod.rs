@@ -14,9 +14,11 @@
 //!   ("…, in one go") is about the tasks of the clause before.
 //!
 //! The meaning of a clause: its kind comes from its cues, its time words, or an ordering word
-//! with tasks on both sides; a time word is read with the clause's negation ("before 150" is a
-//! deadline, "not before 120" or "busy until 120" a release time, "not after 150" a deadline),
-//! a window needs a negation or an unavailability ("not available between 100 and 120"). Two
+//! with tasks on both sides; an ordering or time word is read with the negation of its own
+//! piece (`clauses::negated`: "before 150" is a deadline, "not before 120" or "busy until 120"
+//! a release time, "not after 150" a deadline, while "before 150, not after" stays a
+//! deadline), a window needs a negation or an unavailability ("not available between 100
+//! and 120"). Two
 //! kinds in one clause, a kind without tasks, tasks without a kind, two values of one feature
 //! or several sets joined by "and" are errors that say what was recognised.
 
@@ -30,7 +32,7 @@ mod clauses;
 mod phrases;
 mod reader;
 
-use clauses::{clauses, Modality};
+use clauses::{clauses, opens_sentence, Modality};
 use phrases::{attach_times, attach_values};
 use reader::Reader;
 
@@ -38,6 +40,9 @@ use reader::Reader;
 pub(crate) struct Reading {
     /// Its preferences, in order.
     pub(crate) preferences: Vec<Preference>,
+    /// Per preference, what its echo should add about how it was read (a must-word that
+    /// this kind cannot keep), or `None`.
+    pub(crate) notes: Vec<Option<String>>,
     /// The words skipped to read it, when they were most of it ([`ignored_words`]).
     pub(crate) ignored: Vec<String>,
 }
@@ -51,6 +56,7 @@ pub(crate) fn translate(lexicon: &Lexicon, sentence: &str) -> Result<Reading, Tr
     if items.iter().all(|it| content(it).is_none()) {
         return Ok(Reading {
             preferences: Vec::new(),
+            notes: Vec::new(),
             ignored: Vec::new(),
         });
     }
@@ -61,19 +67,21 @@ pub(crate) fn translate(lexicon: &Lexicon, sentence: &str) -> Result<Reading, Tr
         recognised: items.iter().filter_map(recognised).collect(),
         unknown: unknown_words(&items),
     };
+    let clauses = clauses(&items);
+    reader.check_sentence(&items, &clauses)?;
     reader.check_leftovers(&items)?;
     let mut out: Vec<Preference> = Vec::new();
+    let mut notes: Vec<Option<String>> = Vec::new();
     let mut previous_set: Option<Selector> = None;
     let mut carried = Modality::default();
-    for clause in clauses(&items) {
+    for clause in clauses {
+        if opens_sentence(&clause) {
+            carried = Modality::default();
+        }
         let own = Modality::of(&clause);
-        let modality = if own.any() {
-            own.clone()
-        } else {
-            carried.clone()
-        };
+        let modality = own.with_carried(&carried);
         carried.absorb(&own);
-        for p in reader.clause(&clause, previous_set.as_ref(), &modality)? {
+        for (p, note) in reader.clause(&clause, previous_set.as_ref(), &modality)? {
             previous_set = match &p.template {
                 Template::Early(s) | Template::Late(s) | Template::Group(s) => Some(s.clone()),
                 Template::Avoid { tasks, .. }
@@ -83,11 +91,13 @@ pub(crate) fn translate(lexicon: &Lexicon, sentence: &str) -> Result<Reading, Tr
             };
             if !out.contains(&p) {
                 out.push(p);
+                notes.push(note);
             }
         }
     }
     Ok(Reading {
         preferences: out,
+        notes,
         ignored,
     })
 }
@@ -114,7 +124,10 @@ fn recognised(it: &Item) -> Option<String> {
         (_, Some(Cue::Order { .. })) => format!("ordering \"{q}\""),
         (_, Some(Cue::Neg)) => format!("negation \"{q}\""),
         (_, Some(Cue::HardNeg)) => format!("hard negation \"{q}\""),
-        (_, Some(Cue::Unavail)) => format!("unavailable (\"{q}\")"),
+        (_, Some(Cue::Unavail | Cue::Pause)) => format!("unavailable (\"{q}\")"),
+        (_, Some(Cue::Except)) => format!("an exception (\"{q}\")"),
+        (_, Some(Cue::Rest)) => format!("the tasks not named (\"{q}\")"),
+        (_, Some(Cue::Indifferent)) => format!("indifference (\"{q}\")"),
         (_, Some(Cue::Hard)) => format!("hard (\"{q}\")"),
         (_, Some(Cue::Soft(_))) => format!("soft (\"{q}\")"),
         (_, Some(Cue::Strength(w) | Cue::Times(w))) => format!("weight {w} (\"{q}\")"),

@@ -46,8 +46,17 @@ impl Reader<'_> {
                 n.cue() == Some(Cue::Np)
                     && TASK_NOUNS.contains(&stem(&n.text.to_lowercase()).as_str())
             });
+            // "the red tasks that are heavy": a restriction said after the tasks.
+            let word = |j: usize| items.get(j).map(|x| x.text.to_lowercase());
+            let relative = k >= 3
+                && matches!(word(k - 1).as_deref(), Some("are" | "is"))
+                && matches!(word(k - 2).as_deref(), Some("that" | "which"))
+                && (items[k - 3].is_mention()
+                    || TASK_NOUNS.contains(&stem(&items[k - 3].text.to_lowercase()).as_str()));
             if it.tag == Tag::Unknown
-                && (task_noun || next.is_some_and(|n| matches!(n.tag, Tag::Task(_))))
+                && (task_noun
+                    || next.is_some_and(|n| matches!(n.tag, Tag::Task(_)))
+                    || (relative && matches!(content(it), Some(Content::Unknown))))
             {
                 return Err(self.fail(format!(
                     "unknown word \"{}\" in a task description; the tasks can be named by {}",
@@ -101,15 +110,62 @@ impl Reader<'_> {
         Ok(())
     }
 
-    /// The preference of one clause (several for a chain of orderings).
+    /// What no clause can say, wherever it stands in the sentence: an exception ("everything
+    /// except red"), the tasks not named ("red first and the rest later"), indifference ("it
+    /// doesn't matter if …") and a choice between clauses ("red first or blue first"). Each
+    /// would otherwise be read as its opposite, as the tasks of another clause, or as both.
+    pub(super) fn check_sentence(
+        &self,
+        items: &[Item],
+        clauses: &[Vec<Item>],
+    ) -> Result<(), TranslateError> {
+        if let Some(it) = items.iter().find(|it| it.cue() == Some(Cue::Except)) {
+            return Err(self.fail(format!(
+                "\"{}\": a set of tasks minus some is not supported; name the tasks the \
+                 preference is about (they can be named by {})",
+                it.text,
+                self.lexicon.selectable()
+            )));
+        }
+        if let Some(it) = items.iter().find(|it| it.cue() == Some(Cue::Rest)) {
+            return Err(self.fail(format!(
+                "\"{}\" means the tasks not named, which a preference cannot select; name them \
+                 (the tasks can be named by {})",
+                it.text,
+                self.lexicon.selectable()
+            )));
+        }
+        if let Some(it) = items.iter().find(|it| it.cue() == Some(Cue::Indifferent)) {
+            return Err(self.fail(format!(
+                "\"{}\": this says what is not wanted either way, so there is no preference \
+                 to add; say what should happen instead",
+                it.text
+            )));
+        }
+        for clause in clauses.iter().skip(1) {
+            let first = clause.iter().find(|it| it.tag != Tag::Punct);
+            if let Some(or) =
+                first.filter(|it| it.cue() == Some(Cue::Conj) && it.text.eq_ignore_ascii_case("or"))
+            {
+                return Err(self.fail(format!(
+                    "\"{}\" between two preferences is a choice, which a preference cannot \
+                     say; say the one you want (or both, joined by \"and\")",
+                    or.text
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// The preference of one clause (several for a chain of orderings), each with what its
+    /// echo should add about how it was read.
     pub(super) fn clause(
         &self,
         clause: &[Item],
         inherited: Option<&Selector>,
         modality: &Modality,
-    ) -> Result<Vec<Preference>, TranslateError> {
+    ) -> Result<Vec<(Preference, Option<String>)>, TranslateError> {
         let has = |f: fn(Cue) -> bool| clause.iter().any(|it| it.cue().is_some_and(f));
-        let neg = has(|c| matches!(c, Cue::Neg | Cue::HardNeg));
         // "keep my afternoon free after 200" blocks the time; "I'm free after 200" would
         // mean the opposite, so "free" without "keep"/"leave" before it is not read.
         let mut kept_free = false;
@@ -124,8 +180,17 @@ impl Reader<'_> {
                 kept_free = true;
             }
         }
-        let negative = neg || kept_free || has(|c| c == Cue::Unavail);
+        // A negation counts where it stands (`negated`); an unavailability for the clause.
+        let blocked = kept_free || has(|c| matches!(c, Cue::Unavail | Cue::Pause));
+        let pause = clause.iter().find(|it| it.cue() == Some(Cue::Pause));
         let start = has(|c| c == Cue::StartVerb);
+        let starts_tasks = clause.iter().any(|it| {
+            it.cue() == Some(Cue::StartVerb)
+                && it.text.split_whitespace().next().is_some_and(|w| {
+                    ["start", "begin", "commenc", "kick"]
+                        .contains(&stem(&w.to_lowercase()).as_str())
+                })
+        });
         // "delay the low-stock tasks until 120": a late verb with "until" is a release time.
         let delay = clause
             .iter()
@@ -150,21 +215,36 @@ impl Reader<'_> {
                 ))
             })?;
         }
-        // (kind, evidence), and the times and window said.
-        let mut kinds: Vec<(Kind, String)> = Vec::new();
+        // (kind, evidence, negated), and the times and window said; and the negated kind cues
+        // of pieces without tasks of their own ("…, not later"), which may be a contrast.
+        let mut kinds: Vec<(Kind, String, bool)> = Vec::new();
+        let mut contrasts: Vec<(Kind, String)> = Vec::new();
         let mut times: Vec<i64> = Vec::new();
         let mut window: Option<(i64, i64)> = None;
-        for it in clause {
+        for (p, it) in clause.iter().enumerate() {
+            let negative = negated(clause, p) || blocked;
             match (&it.tag, it.cue()) {
                 // "first … then": the ordering absorbs "first"
                 (_, Some(Cue::Kind(k, absorbed))) if !absorbed || orderings.is_empty() => {
-                    kinds.push((k, it.text.clone()));
+                    if negated(clause, p) && !piece_has_tasks(clause, p) {
+                        contrasts.push((k, it.text.clone()));
+                    } else {
+                        kinds.push((k, it.text.clone(), negated(clause, p)));
+                    }
                 }
                 (&Tag::When(rel, t), _) => {
+                    if let Some(b) = pause.filter(|_| rel != Rel::Until) {
+                        return Err(self.fail(format!(
+                            "\"{}\" ends some time: say when it starts and ends (\"between {t} \
+                             and …\") or until when (\"until {t}\")",
+                            b.text
+                        )));
+                    }
                     let negative = negative || (delay_until && rel == Rel::Until);
                     kinds.push((
-                        self.time_kind(rel, t, negative, start, &it.text)?,
+                        self.time_kind(rel, t, negative, start, starts_tasks, &it.text)?,
                         it.text.clone(),
+                        false,
                     ));
                     times.push(t);
                 }
@@ -185,16 +265,26 @@ impl Reader<'_> {
                         return Err(self.fail("two different windows in one clause"));
                     }
                     window = Some((a, b));
-                    kinds.push((Kind::Avoid, it.text.clone()));
+                    kinds.push((Kind::Avoid, it.text.clone(), false));
                 }
                 _ => {}
             }
         }
         if let Some(o) = orderings.first() {
-            kinds.push((Kind::Precede, o.word.clone()));
+            kinds.push((Kind::Precede, o.word.clone(), false));
         }
+        // "finish red by 100, not later", "red first, not last": a negated cue without tasks
+        // that names the opposite of what the clause says only stresses it; any other is a
+        // negated preference of its own.
+        for (k, e) in contrasts {
+            let stressed = kinds.iter().any(|(c, _, n)| !n && opposite(*c, k));
+            if !stressed {
+                kinds.push((k, e, true));
+            }
+        }
+        let negated_kinds: Vec<Kind> = kinds.iter().filter(|k| k.2).map(|k| k.0).collect();
         let mut distinct: Vec<(Kind, String)> = Vec::new();
-        for (k, e) in kinds {
+        for (k, e, _) in kinds {
             if !distinct.iter().any(|(d, _)| *d == k) {
                 distinct.push((k, e));
             }
@@ -216,7 +306,7 @@ impl Reader<'_> {
                 )))
             }
         };
-        if neg && matches!(kind, Kind::Early | Kind::Late | Kind::Group) {
+        if negated_kinds.contains(&kind) && matches!(kind, Kind::Early | Kind::Late | Kind::Group) {
             return Err(self.fail(format!(
                 "a negated {kind} preference is not supported; say what should happen instead"
             )));
@@ -239,6 +329,19 @@ impl Reader<'_> {
         let tasks = || -> Result<Selector, TranslateError> {
             match self.task_set(clause, &all)? {
                 Some(s) => Ok(s),
+                // A clause that names no tasks is about those of the clause before ("…, in one
+                // go"), unless it holds words not understood: "red first and purple last" names
+                // tasks that do not exist.
+                None if clause
+                    .iter()
+                    .any(|it| matches!(content(it), Some(Content::Unknown))) =>
+                {
+                    Err(self.fail(format!(
+                        "no tasks named{}; the tasks can be named by {}",
+                        self.unknown_suffix(),
+                        self.lexicon.selectable()
+                    )))
+                }
                 None => inherited.cloned().ok_or_else(|| {
                     self.fail(format!(
                         "no tasks named{}; the tasks can be named by {}",
@@ -307,38 +410,63 @@ impl Reader<'_> {
         if !crate::weight_ok(weight) {
             return Err(crate::PrefError::BadWeight(weight).into());
         }
+        // A must-word on a kind that cannot be a rule is said back, not dropped in silence.
+        let note = match &modality.hard {
+            Some(h) if !templates.iter().all(Template::can_be_hard) => Some(format!(
+                "(\"{h}\": a preference to be {kind} cannot be a rule, so it is weighed; say \
+                 how much it matters, e.g. \"weight 5\")",
+                kind = match kind {
+                    Kind::Early => "early",
+                    Kind::Late => "late",
+                    _ => "together",
+                }
+            )),
+            _ => None,
+        };
         Ok(templates
             .into_iter()
-            .map(|template| Preference {
-                hard: modality.hard.is_some() && template.can_be_hard(),
-                template,
-                weight,
-                origin: self.sentence.trim().to_string(),
+            .map(|template| {
+                (
+                    Preference {
+                        hard: modality.hard.is_some() && template.can_be_hard(),
+                        template,
+                        weight,
+                        origin: self.sentence.trim().to_string(),
+                    },
+                    note.clone(),
+                )
             })
             .collect())
     }
 
-    /// The kind a time word gives, read with the clause's negation and start verbs.
+    /// The kind a time word gives, read with its negation and the clause's start verbs
+    /// (`starts_tasks`: a verb of starting work, not of arriving or being available).
     fn time_kind(
         &self,
         rel: Rel,
         t: i64,
         negative: bool,
         start: bool,
+        starts_tasks: bool,
         text: &str,
     ) -> Result<Kind, TranslateError> {
+        let latest_start = || {
+            self.fail(format!(
+                "a latest start (\"start … {text}\") is not supported: say \"finish by {t}\" \
+                 or \"not before {t}\""
+            ))
+        };
         Ok(match rel {
             Rel::Before if negative => Kind::Release,
-            Rel::Before if start => {
-                return Err(self.fail(format!(
-                    "a latest start (\"start … {text}\") is not supported: say \"finish by {t}\" \
-                     or \"not before {t}\""
-                )))
-            }
+            Rel::Before if start => return Err(latest_start()),
             Rel::Before | Rel::Deadline => Kind::Deadline,
+            // "never start red after 100" asks for a latest start, not "finish by 100".
+            Rel::After | Rel::From if negative && starts_tasks => return Err(latest_start()),
             Rel::After | Rel::From if negative => Kind::Deadline,
             Rel::After | Rel::From | Rel::NotBefore => Kind::Release,
             Rel::Until if negative => Kind::Release,
+            // "I'm only available until 200": the work ends by then.
+            Rel::Until if start && !starts_tasks => Kind::Deadline,
             Rel::At if start && !negative => Kind::Release,
             Rel::Until | Rel::At | Rel::Between => {
                 return Err(self.fail(format!(
@@ -362,7 +490,10 @@ impl Reader<'_> {
                 o.text
             );
         }
-        if let Some(u) = clause.iter().find(|it| it.cue() == Some(Cue::Unavail)) {
+        if let Some(u) = clause
+            .iter()
+            .find(|it| matches!(it.cue(), Some(Cue::Unavail | Cue::Pause)))
+        {
             return format!(
                 "\"{}\" needs a time window (e.g. \"between 100 and 120\"){suffix}",
                 u.text
@@ -504,4 +635,13 @@ impl Reader<'_> {
             ),
         }
     }
+}
+
+/// Whether a negated kind `negated` only stresses a clause of kind `said`: "by 100, not
+/// later", "first, not last", "after 100, not sooner".
+fn opposite(said: Kind, negated: Kind) -> bool {
+    matches!(
+        (said, negated),
+        (Kind::Early | Kind::Deadline, Kind::Late) | (Kind::Late | Kind::Release, Kind::Early)
+    )
 }

@@ -423,12 +423,14 @@ impl Translator for LlmTranslator {
             };
             match read {
                 Ok(Answer::Preferences(read)) => {
-                    let (preferences, echo) = read.into_iter().unzip();
+                    let (preferences, echo): (Vec<_>, Vec<_>) = read.into_iter().unzip();
+                    let n = preferences.len();
                     return Ok(Translation {
                         preferences,
                         echo,
                         // The model reads the whole sentence; it reports no skipped words.
                         ignored: Vec::new(),
+                        notes: vec![None; n],
                     });
                 }
                 Ok(Answer::NotUnderstood(reason)) => {

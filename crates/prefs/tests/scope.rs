@@ -1,0 +1,420 @@
+//! What each word of a sentence is about: a negation negates only its own piece of the
+//! sentence, a weight belongs to its clause, and what a preference cannot say (an exception,
+//! "the rest", a choice, indifference) is refused instead of being read as its opposite. Each
+//! rule is said in sentences of several shapes, on the case study and on a cell whose values
+//! are single letters.
+
+use prefsched_model::Problem;
+use prefsched_prefs::{OfflineTranslator, Preference, Selector, Template, Translation, Translator};
+mod common;
+use common::{agent, b, cell, s};
+use prefsched_testkit::case_study;
+
+fn read(p: &Problem, sentence: &str) -> Translation {
+    OfflineTranslator
+        .translate(p, sentence)
+        .unwrap_or_else(|e| panic!("{sentence:?}: {e}"))
+}
+
+fn prefs(p: &Problem, sentence: &str) -> Vec<Preference> {
+    read(p, sentence).preferences
+}
+
+fn precede(before: Selector, after: Selector) -> Template {
+    Template::Precede { before, after }
+}
+
+fn colour(v: &str) -> Selector {
+    s("assembly", v)
+}
+
+/// Every sentence gives exactly `expected` (template, hard); failures reported together.
+fn check(p: &Problem, table: &[(&str, Template, bool)]) {
+    let mut failures = Vec::new();
+    for (sentence, expected, hard) in table {
+        match OfflineTranslator.translate(p, sentence) {
+            Ok(t) if t.preferences.len() == 1 => {
+                let got = &t.preferences[0];
+                if &got.template != expected || got.hard != *hard {
+                    failures.push(format!(
+                        "{sentence:?}: got {:?} hard={}, expected {expected:?} hard={hard}",
+                        got.template, got.hard
+                    ));
+                }
+            }
+            Ok(t) => failures.push(format!("{sentence:?}: got {:?}", t.preferences)),
+            Err(e) => failures.push(format!("{sentence:?}: {e}")),
+        }
+    }
+    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+}
+
+/// Every sentence is refused with a message that holds `why`.
+fn refuse(p: &Problem, table: &[(&str, &str)]) {
+    let mut failures = Vec::new();
+    for (sentence, why) in table {
+        match OfflineTranslator.translate(p, sentence) {
+            Ok(t) => failures.push(format!("{sentence:?} read as {:?}", t.preferences)),
+            Err(e) if !e.to_string().contains(why) => {
+                failures.push(format!("{sentence:?}: {e} (expected {why:?})"))
+            }
+            Err(_) => {}
+        }
+    }
+    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+}
+
+#[test]
+fn a_negation_turns_round_only_what_is_in_its_own_piece() {
+    let p = case_study();
+    let red_blue = || precede(colour("red"), colour("blue"));
+    check(
+        &p,
+        &[
+            // Emphasis, politeness and remarks in a piece of their own leave the order alone.
+            ("Red before blue, not after", red_blue(), false),
+            (
+                "Red before blue, not the other way round",
+                red_blue(),
+                false,
+            ),
+            ("Red before blue and not vice versa", red_blue(), false),
+            (
+                "If it's not too much trouble, do red before blue",
+                red_blue(),
+                false,
+            ),
+            (
+                "if it is not too much trouble do red before blue",
+                red_blue(),
+                false,
+            ),
+            (
+                "Not sure if this is possible, but red before blue would be great",
+                red_blue(),
+                false,
+            ),
+            (
+                "Red before blue, if that's not a problem",
+                red_blue(),
+                false,
+            ),
+            ("Don't forget: red before blue", red_blue(), false),
+            ("Don't forget to do red before blue", red_blue(), false),
+            ("Do red before blue. Don't change that.", red_blue(), false),
+            ("I don't want gaps; red before blue", red_blue(), false),
+            (
+                "Red before blue, otherwise nothing works",
+                red_blue(),
+                false,
+            ),
+            ("Red can be done before blue, no problem", red_blue(), false),
+            // A negation of the ordering itself still turns it round, before or after it.
+            ("Don't do blue before red", red_blue(), false),
+            ("Blue should not come before red", red_blue(), false),
+            ("Blue before red would be a mistake", red_blue(), false),
+            ("Blue before red is not allowed", red_blue(), true),
+            ("Do not ever put blue before red", red_blue(), true),
+            ("Never do blue before red", red_blue(), true),
+            // Time words likewise.
+            (
+                "Finish red before 100, not after",
+                Template::Deadline {
+                    tasks: colour("red"),
+                    time: 100,
+                },
+                false,
+            ),
+            (
+                "Finish red by 100, not later",
+                Template::Deadline {
+                    tasks: colour("red"),
+                    time: 100,
+                },
+                false,
+            ),
+            (
+                "Blue after 100, no exceptions",
+                Template::Release {
+                    tasks: colour("blue"),
+                    time: 100,
+                },
+                true,
+            ),
+            (
+                "Don't start the blue tasks before 100",
+                Template::Release {
+                    tasks: colour("blue"),
+                    time: 100,
+                },
+                false,
+            ),
+            // "not last" only stresses "first".
+            ("Red first, not last", Template::Early(colour("red")), false),
+        ],
+    );
+}
+
+#[test]
+fn weights_belong_to_their_clause_and_rules_to_their_sentence() {
+    let p = case_study();
+    let got = |sentence: &str| -> Vec<(Template, i64, bool)> {
+        prefs(&p, sentence)
+            .into_iter()
+            .map(|x| (x.template, x.weight, x.hard))
+            .collect()
+    };
+    assert_eq!(
+        got("It's really important that red finishes early, and blue can wait"),
+        [
+            (Template::Early(colour("red")), 5, false),
+            (Template::Late(colour("blue")), 1, false)
+        ]
+    );
+    assert_eq!(
+        got("Red first, weight 3, and blue last"),
+        [
+            (Template::Early(colour("red")), 3, false),
+            (Template::Late(colour("blue")), 1, false)
+        ]
+    );
+    // A must-word still reaches the clauses that follow it in its sentence…
+    assert_eq!(
+        got("I must have orange by 150 and red by 200"),
+        [
+            (
+                Template::Deadline {
+                    tasks: colour("orange"),
+                    time: 150
+                },
+                1,
+                true
+            ),
+            (
+                Template::Deadline {
+                    tasks: colour("red"),
+                    time: 200
+                },
+                1,
+                true
+            )
+        ]
+    );
+    // …but not the next sentence.
+    assert_eq!(
+        got("Red must precede blue. Green before orange."),
+        [
+            (precede(colour("red"), colour("blue")), 1, true),
+            (precede(colour("green"), colour("orange")), 1, false)
+        ]
+    );
+    // Saying that it is not important lowers the weight; stressing it raises it.
+    assert_eq!(
+        got("Red before blue, it's not that important"),
+        [(precede(colour("red"), colour("blue")), 1, false)]
+    );
+    assert_eq!(
+        got("Red before blue – I can't stress this enough"),
+        [(precede(colour("red"), colour("blue")), 5, false)]
+    );
+}
+
+#[test]
+fn what_a_preference_cannot_say_is_refused_not_reversed() {
+    let p = case_study();
+    refuse(
+        &p,
+        &[
+            // Exceptions: the excluded tasks must not become the selected ones.
+            (
+                "Everything except the red assembly should be early",
+                "except",
+            ),
+            ("Everything apart from red first", "apart from"),
+            (
+                "Do all the inspections, except the red ones, together",
+                "except",
+            ),
+            ("Inspections first, excluding the red ones", "excluding"),
+            ("Except for red, do everything early", "Except for"),
+            // The tasks not named are not those of the clause before.
+            ("Red first, and the rest later", "the tasks not named"),
+            ("Do red first and the others later", "the tasks not named"),
+            (
+                "Red first and the remaining ones last",
+                "the tasks not named",
+            ),
+            (
+                "Keep the red tasks together and everything else too",
+                "the tasks not named",
+            ),
+            // A value that does not exist in a later clause is not the earlier clause's.
+            ("Red first and purple last", "purple"),
+            ("Blue early, magenta late", "magenta"),
+            // A choice is not both.
+            ("Red first or blue first", "choice"),
+            // Indifference and rejection are not requests.
+            (
+                "It doesn't matter if red comes before blue",
+                "not wanted either way",
+            ),
+            ("I don't care whether blue is late", "not wanted either way"),
+            ("Red first is a bad idea", "negated early"),
+            ("I dislike having the inspections last", "negated late"),
+            // A break has an end; a latest start is not a deadline.
+            ("I need a break after 100", "ends some time"),
+            ("red should never start after 100", "latest start"),
+            // A restriction after the tasks would widen the set if it were skipped.
+            ("Do the red tasks that are heavy first", "heavy"),
+        ],
+    );
+}
+
+#[test]
+fn a_must_word_on_a_kind_that_cannot_be_a_rule_is_said_back() {
+    let p = case_study();
+    for sentence in [
+        "The blue assembly must be finished as early as possible",
+        "Make sure the inspections are done together",
+        "You must do the inspections in one go",
+    ] {
+        let t = read(&p, sentence);
+        assert_eq!(t.preferences.len(), 1, "{sentence}");
+        assert!(!t.preferences[0].hard, "{sentence}");
+        let note = t.note(0).unwrap_or_default();
+        assert!(note.contains("cannot be a rule"), "{sentence}: {note:?}");
+        assert!(t.echo[0].ends_with(&note), "{sentence}: {:?}", t.echo[0]);
+    }
+    // A kind that can be a rule is one, with nothing to say.
+    let t = read(&p, "Red must precede blue");
+    assert!(t.preferences[0].hard);
+    assert_eq!(t.note(0), None);
+}
+
+#[test]
+fn one_letter_values_are_read_at_the_start_and_in_small_letters() {
+    let p = cell();
+    let station = |v: &str| s("station", v);
+    check(
+        &p,
+        &[
+            (
+                "A first, then B",
+                precede(station("A"), station("B")),
+                false,
+            ),
+            ("B before A", precede(station("B"), station("A")), false),
+            ("B after A", precede(station("A"), station("B")), false),
+            ("B last", Template::Late(station("B")), false),
+            ("do b first", Template::Early(station("B")), false),
+            (
+                "A should be done first",
+                Template::Early(station("A")),
+                false,
+            ),
+            (
+                "B by 100",
+                Template::Deadline {
+                    tasks: station("B"),
+                    time: 100,
+                },
+                false,
+            ),
+        ],
+    );
+    // "A" opening a sentence before a word of its own is the article.
+    let got = prefs(
+        &p,
+        "Finish B early. A delivery of fragile parts arrives at 120",
+    );
+    assert_eq!(
+        got.iter().map(|x| x.template.clone()).collect::<Vec<_>>(),
+        [
+            Template::Early(station("B")),
+            Template::Release {
+                tasks: b("fragile", true),
+                time: 120
+            }
+        ]
+    );
+    // Two letters joined by "and" are a union, refused as any other.
+    refuse(&p, &[("A and B early", "several task sets")]);
+}
+
+#[test]
+fn more_ways_of_saying_the_kinds() {
+    let p = case_study();
+    let red_blue = || precede(colour("red"), colour("blue"));
+    check(
+        &p,
+        &[
+            ("Red should take priority over blue", red_blue(), false),
+            ("Do red sooner than blue", red_blue(), false),
+            ("Blue depends on red", red_blue(), false),
+            ("Red before blue (hard)", red_blue(), true),
+            ("Red before blue, that's a rule", red_blue(), true),
+            (
+                "Orange should be done at the end.",
+                Template::Late(colour("orange")),
+                false,
+            ),
+            (
+                "I want the inspections finished at the end",
+                Template::Late(b("inspection", true)),
+                false,
+            ),
+            (
+                "Inspections together, no breaks",
+                Template::Group(b("inspection", true)),
+                false,
+            ),
+            (
+                "Blue no sooner than 100",
+                Template::Release {
+                    tasks: colour("blue"),
+                    time: 100,
+                },
+                false,
+            ),
+            (
+                "Robot 2 is down for maintenance between 50 and 80",
+                Template::Avoid {
+                    tasks: agent("robot2"),
+                    from: 50,
+                    to: 80,
+                },
+                false,
+            ),
+            (
+                "Robot 2 is on a break from 50 to 80",
+                Template::Avoid {
+                    tasks: agent("robot2"),
+                    from: 50,
+                    to: 80,
+                },
+                false,
+            ),
+            (
+                "I'm only available until 200",
+                Template::Deadline {
+                    tasks: agent("human"),
+                    time: 200,
+                },
+                false,
+            ),
+            (
+                "I prefer doing orange ahead of blue",
+                precede(colour("orange"), colour("blue")),
+                false,
+            ),
+            (
+                "Finish red, done at 150",
+                Template::Deadline {
+                    tasks: colour("red"),
+                    time: 150,
+                },
+                false,
+            ),
+        ],
+    );
+}
