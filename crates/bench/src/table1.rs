@@ -111,7 +111,8 @@ pub(crate) fn table1(
     }
     writeln!(
         t,
-        "\n{k} rounds of {round_time} s, α = 1.2, A = B = 1, one worker, round start {start:?}, machine with {} cores.",
+        "\n{k} rounds of {round_time} s, α = 1.2, A = B = 1, one worker, round start {}, machine with {} cores.",
+        start.as_str(),
         std::thread::available_parallelism().map_or(0, |n| n.get())
     )?;
     Ok(t)
@@ -264,7 +265,8 @@ pub(crate) fn versus_reference(
     for (s, start) in sums.iter().zip(starts) {
         writeln!(
             t,
-            "- {start:?} on {}: {} empty rounds of {}; {:.1} unique plans on average; round-best L1 ≥ reference on {}/{} instances, mean ratio {:.2}.",
+            "- {} on {}: {} empty rounds of {}; {:.1} unique plans on average; round-best L1 ≥ reference on {}/{} instances, mean ratio {:.2}.",
+            start.as_str(),
             backend.name(),
             s.empty,
             n * k,

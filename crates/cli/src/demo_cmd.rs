@@ -94,13 +94,13 @@ pub(crate) fn run(args: &DemoArgs) -> Result<ExitCode> {
         .create(&problem, settings, "demo: the case study")
         .map_err(session_error)?;
     let (backend, note) = backend_for(session.settings().backend)?;
-    println!("prefsched demo: the paper's case study, end to end ({source})");
-    println!("{}", describe(&problem));
+    outln!("prefsched demo: the paper's case study, end to end ({source})");
+    outln!("{}", describe(&problem));
     if let Some(note) = note {
-        println!("{note}");
+        outln!("{note}");
     }
     let s = session.settings().clone();
-    println!(
+    outln!(
         "Each round: Algorithm 1 (k = {}, {} per diverse round, α = {}), then {} plans shown, chosen by {} over the features {}.",
         s.k,
         match s.round_limit {
@@ -112,7 +112,7 @@ pub(crate) fn run(args: &DemoArgs) -> Result<ExitCode> {
         format!("{:?}", s.method).to_lowercase(),
         s.features.join(", ")
     );
-    println!(
+    outln!(
         "Latent preferences (the person's, unknown to the system until said): {}.",
         case_study_latent()
             .iter()
@@ -123,20 +123,20 @@ pub(crate) fn run(args: &DemoArgs) -> Result<ExitCode> {
     let latent = case_study_latent();
     let mut facts = Vec::new();
     for (r, (sentences, title)) in STORY.iter().enumerate() {
-        println!();
+        outln!();
         for text in *sentences {
-            println!("The person says: \"{text}\"");
+            outln!("The person says: \"{text}\"");
             let p = session
                 .say(text, &OfflineTranslator, "offline")
                 .map_err(session_error)?;
             for line in p.summary().lines() {
-                println!("  {line}");
+                outln!("  {line}");
             }
             session
                 .confirm(p.utterance, None, None)
                 .map_err(session_error)?;
         }
-        println!("Round {r} ({title}):");
+        outln!("Round {r} ({title}):");
         let t = Instant::now();
         let bar = progress_bar();
         let result = session.run_round(backend.as_ref(), None, &mut |ev| progress(&bar, r, &ev));
@@ -152,7 +152,7 @@ pub(crate) fn run(args: &DemoArgs) -> Result<ExitCode> {
         .context("the last round shows no plan")?;
     let plan = round.shown[rep].plan;
     session.pick(last, plan).map_err(session_error)?;
-    println!(
+    outln!(
         "\nPicked: schedule {} of round {last} (plan {plan}, makespan {}).",
         rep + 1,
         session.rounds()[last].shown[rep].makespan
@@ -165,14 +165,14 @@ pub(crate) fn run(args: &DemoArgs) -> Result<ExitCode> {
         started.elapsed().as_secs_f64(),
     );
     output::write_atomic(&args.out, html.as_bytes())?;
-    println!(
+    outln!(
         "Report: {} ({} rounds, Gantt charts and scatter plots); {:.1} s in all.",
         args.out.display(),
         facts.len(),
         started.elapsed().as_secs_f64()
     );
     if let Some(db) = &args.db {
-        println!(
+        outln!(
             "The session is saved in {}: prefsched session --db {} --resume {}",
             db.display(),
             db.display(),
@@ -222,7 +222,7 @@ fn summarise(
     let shown: Vec<usize> = round.shown.iter().map(|s| s.plan).collect();
     let cov = coverage(&values, &shown);
     let ms = round.makespans(problem);
-    println!(
+    outln!(
         "  {} plans found (makespan {}–{}, bound {}), {} shown, {:.1} s",
         round.plans.len(),
         ms.iter().min().unwrap_or(&0),
@@ -231,13 +231,13 @@ fn summarise(
         round.shown.len(),
         seconds
     );
-    println!("  time: {}", stages(round, seconds));
+    outln!("  time: {}", stages(round, seconds));
     let spans: Vec<String> = latent
         .iter()
         .zip(&cov.per_pref)
         .map(|(p, c)| format!("{} {:.2}", p.origin, c.span))
         .collect();
-    println!(
+    outln!(
         "  coverage of the latent preferences by the shown plans: {} (mean {:.2})",
         spans.join(", "),
         cov.mean_span
@@ -249,7 +249,7 @@ fn summarise(
             .zip(&values)
             .map(|(p, v)| format!("{} = {}", short(&p.origin), v[plan]))
             .collect();
-        println!(
+        outln!(
             "  representative (the lowest-cost shown plan): #{} of {}, makespan {}, {}",
             i + 1,
             round.shown.len(),
@@ -264,12 +264,12 @@ fn summarise(
             .filter_map(|(x, n)| x.map(|x| format!("“{n}” {:.0} %", x * 100.0)))
             .collect();
         if !met.is_empty() {
-            println!("  how well it meets what was said: {}", met.join(", "));
+            outln!("  how well it meets what was said: {}", met.join(", "));
         }
         // The trade-offs on show: for each preference said, the shown plan that keeps it at
         // 80 % or more with the most for the others (else the one that meets it best).
         for t in round.trade_offs() {
-            println!(
+            outln!(
                 "  {}",
                 t.words(round, &|k| names
                     .get(k)
@@ -277,7 +277,7 @@ fn summarise(
             );
         }
         if let Some(t) = round.tension(problem) {
-            println!("  {t}");
+            outln!("  {t}");
         }
     }
     Ok(Facts {

@@ -91,7 +91,7 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
         stop: Some(stop),
         ..DiverseConfig::default()
     };
-    println!("{}", describe(&p));
+    outln!("{}", describe(&p));
     let bar = progress_bar(args.k as u64 + 1);
     let mut on_progress = |ev: Progress| match ev {
         Progress::RoundStarted { round, of } => {
@@ -114,7 +114,7 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
                 r.seconds,
                 if r.round > 0 && !r.best_is_new { "  (best plan seen before)" } else { "" }
             );
-            bar.suspend(|| println!("{line}"));
+            bar.suspend(|| outln!("{line}"));
         }
     };
     // `diverse` decides the bound and compiles the preferences with it (the horizon of "as
@@ -155,7 +155,7 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
             )
         }) {
             let echoes = crate::prefs_cmd::echo_lines(&p, &preferences);
-            println!(
+            outln!(
                 "best balance found: makespan {}; satisfaction (100 % = its best within the bound):",
                 best.makespan
             );
@@ -165,7 +165,7 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
                 &best.starts,
                 args.prefs.details,
             ) {
-                println!("  {line}");
+                outln!("  {line}");
             }
         }
     }
@@ -196,7 +196,7 @@ fn print_summary<T>(p: &Problem, out: &DiverseOutcome<T>) {
     let (lo, hi) = out.all.iter().fold((i64::MAX, i64::MIN), |(a, b), x| {
         (a.min(x.makespan), b.max(x.makespan))
     });
-    println!(
+    outln!(
         "t_opt {} ({}), bound {}; {} plans in Π_all, {} in Π_b{}",
         out.t_opt,
         out.t_opt_status,
@@ -206,7 +206,7 @@ fn print_summary<T>(p: &Problem, out: &DiverseOutcome<T>) {
         if out.stopped { " (interrupted)" } else { "" }
     );
     if !out.all.is_empty() {
-        println!(
+        outln!(
             "makespan {lo}..{hi} (mean {:.1}, sd {:.1}); normalised L1: Π_all {:.4}, Π_b {:.4}; {} tasks",
             ms.mean,
             ms.sd,

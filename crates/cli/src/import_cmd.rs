@@ -67,7 +67,7 @@ pub(crate) fn run(kind: &ImportKind) -> Result<ExitCode> {
             output::write_atomic(path, text.as_bytes())?;
             eprintln!("wrote {}: {}", path.display(), describe(&problem));
         }
-        None => println!("{text}"),
+        None => outln!("{text}"),
     }
     Ok(ExitCode::SUCCESS)
 }

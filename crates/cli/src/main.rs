@@ -4,6 +4,25 @@
 //! 2 bad input (invalid instance, bad arguments).
 #![forbid(unsafe_code)]
 
+/// `println!` for the program's standard output, but a closed output (`prefsched select … |
+/// head -1`) is not a panic: what is left to print is dropped and the command goes on (its
+/// files are still written). See [`output::print_out`].
+macro_rules! outln {
+    () => {
+        $crate::output::print_out(format_args!("\n"))
+    };
+    ($($arg:tt)*) => {
+        $crate::output::print_out(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+/// `print!` with the same care as [`outln!`].
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::output::print_out(format_args!($($arg)*))
+    };
+}
+
 mod demo_cmd;
 mod diverse_cmd;
 mod import_cmd;
@@ -50,7 +69,9 @@ struct Cli {
 
 #[derive(clap::Args, Clone)]
 pub(crate) struct SolverArgs {
-    /// Solver: cpsat (OR-Tools CP-SAT), pumpkin (pure Rust), or auto (CP-SAT when its library loads).
+    /// Solver: auto (for `solve` the portfolio, CP-SAT and Pumpkin racing on the workers;
+    /// elsewhere CP-SAT when its library loads, else Pumpkin), cpsat (OR-Tools CP-SAT), pumpkin
+    /// (pure Rust) or portfolio.
     #[arg(long, default_value = "auto", value_parser = parse_backend)]
     pub(crate) backend: BackendChoice,
     /// Time limit in seconds (Ctrl-C also stops and keeps the best schedule so far).
@@ -166,6 +187,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
         Ok(code) => code,
+        // The reader of our output went away (`prefsched session … | head`): done.
+        Err(e) if output::is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             let bad_input = e.downcast_ref::<BadInput>().is_some();
             eprintln!("error: {e:#}");
@@ -182,8 +205,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         Command::Validate { instance } => {
             let p = load(&instance)?;
-            println!("{}: valid", instance.display());
-            println!("{}", describe(&p));
+            outln!("{}: valid", instance.display());
+            outln!("{}", describe(&p));
             Ok(ExitCode::SUCCESS)
         }
         Command::Solve {
@@ -342,8 +365,8 @@ fn solve(
     );
     spinner.finish_and_clear();
     let (out, preferred_outcome) = planned(solved, "solving")?;
-    println!("{}", describe(&p));
-    println!(
+    outln!("{}", describe(&p));
+    outln!(
         "backend {}  status {}{}  makespan {}  lower bound {}  best bound {}  time {:.3} s",
         if out.backend == out.raw.solver || out.raw.solver.is_empty() {
             out.backend.to_string()
@@ -367,7 +390,7 @@ fn solve(
     let preferred;
     let schedule = match preferred_outcome {
         Some(r) => {
-            println!(
+            outln!(
                 "with preferences: status {}  makespan {}  (bound {} = ⌊{alpha}·{}⌋)  time {:.3} s",
                 r.status,
                 r.schedule
@@ -396,15 +419,15 @@ fn solve(
                 return Ok(ExitCode::from(1));
             };
             let echoes = prefs_cmd::echo_lines(&p, &preferences);
-            println!(
+            outln!(
                 "satisfaction (100 % = its best within the bound, 0 % = as without preferences):"
             );
             for line in prefs_cmd::satisfaction_lines(&echoes, &r.terms, &starts, prefs.details) {
-                println!("  {line}");
+                outln!("  {line}");
             }
             let names = prefsched_prefs::whatif::names(&preferences, &echoes);
             if let Some(t) = prefsched_prefs::whatif::tension(&r.terms, &starts, &names) {
-                println!("  {t}");
+                outln!("  {t}");
             }
             extra.insert(
                 "penalties".into(),
@@ -420,7 +443,23 @@ fn solve(
             );
             extra.insert("t_opt".into(), serde_json::json!(r.bound.t_opt));
             extra.insert("bound".into(), serde_json::json!(r.bound.bound));
+            // The schedule is the preference solve's: so are its status, solver and time.
+            // Its objective is not the makespan, so the makespan's best bound is the first
+            // solve's, which `makespan_solve` reports with the rest of that solve.
             extra.insert("status".into(), serde_json::json!(r.status.as_str()));
+            extra.insert("solver".into(), serde_json::json!(r.solver));
+            extra.insert("seconds".into(), serde_json::json!(r.seconds));
+            extra.insert("best_bound".into(), serde_json::Value::Null);
+            extra.insert(
+                "makespan_solve".into(),
+                serde_json::json!({
+                    "status": out.status.as_str(),
+                    "solver": out.raw.solver,
+                    "makespan": out.schedule.as_ref().map(|s| s.makespan),
+                    "best_bound": out.best_bound,
+                    "seconds": out.seconds,
+                }),
+            );
             preferred = r.schedule;
             preferred.as_ref()
         }
@@ -443,7 +482,7 @@ fn solve(
         !no_color && std::io::stdout().is_terminal() && std::env::var_os("NO_COLOR").is_none();
     let width = output::terminal_width()
         .saturating_sub(p.agents.iter().map(|a| a.id.len()).max().unwrap_or(5) + 2);
-    print!(
+    out!(
         "{}",
         text_gantt(
             &p,
@@ -517,7 +556,7 @@ fn explain(
         ))
     })?;
     let preferences = prefs_cmd::gather(&p, prefs)?.preferences;
-    println!(
+    outln!(
         "{}: valid schedule of {}, makespan {}",
         schedule_path.display(),
         p.name,
@@ -531,6 +570,17 @@ fn explain(
         return Err(bad(format!(
             "--bound must be positive, got {}",
             bound.unwrap_or(0)
+        )));
+    }
+    // Below the makespan's lower bound no plan exists: the bound is wrong, not the search.
+    let lb = lower_bound(&p).value();
+    if let Some((b, from)) = bound
+        .map(|b| (b, "--bound".to_string()))
+        .or_else(|| written_bound.map(|b| (b, format!("the bound in {}", schedule_path.display()))))
+        .filter(|&(b, _)| b < lb)
+    {
+        return Err(bad(format!(
+            "{from} ({b}) is below the makespan's lower bound {lb}: no schedule can keep it"
         )));
     }
     // The bound and the preference-free plan the satisfactions are measured against: the
@@ -567,7 +617,7 @@ fn explain(
         other => other.context("solving the baseline")?,
     };
     let bound = baseline.bound.bound;
-    println!(
+    outln!(
         "bound {bound} ({source}){}",
         if schedule.makespan > bound {
             "; this schedule is longer than the bound"
@@ -596,15 +646,15 @@ fn explain(
         None => (compiled, 0),
     };
     if reused > 0 {
-        println!(
+        outln!(
             "({reused} of {} preferences measured as in {})",
             preferences.len(),
             schedule_path.display()
         );
     }
-    println!("satisfaction (100 % = its best within the bound, 0 % = as without preferences):");
+    outln!("satisfaction (100 % = its best within the bound, 0 % = as without preferences):");
     for line in prefs_cmd::satisfaction_lines(&echoes, &compiled, &starts, prefs.details) {
-        println!("  {line}");
+        outln!("  {line}");
     }
     let spinner = output::spinner("re-solving without each preference");
     let whatif = prefsched_prefs::whatif::without_each(
@@ -617,12 +667,14 @@ fn explain(
     );
     spinner.finish_and_clear();
     let whatif = planned(whatif, "re-solving without each preference")?;
-    println!("what each preference costs (best plan found without it, same bound):");
+    outln!("what each preference costs (best plan found without it, same bound):");
     let now = compiled.satisfaction(&starts);
+    // Each preference by its sentence (its echo where it has none), as the session's `why`.
+    let names = prefsched_prefs::whatif::names(&preferences, &echoes);
     for w in &whatif {
-        println!(
+        outln!(
             "  {}",
-            prefsched_prefs::whatif::describe_without(w, &echoes, &now, schedule.makespan)
+            prefsched_prefs::whatif::describe_without(w, &names, &now, schedule.makespan)
         );
     }
     Ok(ExitCode::SUCCESS)

@@ -2,10 +2,35 @@
 
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
+
+/// Set once standard output is closed: nothing more is printed there.
+static STDOUT_CLOSED: AtomicBool = AtomicBool::new(false);
+
+/// Print to standard output (the [`outln!`] and [`out!`] macros). A reader that went away
+/// (a broken pipe) is remembered and the rest is dropped, so the command goes on and writes
+/// its files; other write errors are dropped too (there is nowhere left to report them).
+pub(crate) fn print_out(args: std::fmt::Arguments<'_>) {
+    if STDOUT_CLOSED.load(Ordering::Relaxed) {
+        return;
+    }
+    let mut out = std::io::stdout().lock();
+    if out.write_fmt(args).is_err() {
+        STDOUT_CLOSED.store(true, Ordering::Relaxed);
+    }
+}
+
+/// Whether `e` is, somewhere in its chain, a write to a reader that went away.
+pub(crate) fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
 
 /// A spinner on stderr while the solver runs (hidden when stderr is not a terminal).
 pub(crate) fn spinner(msg: &str) -> ProgressBar {

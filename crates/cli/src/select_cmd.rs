@@ -103,7 +103,7 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
     let groups = sel.assignment.as_ref().map(|a| members(a));
     let echoes = prefs_cmd::echo_lines(&p, &prefs);
     let mut chosen = Vec::new();
-    println!(
+    outln!(
         "{} of {} plans by {}:",
         sel.chosen.len(),
         plans.len(),
@@ -123,7 +123,7 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
             .filter_map(|(i, x)| x.map(|x| format!("P{} {}", i + 1, prefs_cmd::percent(x))))
             .collect();
         let said = words.get(k).map_or("", String::as_str);
-        println!(
+        outln!(
             "{:>3}. plan {:>4}  makespan {:>5}  stands for {:>4} plans  {}{}",
             k + 1,
             c.plan,

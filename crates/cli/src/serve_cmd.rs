@@ -23,7 +23,8 @@ pub(crate) struct ServeArgs {
     /// Rounds solving at once (default: one per core); further rounds wait for a free worker.
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..=256))]
     workers: Option<u16>,
-    /// Solver backend of new sessions: auto, cpsat or pumpkin.
+    /// Solver backend of new sessions: auto (CP-SAT when its library loads, else Pumpkin),
+    /// cpsat, pumpkin or portfolio.
     #[arg(long, default_value = "auto", value_parser = parse_backend)]
     backend: BackendChoice,
     /// Diverse rounds (Algorithm 1's k) per elicitation round of new sessions.
@@ -68,7 +69,7 @@ pub(crate) fn run(args: &ServeArgs) -> Result<ExitCode> {
         .context("starting the async runtime")?;
     runtime.block_on(async {
         let server = Server::bind(config).await?;
-        println!(
+        outln!(
             "prefsched: serving http://{} (sessions in {})",
             server.addr(),
             args.db.display()

@@ -625,3 +625,34 @@ fn diverse_names_conflicting_hard_preferences() {
     assert!(err.contains("cannot all hold together"), "{err}");
     assert!(err.contains(a) && err.contains(b), "{err}");
 }
+
+#[test]
+fn a_reader_that_goes_away_is_not_a_crash() {
+    // `prefsched diverse … | head -1`: standard output closes before the command is done. The
+    // rest of the output is dropped, the JSON is still written, the exit code is 0.
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("plans.json");
+    let mut child = bin()
+        .args([
+            "diverse",
+            case_study().to_str().unwrap(),
+            "--k",
+            "2",
+            "--round-dtime",
+            "0.02",
+            "--backend",
+            "pumpkin",
+            "--json",
+            json.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(json.exists(), "{err}");
+}

@@ -98,7 +98,7 @@ pub fn solve_backend_for(
         BackendChoice::Auto => match cpsat::CpSat::load() {
             Ok(b) => Ok((
                 Box::new(crate::portfolio::Portfolio::new(b)),
-                Some("backend: portfolio (CP-SAT and Pumpkin race; the first proof wins)".into()),
+                Some("backend: portfolio (with two or more workers CP-SAT and Pumpkin race, the first proof wins; with one, CP-SAT alone)".into()),
             )),
             Err(e) => Ok((
                 Box::new(pumpkin::Pumpkin),

@@ -61,6 +61,9 @@ pub struct PreferredOutcome<T> {
     pub terms: T,
     /// Wall seconds of the solve.
     pub seconds: f64,
+    /// The backend whose result this is ("cpsat", "pumpkin"; for a portfolio, the one whose
+    /// result it kept).
+    pub solver: &'static str,
     /// The plan the solve was warm-started with (within the bound and the hard preferences,
     /// checked): what a caller may keep when the backend found no plan in its limit.
     pub warm_start: Option<Vec<i64>>,
@@ -110,6 +113,7 @@ pub fn solve_preferred<C: CompileTerms + ?Sized>(
         penalty: None,
         terms: compiled,
         seconds: raw.seconds,
+        solver: raw.solver,
         warm_start,
     };
     if raw.status.has_solution() {

@@ -136,7 +136,7 @@ pub fn describe_without(
             continue;
         }
         if let (Some(a), Some(b)) = (after, before) {
-            parts.push(format!("{} {} instead of {}", name(k), pct(*a), pct(*b)));
+            parts.push(format!("“{}” {} instead of {}", name(k), pct(*a), pct(*b)));
         }
     }
     parts.push(if m == now_makespan {
@@ -146,13 +146,17 @@ pub fn describe_without(
     });
     let mut line = format!("without “{}”: {}", name(w.dropped), parts.join(", "));
     if let (Some(Some(a)), Some(Some(b))) = (w.satisfaction.get(w.dropped), now.get(w.dropped)) {
-        let _ = write!(
-            line,
-            " (“{}” itself {} instead of {})",
-            name(w.dropped),
-            pct(*a),
-            pct(*b)
-        );
+        let _ = if pct(*a) == pct(*b) {
+            write!(line, " (“{}” itself stays at {})", name(w.dropped), pct(*a))
+        } else {
+            write!(
+                line,
+                " (“{}” itself {} instead of {})",
+                name(w.dropped),
+                pct(*a),
+                pct(*b)
+            )
+        };
     }
     line
 }

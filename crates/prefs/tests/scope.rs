@@ -261,11 +261,27 @@ fn what_a_preference_cannot_say_is_refused_not_reversed() {
             ("I don't care whether blue is late", "not wanted either way"),
             ("Red first is a bad idea", "negated early"),
             ("I dislike having the inspections last", "negated late"),
+            ("Please refrain from doing red first", "negated early"),
+            ("Stop doing red first", "negated early"),
             // A break has an end; a latest start is not a deadline.
             ("I need a break after 100", "ends some time"),
             ("red should never start after 100", "latest start"),
             // A restriction after the tasks would widen the set if it were skipped.
             ("Do the red tasks that are heavy first", "heavy"),
+            // Lifting a wish is not stating it (nor its opposite).
+            ("Red before blue is no longer needed", "lifts a wish"),
+            ("Red before blue isn't needed anymore", "lifts a wish"),
+            ("You don't have to finish red by 100", "lifts a wish"),
+            ("Red by 100 isn't required", "lifts a wish"),
+            ("Robot 2 need not be idle between 50 and 60", "lifts a wish"),
+            // A sentence that corrects itself, a request to be told, a question.
+            ("Red first. No wait, blue first.", "corrects itself"),
+            ("Red late. Sorry, I meant red early.", "corrects itself"),
+            ("Tell me when robot 1 is done", "asks to be told"),
+            ("Is blue done by 100?", "a question"),
+            ("Why is red before blue?", "a question"),
+            // The speaker joined to another agent is two sets, not the other agent alone.
+            ("Robot 1 and I are busy between 0 and 30", "joined by"),
         ],
     );
 }
@@ -408,6 +424,67 @@ fn more_ways_of_saying_the_kinds() {
                 false,
             ),
             (
+                "Could we do red first?",
+                Template::Early(colour("red")),
+                false,
+            ),
+            (
+                "Is it possible to do red first?",
+                Template::Early(colour("red")),
+                false,
+            ),
+            (
+                "How about red first?",
+                Template::Early(colour("red")),
+                false,
+            ),
+            (
+                "Red by 90 min",
+                Template::Deadline {
+                    tasks: colour("red"),
+                    time: 90,
+                },
+                false,
+            ),
+            (
+                "Finish red by 1,000",
+                Template::Deadline {
+                    tasks: colour("red"),
+                    time: 1000,
+                },
+                false,
+            ),
+            (
+                "Tasks without an inspection last",
+                Template::Late(b("inspection", false)),
+                false,
+            ),
+            (
+                "Don't inspect anything before 50",
+                Template::Release {
+                    tasks: b("inspection", true),
+                    time: 50,
+                },
+                false,
+            ),
+            (
+                "Put the low stock tasks on hold until 50",
+                Template::Release {
+                    tasks: b("low_stock", true),
+                    time: 50,
+                },
+                false,
+            ),
+            (
+                "Robot 2 is down between 0 and 15",
+                Template::Avoid {
+                    tasks: agent("robot2"),
+                    from: 0,
+                    to: 15,
+                },
+                false,
+            ),
+            (
                 "Finish red, done at 150",
                 Template::Deadline {
                     tasks: colour("red"),
@@ -417,4 +494,16 @@ fn more_ways_of_saying_the_kinds() {
             ),
         ],
     );
+}
+
+#[test]
+fn how_much_is_said_by_importance_words_not_by_quantities() {
+    let p = case_study();
+    let weight = |sentence: &str| prefs(&p, sentence)[0].weight;
+    assert_eq!(weight("It is of utmost importance that red goes first"), 5);
+    assert_eq!(weight("A lot of the red tasks should go early"), 1);
+    assert_eq!(weight("Red first, it matters a lot"), 5);
+    // "allergen-free" style names the tasks without the feature.
+    let t = prefs(&p, "Inspection-free tasks first");
+    assert_eq!(t[0].template, Template::Early(b("inspection", false)));
 }

@@ -71,7 +71,7 @@ impl WebConfig {
 #[derive(Debug, thiserror::Error)]
 pub enum WebError {
     /// The session database could not be opened.
-    #[error("session database {}: {source}", path.display())]
+    #[error("session database {}", path.display())]
     Store {
         /// The file.
         path: PathBuf,
@@ -80,7 +80,7 @@ pub enum WebError {
         source: prefsched_session::SessionError,
     },
     /// The port could not be bound, or serving failed.
-    #[error("serving on {addr}: {source}")]
+    #[error("serving on {addr}")]
     Io {
         /// The address.
         addr: SocketAddr,

@@ -43,8 +43,8 @@ pub(crate) struct RoundArgs {
     /// Features of interest for choosing the plans shown, comma-separated [default: all].
     #[arg(long, value_delimiter = ',')]
     pub(crate) features: Vec<String>,
-    /// Solver: cpsat (OR-Tools CP-SAT), pumpkin (pure Rust), or auto (CP-SAT when its library
-    /// loads) [default: auto].
+    /// Solver: auto (CP-SAT when its library loads, else Pumpkin), cpsat (OR-Tools CP-SAT),
+    /// pumpkin (pure Rust) or portfolio [default: auto].
     #[arg(long, value_parser = parse_backend)]
     pub(crate) backend: Option<BackendChoice>,
     /// Random seed of the solver [default: 0].
@@ -214,7 +214,7 @@ fn run_on(args: &SessionArgs) -> Result<ExitCode> {
     if args.list {
         let list = store.list().map_err(session_error)?;
         if list.is_empty() {
-            println!("no sessions in {}", args.db.display());
+            outln!("no sessions in {}", args.db.display());
         }
         for s in list {
             // The pick as the session numbered it: schedule N of the round's shown ones.
@@ -228,7 +228,7 @@ fn run_on(args: &SessionArgs) -> Result<ExitCode> {
                     None => format!(", picked a plan of round {}", c.round),
                 }
             });
-            println!(
+            outln!(
                 "session {}: {} — {}, {} in force{}",
                 s.id,
                 s.name,
@@ -308,22 +308,22 @@ fn replay_session(store: &Store, id: &str, args: &SessionArgs) -> Result<ExitCod
     bar.finish_and_clear();
     let report = report.map_err(session_error)?;
     if report.rounds.is_empty() {
-        println!("session {id} has no rounds yet: nothing to replay");
+        outln!("session {id} has no rounds yet: nothing to replay");
         return Ok(ExitCode::SUCCESS);
     }
     for r in &report.rounds {
         match (&r.skipped, &r.difference) {
-            (Some(why), _) => println!("round {}: not compared: {why}", r.index),
-            (None, None) => println!(
+            (Some(why), _) => outln!("round {}: not compared: {why}", r.index),
+            (None, None) => outln!(
                 "round {}: the same {}",
                 r.index,
                 prefsched_model::words::count(r.plans.0, "plan")
             ),
-            (None, Some(d)) => println!("round {}: DIFFERENT: {d}", r.index),
+            (None, Some(d)) => outln!("round {}: DIFFERENT: {d}", r.index),
         }
     }
     Ok(if report.identical() {
-        println!("session {id} replays to the same plans");
+        outln!("session {id} replays to the same plans");
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)

@@ -35,7 +35,7 @@ use Cue::{
     Conj, Everything, Filler, Free, Hard, HardNeg, Hours, Keep, Marker, Neg, Np, Soft, Speaker,
     StartVerb, Strength, Time, TimeFiller, Times, To, Unavail, WeightWord,
 };
-use Cue::{Except, Indifferent, Pause, Rest};
+use Cue::{Correction, Except, Indifferent, Pause, Query, Rest};
 
 /// Early cue, `Kind(Early, false)`.
 const EARLY: Cue = Cue::Kind(Kind::Early, false);
@@ -170,6 +170,7 @@ pub(crate) const CUES: &[(&str, Cue)] = &[
     ("hold back", LATE),
     ("push back", LATE),
     ("for later", LATE),
+    ("on hold", LATE),
     ("until the end", LATE),
     ("till the end", LATE),
     ("to the end", LATE),
@@ -389,6 +390,10 @@ pub(crate) const CUES: &[(&str, Cue)] = &[
     // Judgements that reject what they are said of: "red before blue would be a mistake" is
     // the ordering turned round; "red first is a bad idea" a negated early preference.
     ("bad idea", Neg),
+    ("refrain from", Neg),
+    ("stop doing", Neg),
+    ("quit doing", Neg),
+    ("no more", Neg),
     ("mistake", Neg),
     ("dislike", Neg),
     ("hate", Neg),
@@ -420,6 +425,31 @@ pub(crate) const CUES: &[(&str, Cue)] = &[
     ("not care", Indifferent),
     ("not bother", Indifferent),
     ("either way", Indifferent),
+    // Lifting a wish is not stating it: "red before blue is no longer needed" must not become
+    // "blue before red", nor "you don't have to finish red by 100" a hard deadline.
+    ("no longer", Indifferent),
+    ("not need to", Indifferent),
+    ("need not", Indifferent),
+    ("not needed", Indifferent),
+    ("no need", Indifferent),
+    ("not necessary", Indifferent),
+    ("not required", Indifferent),
+    ("not a must", Indifferent),
+    ("not have to", Indifferent),
+    ("not mandatory", Indifferent),
+    ("anymore", Indifferent),
+    ("no wait", Correction),
+    ("actually no", Correction),
+    ("scratch that", Correction),
+    ("forget about", Correction),
+    ("forget it", Correction),
+    ("never mind", Correction),
+    ("i meant", Correction),
+    ("i mean", Correction),
+    ("tell me", Query),
+    ("let me know", Query),
+    ("show me", Query),
+    ("notify me", Query),
     ("except", Except),
     ("except for", Except),
     ("apart from", Except),
@@ -445,6 +475,9 @@ pub(crate) const CUES: &[(&str, Cue)] = &[
     ("away", Unavail),
     ("busy", Unavail),
     ("break", Pause),
+    ("down", Unavail),
+    ("idle", Unavail),
+    ("charging", Unavail),
     ("pause", Pause),
     ("a rest", Pause),
     ("maintenance", Unavail),
@@ -579,6 +612,17 @@ pub(crate) const CUES: &[(&str, Cue)] = &[
     ("not crucial", Strength(1)),
     ("not essential", Strength(1)),
     ("can not stress this enough", Strength(5)),
+    ("utmost importance", Strength(5)),
+    ("great importance", Strength(5)),
+    ("paramount", Strength(5)),
+    ("little importance", Strength(1)),
+    // "a lot of the C tasks" is how many, not how much it matters
+    ("a lot of", Filler),
+    ("on top of that", Filler),
+    ("how about", Filler),
+    ("what about", Filler),
+    ("on top of everything", Filler),
+    ("bottom line", Filler),
     ("can not stress enough", Strength(5)),
     ("low priority", Strength(1)),
     ("weight", WeightWord),

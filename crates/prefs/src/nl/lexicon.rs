@@ -131,8 +131,13 @@ pub(crate) enum Cue {
     /// "the rest", "the others", "everything else": the tasks not named, which a selector
     /// cannot say.
     Rest,
-    /// "does not matter", "do not care": the sentence says a thing is *not* wanted either way.
+    /// "does not matter", "do not care", "no longer needed", "you don't have to": the sentence
+    /// says a thing is *not* wanted either way, or lifts a wish instead of stating one.
     Indifferent,
+    /// "no wait", "scratch that", "I meant": the sentence corrects itself.
+    Correction,
+    /// "tell me", "let me know": a request to be told, not a preference.
+    Query,
     /// "free": unavailable in "keep/leave … free", otherwise ambiguous (available?).
     Free,
     /// "keep", "leave": turns a later "free" into an unavailability.
@@ -518,6 +523,9 @@ impl Lexicon {
                         "non",
                         "not",
                         "without",
+                        "without a",
+                        "without an",
+                        "without any",
                         "with no",
                         "not need",
                         "do not need",
@@ -530,6 +538,12 @@ impl Lexicon {
                             false,
                         ));
                     }
+                    // "allergen-free tasks", "low-stock free"
+                    raw.push((
+                        format!("{n} free"),
+                        feature(FeatureValue::Bool(false)),
+                        false,
+                    ));
                 }
             }
             if f.has_str() || f.has_int() {
@@ -600,7 +614,8 @@ impl Lexicon {
                         "worker",
                         "technician",
                         "my",
-                        "mine",
+                        // exactly: by stem "mine" would be "min", the minutes of "by 90 min"
+                        "=mine",
                         "our",
                         "ours",
                         "my own",
@@ -729,6 +744,33 @@ impl Lexicon {
                 (Tag::Unknown, i + 1)
             };
             let text: Vec<&str> = tokens[i..end].iter().map(|t| t.raw.as_str()).collect();
+            // "do not check anything before 2": after "do", "not <feature>" is the verb
+            // negated ("not" and the check tasks), not the tasks without the feature.
+            if let (
+                Tag::Task(Selector::Feature {
+                    name,
+                    value: FeatureValue::Bool(false),
+                }),
+                true,
+            ) = (&tag, i > 0 && end > i + 1)
+            {
+                let after_do = matches!(tokens[i - 1].norm.as_str(), "do" | "does" | "did");
+                if after_do && tokens[i].norm == "not" {
+                    items.push(Item {
+                        tag: Tag::Cue(Cue::Neg),
+                        text: tokens[i].raw.clone(),
+                    });
+                    items.push(Item {
+                        tag: Tag::Task(Selector::Feature {
+                            name: name.clone(),
+                            value: FeatureValue::Bool(true),
+                        }),
+                        text: text[1..].join(" "),
+                    });
+                    i = end;
+                    continue;
+                }
+            }
             items.push(Item {
                 tag,
                 text: text.join(" "),

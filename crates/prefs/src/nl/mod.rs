@@ -73,8 +73,14 @@
 //! silently widen the set to all inspection or red tasks); and, anywhere in the sentence, what
 //! a preference cannot say and would otherwise read as its opposite: an exception
 //! ("everything except red", "apart from", "excluding"), the tasks not named ("red first and
-//! the rest later": not red late), indifference ("it doesn't matter if red comes before
-//! blue"), a choice between clauses ("red first or blue first"). A clause without tasks of
+//! the rest later": not red late), indifference and lifted wishes ("it doesn't matter if red
+//! comes before blue", "red before blue is no longer needed", "you don't have to finish red
+//! by 100": neither the wish nor its opposite), a choice between clauses ("red first or blue
+//! first"), a sentence that corrects itself ("red first. No wait, blue first."), a request to
+//! be told ("tell me when robot 1 is done") and a question about the plans ending in "?"
+//! ("is blue done by 100?"; a request asked as a question, "could we do red first?", "is it
+//! possible to …", "how about …", is read), the speaker joined to another agent ("robot 1
+//! and I are busy …", a union). A clause without tasks of
 //! its own is about those of the clause before, but not when it holds a word not understood
 //! ("red first and purple last" is refused, not read as red late). Other unknown words are
 //! ignored, but listed in every error.
@@ -160,6 +166,10 @@ pub enum TranslateError {
         /// The text.
         sentence: String,
     },
+    /// A `meaning` object (a typed template in JSON) that is not one: a field missing or of
+    /// the wrong type, an unknown kind. The message names the field.
+    #[error("{0}")]
+    Meaning(String),
     /// The preference does not fit the problem (a task set that is empty, say).
     #[error(transparent)]
     Invalid(#[from] PrefError),
@@ -371,11 +381,7 @@ pub(crate) use canonical_selector as canonical;
 /// integer feature an integer (looked up in the problem's values). Unknown features and
 /// agents are [`TranslateError::Invalid`].
 pub fn selector_from_json(problem: &Problem, value: &Value) -> Result<Selector, TranslateError> {
-    let bad = |reason: String| TranslateError::NotUnderstood {
-        sentence: value.to_string(),
-        reason,
-        recognised: vec![],
-    };
+    let bad = |reason: String| TranslateError::Meaning(format!("task set {value}: {reason}"));
     let obj = value
         .as_object()
         .ok_or_else(|| bad("a task selector must be a JSON object".into()))?;
@@ -538,11 +544,7 @@ pub(crate) fn preference_and_echo(
     meaning: &Value,
     origin: &str,
 ) -> Result<(Preference, String), TranslateError> {
-    let bad = |reason: String| TranslateError::NotUnderstood {
-        sentence: meaning.to_string(),
-        reason,
-        recognised: vec![],
-    };
+    let bad = TranslateError::Meaning;
     let obj = meaning
         .as_object()
         .ok_or_else(|| bad("a meaning must be a JSON object".into()))?;

@@ -69,6 +69,18 @@ pub(crate) fn tokenise(sentence: &str) -> Vec<Token> {
             word.push('-');
             continue;
         }
+        // "1,000": a thousands separator (a digit run before it, exactly three digits after).
+        let thousands = c == ','
+            && glued_digits
+            && chars[k + 1..]
+                .iter()
+                .take_while(|d| d.is_ascii_digit())
+                .count()
+                == 3
+            && word.chars().all(|d| d.is_ascii_digit());
+        if thousands {
+            continue;
+        }
         if (c == '.' || c == ':') && glued_digits {
             // "1.5", "10:30": kept whole; the grammar reports them as unreadable numbers.
             word.push(c);

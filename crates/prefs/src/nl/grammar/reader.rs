@@ -137,10 +137,30 @@ impl Reader<'_> {
         }
         if let Some(it) = items.iter().find(|it| it.cue() == Some(Cue::Indifferent)) {
             return Err(self.fail(format!(
-                "\"{}\": this says what is not wanted either way, so there is no preference \
-                 to add; say what should happen instead",
+                "\"{}\": this says what is not wanted either way, or lifts a wish, so there is \
+                 no preference to add; to drop one in force, remove it; otherwise say what \
+                 should happen",
                 it.text
             )));
+        }
+        if let Some(it) = items.iter().find(|it| it.cue() == Some(Cue::Correction)) {
+            return Err(self.fail(format!(
+                "\"{}\": the sentence corrects itself; say only what you want",
+                it.text
+            )));
+        }
+        if let Some(it) = items.iter().find(|it| it.cue() == Some(Cue::Query)) {
+            return Err(self.fail(format!(
+                "\"{}\" asks to be told something, which is not a preference; the plans shown \
+                 and their charts say it",
+                it.text
+            )));
+        }
+        if is_question(self.sentence) {
+            return Err(self.fail(
+                "a question about the plans, not a preference; say what should happen (\"do \
+                 red before blue\"), or ask for it (\"could we do red first?\")",
+            ));
         }
         for clause in clauses.iter().skip(1) {
             let first = clause.iter().find(|it| it.tag != Tag::Punct);
@@ -551,6 +571,25 @@ impl Reader<'_> {
                 )));
             }
         }
+        // "robot 1 and I": the speaker joined to another agent is a union too.
+        if let Some(k) = indices
+            .iter()
+            .copied()
+            .find(|&k| clause[k].cue() == Some(Cue::Speaker))
+        {
+            for &j in indices {
+                if matches!(clause[j].tag, Tag::Task(Selector::Agent(_))) {
+                    let (lo, hi) = (k.min(j), k.max(j));
+                    if let Some(c) = clause[lo..hi].iter().find(|it| it.cue() == Some(Cue::Conj)) {
+                        return Err(self.fail(format!(
+                            "\"{}\" and \"{}\" joined by \"{}\": a preference is about one set \
+                             (give one preference for each)",
+                            clause[lo].text, clause[hi].text, c.text
+                        )));
+                    }
+                }
+            }
+        }
         if parts.is_empty() {
             if let Some(w) = speaker {
                 return self.human(w).map(Some);
@@ -644,4 +683,30 @@ fn opposite(said: Kind, negated: Kind) -> bool {
         (said, negated),
         (Kind::Early | Kind::Deadline, Kind::Late) | (Kind::Late | Kind::Release, Kind::Early)
     )
+}
+
+/// Whether `sentence` is a question about the plans ("Is red before blue?", "Why is A
+/// first?"), not a request ("Could we do red first?", "Is it possible to do red first?"): it
+/// ends with "?" and opens with a question word or a verb asking about a state of affairs.
+fn is_question(sentence: &str) -> bool {
+    let s = sentence.trim();
+    if !s.ends_with('?') {
+        return false;
+    }
+    let words: Vec<String> = s
+        .split(|c: char| !c.is_alphanumeric() && c != '\'')
+        .filter(|w| !w.is_empty())
+        .map(str::to_lowercase)
+        .collect();
+    let first = words.first().map_or("", String::as_str);
+    let second = words.get(1).map_or("", String::as_str);
+    match first {
+        // "how about red first?", "what about …" suggest.
+        "how" | "what" => second != "about",
+        "why" | "which" | "where" | "who" | "whose" | "when" => true,
+        "is" | "are" | "was" | "were" | "does" | "did" | "has" | "have" | "am" => {
+            !matches!(second, "it" | "there")
+        }
+        _ => false,
+    }
 }
