@@ -322,7 +322,7 @@ pub(crate) fn case_study(
     let mut md = String::new();
     writeln!(
         md,
-        "# Case study: selection over three rounds\n\n`prefsched-bench casestudy` on {} ({} tasks): each round a diverse run (CP-SAT, one worker, k = {}, {} deterministic s per round, α = 1.2), then {} plans shown by each method. Coverage (DESIGN: issue 5) of a latent preference = share of Π_all's value range spanned by the shown plans; best10 = a shown plan lies in Π_all's best 10%. `unseen` = mean over {} generated latent preferences (early / late / grouped for every feature value and agent, precede for every pair of assembly values) that no round optimises.\n",
+        "# Case study: selection over three rounds\n\n`prefsched-bench casestudy` on {} ({} tasks): each round a diverse run (CP-SAT, one worker, k = {}, {} deterministic s per round, α = 1.2), then {} plans shown by each method. Coverage (docs/selection.md) of a latent preference = share of Π_all's value range spanned by the shown plans; best10 = a shown plan lies in Π_all's best 10%. `unseen` = mean over {} generated latent preferences (early / late / grouped for every feature value and agent, precede for every pair of assembly values) that no round optimises.\n",
         problem.name,
         problem.tasks.len(),
         settings.k,

@@ -405,7 +405,7 @@ fn the_understood_line_names_the_ignored_words() {
         "--time-limit",
         "1",
         "--prefer",
-        "Banana purple yesterday: finish assembly red as soon as possible",
+        "Banana purple wobble: finish assembly red as soon as possible",
         "--prefer",
         "Leave the scarce parts for later.",
     ]);
@@ -414,7 +414,7 @@ fn the_understood_line_names_the_ignored_words() {
     assert!(
         err.contains(
             "I understood: tasks with assembly = red (11 tasks): finish as early as possible, \
-             weight 1 (ignored: \"Banana\", \"purple\", \"yesterday\")"
+             weight 1 (ignored: \"Banana\", \"purple\", \"wobble\")"
         ),
         "{err}"
     );

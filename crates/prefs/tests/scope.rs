@@ -282,6 +282,14 @@ fn what_a_preference_cannot_say_is_refused_not_reversed() {
             ("Why is red before blue?", "a question"),
             // The speaker joined to another agent is two sets, not the other agent alone.
             ("Robot 1 and I are busy between 0 and 30", "joined by"),
+            // A condition holds in some plans only; a part of a set is not a set.
+            ("If red is late, do blue first.", "a condition"),
+            (
+                "Robot 3 must never work between 0 and 20, but if it has to, fine.",
+                "a condition",
+            ),
+            ("half of the inspections first", "a part of a set"),
+            ("most of the red tasks first", "a part of a set"),
         ],
     );
 }
@@ -506,4 +514,80 @@ fn how_much_is_said_by_importance_words_not_by_quantities() {
     // "allergen-free" style names the tasks without the feature.
     let t = prefs(&p, "Inspection-free tasks first");
     assert_eq!(t[0].template, Template::Early(b("inspection", false)));
+}
+
+#[test]
+fn what_tells_of_something_else_does_not_narrow_the_set() {
+    let p = case_study();
+    let templates = |sentence: &str| -> Vec<Template> {
+        prefs(&p, sentence)
+            .into_iter()
+            .map(|x| x.template)
+            .collect()
+    };
+    let orange_green = precede(colour("orange"), colour("green"));
+    // A sentence of its own that names tasks but asks nothing stays out of the others.
+    assert_eq!(
+        templates("If robot 2 breaks again I'll be annoyed; anyway, orange before green."),
+        [orange_green.clone()]
+    );
+    assert_eq!(
+        templates("Robot 2 is slow today. Orange before green."),
+        [orange_green.clone()]
+    );
+    // What happened is not what is wanted ("last week" is not "last").
+    assert_eq!(
+        templates("The red parts came in damaged last week, so red at the very end."),
+        [Template::Late(colour("red"))]
+    );
+    // A remark without tasks still counts for the clause before: its weight.
+    let got = prefs(&p, "Orange before green. Really important.");
+    assert_eq!(got.len(), 1);
+    assert_eq!(got[0].weight, 5);
+    // "robot1: red then blue" is robot1's red before robot1's blue.
+    let r1 = |v: &str| Selector::All(vec![agent("robot1"), colour(v)]);
+    let got = templates("robot1: red then blue");
+    assert_eq!(got.len(), 1);
+    let Template::Precede { before, after } = &got[0] else {
+        panic!("{got:?}")
+    };
+    assert_eq!(
+        (
+            prefsched_prefs::canonical_selector(before.clone()),
+            prefsched_prefs::canonical_selector(after.clone())
+        ),
+        (
+            prefsched_prefs::canonical_selector(r1("red")),
+            prefsched_prefs::canonical_selector(r1("blue"))
+        )
+    );
+    // …while "Red, then blue" is red before blue.
+    assert_eq!(
+        templates("Red, then blue"),
+        [precede(colour("red"), colour("blue"))]
+    );
+    // A negated "in the first N" is a release time, not a deadline.
+    assert_eq!(
+        templates("no inspections in the first 40"),
+        [Template::Release {
+            tasks: b("inspection", true),
+            time: 40
+        }]
+    );
+    // Hedges that hold an "if" are not conditions.
+    assert_eq!(
+        templates("If there's time, inspections together."),
+        [Template::Group(b("inspection", true))]
+    );
+    // Shop-floor shorthand.
+    assert_eq!(templates("red 1st"), [Template::Early(colour("red"))]);
+    assert_eq!(templates("blue l8r"), [Template::Late(colour("blue"))]);
+    assert_eq!(
+        templates("red b4 blue"),
+        [precede(colour("red"), colour("blue"))]
+    );
+    assert_eq!(
+        templates("red -> blue"),
+        [precede(colour("red"), colour("blue"))]
+    );
 }

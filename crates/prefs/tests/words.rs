@@ -52,18 +52,18 @@ fn a_sentence_read_by_skipping_most_of_its_words_says_which() {
     let p = case_study();
     let t = translation(
         &p,
-        "Banana purple yesterday: finish the red assembly tasks as early as possible",
+        "Banana purple wobble: finish the red assembly tasks as early as possible",
     );
     assert_eq!(
         t.preferences[0].template,
         Template::Early(s("assembly", "red"))
     );
-    assert_eq!(t.ignored, ["Banana", "purple", "yesterday"]);
+    assert_eq!(t.ignored, ["Banana", "purple", "wobble"]);
     assert_eq!(
         t.echo,
         [
             "tasks with assembly = red (11 tasks): finish as early as possible, weight 1 \
-          (ignored: \"Banana\", \"purple\", \"yesterday\")"
+          (ignored: \"Banana\", \"purple\", \"wobble\")"
         ]
     );
     // Another kind, words spread through the sentence, each listed once as written.

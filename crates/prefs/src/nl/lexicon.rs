@@ -138,6 +138,12 @@ pub(crate) enum Cue {
     Correction,
     /// "tell me", "let me know": a request to be told, not a preference.
     Query,
+    /// "last week", "yesterday", "ago": the piece tells what happened, not what is wanted.
+    Past,
+    /// "half of", "most of", "some of": a part of a set, which a selector cannot say.
+    Quantity,
+    /// "if", "unless", "in case": a condition, which a preference cannot hold.
+    Condition,
     /// "free": unavailable in "keep/leave … free", otherwise ambiguous (available?).
     Free,
     /// "keep", "leave": turns a later "free" into an unavailability.
@@ -776,6 +782,30 @@ impl Lexicon {
                 text: text.join(" "),
             });
             i = end;
+        }
+        // "my back hurts", "our supplier is late": a possessive before a word that names no
+        // tasks is not the human's tasks — except the human's time ("keep my afternoon free").
+        const TIME_OF: &[&str] = &[
+            "morning",
+            "afternoon",
+            "evening",
+            "day",
+            "shift",
+            "schedule",
+            "time",
+            "calendar",
+            "hour",
+            "week",
+        ];
+        for k in 1..items.len() {
+            let possessive = matches!(items[k - 1].text.to_lowercase().as_str(), "my" | "our");
+            if possessive
+                && matches!(items[k - 1].tag, Tag::Task(Selector::Agent(_)))
+                && items[k].tag == Tag::Unknown
+                && !TIME_OF.contains(&stem(&items[k].text.to_lowercase()).as_str())
+            {
+                items[k - 1].tag = Tag::Cue(Cue::Filler);
+            }
         }
         items
     }

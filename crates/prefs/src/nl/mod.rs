@@ -88,7 +88,7 @@
 //! **Ignored words:** a sentence that is read only by skipping most of what it says is
 //! suspect, so its [`Translation::ignored`] lists the skipped words and every echo ends with
 //! them (`… finish as early as possible, weight 1 (ignored: "banana", "purple",
-//! "yesterday")`). The rule counts the sentence's content: each recognised unit (a phrase
+//! "wobble")`). The rule counts the sentence's content: each recognised unit (a phrase
 //! the lexicon matched that means something here — a task set, a kind cue, a time, a
 //! strength or must-word; "as soon as possible" is one unit) and each unknown word, leaving
 //! out the small words (the table's noun-phrase words, fillers and conjunctions, and a short
@@ -250,7 +250,7 @@ impl Translator for OfflineTranslator {
     }
 }
 
-/// What the echo adds for ignored words, e.g. `(ignored: "banana", "purple", "yesterday")`;
+/// What the echo adds for ignored words, e.g. `(ignored: "banana", "purple", "wobble")`;
 /// `None` when there are none. Each word is made printable (no control characters, at most
 /// 40 characters).
 pub fn ignored_note(ignored: &[String]) -> Option<String> {

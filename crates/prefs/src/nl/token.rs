@@ -87,6 +87,11 @@ pub(crate) fn tokenise(sentence: &str) -> Vec<Token> {
             continue;
         }
         push_word(&mut out, &std::mem::take(&mut word));
+        // "insp -> end", "red => blue": an arrow is "then".
+        if matches!(c, '-' | '=') && chars.get(k + 1) == Some(&'>') {
+            out.push(Token::word("->", "then"));
+            continue;
+        }
         match c {
             '-' | '\u{2013}' | '\u{2014}' if digits_around(k) => out.push(Token::word("-", "to")),
             '\u{2013}' | '\u{2014}' => out.push(Token::punct(',')),

@@ -49,7 +49,18 @@ pub(super) fn has_signal(clause: &[Item]) -> bool {
     }) || !orderings(clause).is_empty()
 }
 
-/// Split into clauses; pieces without a kind signal join their neighbour.
+/// Whether an item ends a sentence: nothing said before it carries past it.
+fn ends_sentence(it: &Item) -> bool {
+    it.tag == Tag::Punct && matches!(it.text.as_str(), "." | "!" | "?" | ";")
+}
+
+/// Split into clauses. Within a sentence, pieces without a kind signal join their neighbour
+/// (the clause before, or the next at the start). A sentence without any signal joins the
+/// clause before only when it names no tasks ("… Really important."): one that names tasks
+/// ("Robot 2 is slow.", "If robot 2 breaks again I'll be annoyed;") says no preference and
+/// would narrow another's set, so it is left out. A piece that tells what happened ("… was
+/// damaged last week") is left out too. With no signal anywhere, everything is one clause,
+/// whose reader says what is missing.
 pub(super) fn clauses(items: &[Item]) -> Vec<Vec<Item>> {
     let mut pieces: Vec<Vec<Item>> = vec![Vec::new()];
     for it in items {
@@ -60,21 +71,50 @@ pub(super) fn clauses(items: &[Item]) -> Vec<Vec<Item>> {
             p.push(it.clone());
         }
     }
-    let mut merged: Vec<Vec<Item>> = Vec::new();
-    let mut pending: Vec<Item> = Vec::new();
+    let narrative = |p: &[Item]| p.iter().any(|it| it.cue() == Some(Cue::Past));
+    // Sentences: runs of pieces, a new one at each sentence end.
+    let mut sentences: Vec<Vec<Vec<Item>>> = Vec::new();
     for piece in pieces {
-        if has_signal(&piece) {
-            let mut clause = std::mem::take(&mut pending);
-            clause.extend(piece);
-            merged.push(clause);
-        } else if let Some(last) = merged.last_mut() {
-            last.extend(piece);
-        } else {
-            pending.extend(piece);
+        let opens = piece.first().is_some_and(ends_sentence) || sentences.is_empty();
+        if opens {
+            sentences.push(Vec::new());
+        }
+        if let Some(s) = sentences.last_mut() {
+            s.push(piece);
         }
     }
-    if !pending.is_empty() {
-        merged.push(pending);
+    if !sentences
+        .iter()
+        .flatten()
+        .any(|p| has_signal(p) && !narrative(p))
+    {
+        return vec![items.to_vec()];
+    }
+    let mut merged: Vec<Vec<Item>> = Vec::new();
+    for sentence in sentences {
+        let pieces: Vec<Vec<Item>> = sentence.into_iter().filter(|p| !narrative(p)).collect();
+        if !pieces.iter().any(|p| has_signal(p)) {
+            let names_tasks = pieces.iter().flatten().any(Item::is_mention);
+            if let (false, Some(last)) = (names_tasks, merged.last_mut()) {
+                last.extend(pieces.into_iter().flatten());
+            }
+            continue;
+        }
+        let mut pending: Vec<Item> = Vec::new();
+        let first = merged.len();
+        for piece in pieces {
+            if has_signal(&piece) {
+                let mut clause = std::mem::take(&mut pending);
+                clause.extend(piece);
+                merged.push(clause);
+            } else if merged.len() > first {
+                if let Some(last) = merged.last_mut() {
+                    last.extend(piece);
+                }
+            } else {
+                pending.extend(piece);
+            }
+        }
     }
     merged
 }
@@ -102,6 +142,33 @@ pub(super) fn orderings(clause: &[Item]) -> Vec<Ordering> {
         };
         let before: Vec<usize> = mentions.iter().copied().filter(|&m| m < p).collect();
         let after: Vec<usize> = mentions.iter().copied().filter(|&m| m > p).collect();
+        // "robot1: red then blue": when the ordering's own piece has tasks on both sides, the
+        // tasks named in the pieces before it are a scope of both sides (robot1's red before
+        // robot1's blue), not part of the first side only.
+        let own = piece_of(clause, p);
+        let scope: Vec<usize> = before.iter().copied().filter(|&m| m < own.start).collect();
+        let left_here: Vec<usize> = before.iter().copied().filter(|&m| m >= own.start).collect();
+        let right_here: Vec<usize> = after.iter().copied().filter(|&m| m < own.end).collect();
+        if !scope.is_empty() && !left_here.is_empty() && !right_here.is_empty() {
+            let neg = negated(clause, p);
+            let forward = (dir == Dir::Forward) != (neg && time != Some(Rel::Until));
+            let with_scope = |side: &[usize]| -> Vec<usize> {
+                let mut v = scope.clone();
+                v.extend_from_slice(side);
+                v
+            };
+            let (first, second) = if forward {
+                (with_scope(&left_here), with_scope(&right_here))
+            } else {
+                (with_scope(&right_here), with_scope(&left_here))
+            };
+            out.push(Ordering {
+                first,
+                second,
+                word: it.text.clone(),
+            });
+            continue;
+        }
         let (left, right) = if before.is_empty() && sub {
             let boundary = (p + 1..clause.len())
                 .find(|&k| is_boundary(&clause[k]) && after.iter().any(|&m| m > k));
@@ -283,7 +350,5 @@ impl Modality {
 /// Whether a clause opens a new sentence (it starts after ".", "!", "?" or ";"): nothing said
 /// before it carries into it.
 pub(super) fn opens_sentence(clause: &[Item]) -> bool {
-    clause
-        .first()
-        .is_some_and(|it| it.tag == Tag::Punct && matches!(it.text.as_str(), "." | "!" | "?" | ";"))
+    clause.first().is_some_and(ends_sentence)
 }

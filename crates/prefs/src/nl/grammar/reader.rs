@@ -149,6 +149,33 @@ impl Reader<'_> {
                 it.text
             )));
         }
+        // "if red is late, do blue first", "…, but if it has to, fine": a condition on the
+        // plan, not a preference (hedges such as "if possible", "if that's OK" are words of
+        // their own).
+        for clause in clauses {
+            let condition = clause.iter().find(|it| it.cue() == Some(Cue::Condition));
+            let says = clause.iter().any(|it| {
+                matches!(
+                    it.tag,
+                    Tag::Cue(Cue::Kind(..) | Cue::Order { .. }) | Tag::When(..) | Tag::Window(..)
+                )
+            });
+            if let (Some(c), true) = (condition, says) {
+                return Err(self.fail(format!(
+                    "\"{}\": a condition is not supported (a preference holds in every plan); \
+                     say what should happen",
+                    c.text
+                )));
+            }
+        }
+        if let Some(it) = items.iter().find(|it| it.cue() == Some(Cue::Quantity)) {
+            return Err(self.fail(format!(
+                "\"{}\": a part of a set of tasks is not supported; name the tasks (they can be \
+                 named by {})",
+                it.text,
+                self.lexicon.selectable()
+            )));
+        }
         if let Some(it) = items.iter().find(|it| it.cue() == Some(Cue::Query)) {
             return Err(self.fail(format!(
                 "\"{}\" asks to be told something, which is not a preference; the plans shown \
@@ -479,6 +506,8 @@ impl Reader<'_> {
         Ok(match rel {
             Rel::Before if negative => Kind::Release,
             Rel::Before if start => return Err(latest_start()),
+            // "no QC in the first 40", "nothing red within 50": none starts before then.
+            Rel::Deadline if negative => Kind::Release,
             Rel::Before | Rel::Deadline => Kind::Deadline,
             // "never start red after 100" asks for a latest start, not "finish by 100".
             Rel::After | Rel::From if negative && starts_tasks => return Err(latest_start()),
