@@ -525,15 +525,15 @@ fn what_tells_of_something_else_does_not_narrow_the_set() {
             .map(|x| x.template)
             .collect()
     };
-    let orange_green = precede(colour("orange"), colour("green"));
+    let orange_green = || precede(colour("orange"), colour("green"));
     // A sentence of its own that names tasks but asks nothing stays out of the others.
     assert_eq!(
         templates("If robot 2 breaks again I'll be annoyed; anyway, orange before green."),
-        [orange_green.clone()]
+        [orange_green()]
     );
     assert_eq!(
         templates("Robot 2 is slow today. Orange before green."),
-        [orange_green.clone()]
+        [orange_green()]
     );
     // What happened is not what is wanted ("last week" is not "last").
     assert_eq!(
