@@ -8,7 +8,7 @@ use prefsched_prefs::{
     Selector, Template, TranslateError, Translator,
 };
 mod common;
-use common::{agent, b, cell, feature, s};
+use common::{agent, b, cell, check_all, feature, s};
 use prefsched_testkit::{case_study, read_json};
 use serde_json::Value;
 
@@ -38,27 +38,6 @@ fn refused(p: &Problem, sentence: &str) -> TranslateError {
         Ok(t) => panic!("{sentence:?} should be refused, gave {:#?}", t.preferences),
         Err(e) => e,
     }
-}
-
-/// Check (sentence, template, hard) triples; all failures are reported together.
-fn check_all(p: &Problem, table: &[(&str, Template, bool)]) {
-    let mut failures = Vec::new();
-    for (sentence, expected, hard) in table {
-        match OfflineTranslator.translate(p, sentence) {
-            Ok(t) if t.preferences.len() == 1 => {
-                let got = &t.preferences[0];
-                if &got.template != expected || got.hard != *hard {
-                    failures.push(format!(
-                        "{sentence:?}: got {:?} hard={}, expected {expected:?} hard={hard}",
-                        got.template, got.hard
-                    ));
-                }
-            }
-            Ok(t) => failures.push(format!("{sentence:?}: got {:?}", t.preferences)),
-            Err(e) => failures.push(format!("{sentence:?}: {e}")),
-        }
-    }
-    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
 }
 
 #[test]

@@ -7,7 +7,7 @@
 use prefsched_model::Problem;
 use prefsched_prefs::{OfflineTranslator, Preference, Selector, Template, Translation, Translator};
 mod common;
-use common::{agent, b, cell, s};
+use common::{agent, b, cell, check_all as check, s};
 use prefsched_testkit::case_study;
 
 fn read(p: &Problem, sentence: &str) -> Translation {
@@ -26,27 +26,6 @@ fn precede(before: Selector, after: Selector) -> Template {
 
 fn colour(v: &str) -> Selector {
     s("assembly", v)
-}
-
-/// Every sentence gives exactly `expected` (template, hard); failures reported together.
-fn check(p: &Problem, table: &[(&str, Template, bool)]) {
-    let mut failures = Vec::new();
-    for (sentence, expected, hard) in table {
-        match OfflineTranslator.translate(p, sentence) {
-            Ok(t) if t.preferences.len() == 1 => {
-                let got = &t.preferences[0];
-                if &got.template != expected || got.hard != *hard {
-                    failures.push(format!(
-                        "{sentence:?}: got {:?} hard={}, expected {expected:?} hard={hard}",
-                        got.template, got.hard
-                    ));
-                }
-            }
-            Ok(t) => failures.push(format!("{sentence:?}: got {:?}", t.preferences)),
-            Err(e) => failures.push(format!("{sentence:?}: {e}")),
-        }
-    }
-    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
 }
 
 /// Every sentence is refused with a message that holds `why`.

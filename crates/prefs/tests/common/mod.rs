@@ -11,7 +11,7 @@ use prefsched_cp::{Backend, LinearExpr, SolveParams};
 use prefsched_model::{check, parse_problem, FeatureValue, Problem, Schedule};
 use prefsched_plan::{ObjectiveTerms, ScheduleModel};
 use prefsched_prefs::Preferences;
-use prefsched_prefs::Selector;
+use prefsched_prefs::{Selector, Template, Translator};
 use serde_json::{json, Value};
 
 pub(crate) use prefsched_testkit::case_study;
@@ -84,4 +84,25 @@ pub(crate) fn b(name: &str, v: bool) -> Selector {
 
 pub(crate) fn agent(id: &str) -> Selector {
     Selector::Agent(id.into())
+}
+
+/// Check (sentence, template, hard) triples; all failures are reported together.
+pub(crate) fn check_all(p: &Problem, table: &[(&str, Template, bool)]) {
+    let mut failures = Vec::new();
+    for (sentence, expected, hard) in table {
+        match prefsched_prefs::OfflineTranslator.translate(p, sentence) {
+            Ok(t) if t.preferences.len() == 1 => {
+                let got = &t.preferences[0];
+                if &got.template != expected || got.hard != *hard {
+                    failures.push(format!(
+                        "{sentence:?}: got {:?} hard={}, expected {expected:?} hard={hard}",
+                        got.template, got.hard
+                    ));
+                }
+            }
+            Ok(t) => failures.push(format!("{sentence:?}: got {:?}", t.preferences)),
+            Err(e) => failures.push(format!("{sentence:?}: {e}")),
+        }
+    }
+    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
 }
