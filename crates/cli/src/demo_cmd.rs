@@ -12,7 +12,7 @@ use anyhow::{Context, Result};
 use prefsched_cp::backend_for;
 use prefsched_model::Problem;
 use prefsched_plan::Limit;
-use prefsched_prefs::{OfflineTranslator, Preference};
+use prefsched_prefs::{OfflineTranslator, Preference, Translator};
 use prefsched_render::{scatter_svg, svg_gantt, xml_escape as esc, ColorKey, ScatterSeries};
 use prefsched_select::{coverage, Coverage};
 use prefsched_session::{
@@ -71,6 +71,26 @@ pub(crate) fn run(args: &DemoArgs) -> Result<ExitCode> {
     let started = Instant::now();
     output::check_writable(&args.out, "--out")?;
     let (problem, source) = instance(args)?;
+    // The story's sentences and latent preferences name the case study's features: an
+    // instance without them is refused before anything runs, not in the middle of the story.
+    for text in STORY.iter().flat_map(|(said, _)| said.iter()) {
+        OfflineTranslator.translate(&problem, text).map_err(|e| {
+            bad(format!(
+                "{source}: the demo tells the case study's story, and its sentence {text:?} does \
+                 not fit this instance ({e}); run it on data/case-study.json or an instance with \
+                 the same features"
+            ))
+        })?;
+    }
+    for p in case_study_latent() {
+        prefsched_prefs::echo(&problem, &p).map_err(|e| {
+            bad(format!(
+                "{source}: the demo measures the case study's preference {:?}, which does not \
+                 fit this instance ({e})",
+                p.origin
+            ))
+        })?;
+    }
     let names = problem.feature_names();
     let features: Vec<String> = ["assembly", "low_stock", "inspection"]
         .iter()

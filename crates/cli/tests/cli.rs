@@ -656,3 +656,26 @@ fn a_reader_that_goes_away_is_not_a_crash() {
     assert!(!err.contains("panicked"), "{err}");
     assert!(json.exists(), "{err}");
 }
+
+#[test]
+fn the_demo_refuses_an_instance_without_the_case_studys_features_before_it_starts() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_path = dir.path().join("report.html");
+    let tiny = prefsched_testkit::data("tiny.json");
+    let out = run(&[
+        "demo",
+        tiny.to_str().unwrap(),
+        "--out",
+        out_path.to_str().unwrap(),
+    ]);
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("does not fit this instance"), "{err}");
+    // Nothing ran: no round was printed, no report written.
+    assert!(
+        !text(&out.stdout).contains("Round 0"),
+        "{}",
+        text(&out.stdout)
+    );
+    assert!(!out_path.exists());
+}
