@@ -98,6 +98,7 @@
 
 mod cues;
 mod grammar;
+mod items;
 mod lexicon;
 #[cfg(feature = "llm")]
 pub mod llm;
