@@ -119,35 +119,18 @@ impl Reader<'_> {
         items: &[Item],
         clauses: &[Vec<Item>],
     ) -> Result<(), TranslateError> {
-        if let Some(it) = items.iter().find(|it| it.cue() == Some(Cue::Except)) {
-            return Err(self.fail(format!(
-                "\"{}\": a set of tasks minus some is not supported; name the tasks the \
-                 preference is about (they can be named by {})",
-                it.text,
-                self.lexicon.selectable()
-            )));
-        }
-        if let Some(it) = items.iter().find(|it| it.cue() == Some(Cue::Rest)) {
-            return Err(self.fail(format!(
-                "\"{}\" means the tasks not named, which a preference cannot select; name them \
-                 (the tasks can be named by {})",
-                it.text,
-                self.lexicon.selectable()
-            )));
-        }
-        if let Some(it) = items.iter().find(|it| it.cue() == Some(Cue::Indifferent)) {
-            return Err(self.fail(format!(
-                "\"{}\": this says what is not wanted either way, or lifts a wish, so there is \
-                 no preference to add; to drop one in force, remove it; otherwise say what \
-                 should happen",
-                it.text
-            )));
-        }
-        if let Some(it) = items.iter().find(|it| it.cue() == Some(Cue::Correction)) {
-            return Err(self.fail(format!(
-                "\"{}\": the sentence corrects itself; say only what you want",
-                it.text
-            )));
+        let first_of = |cues: &[Cue]| {
+            cues.iter().find_map(|&c| {
+                items
+                    .iter()
+                    .find(|it| it.cue() == Some(c))
+                    .map(|it| (c, it.text.as_str()))
+            })
+        };
+        if let Some((cue, text)) =
+            first_of(&[Cue::Except, Cue::Rest, Cue::Indifferent, Cue::Correction])
+        {
+            return Err(self.fail(self.refusal(cue, text)));
         }
         // "if red is late, do blue first", "…, but if it has to, fine": a condition on the
         // plan, not a preference (hedges such as "if possible", "if that's OK" are words of
@@ -168,20 +151,8 @@ impl Reader<'_> {
                 )));
             }
         }
-        if let Some(it) = items.iter().find(|it| it.cue() == Some(Cue::Quantity)) {
-            return Err(self.fail(format!(
-                "\"{}\": a part of a set of tasks is not supported; name the tasks (they can be \
-                 named by {})",
-                it.text,
-                self.lexicon.selectable()
-            )));
-        }
-        if let Some(it) = items.iter().find(|it| it.cue() == Some(Cue::Query)) {
-            return Err(self.fail(format!(
-                "\"{}\" asks to be told something, which is not a preference; the plans shown \
-                 and their charts say it",
-                it.text
-            )));
+        if let Some((cue, text)) = first_of(&[Cue::Quantity, Cue::Query]) {
+            return Err(self.fail(self.refusal(cue, text)));
         }
         if is_question(self.sentence) {
             return Err(self.fail(
@@ -202,6 +173,37 @@ impl Reader<'_> {
             }
         }
         Ok(())
+    }
+
+    /// Why a sentence holding `cue` (said as `text`) is refused ([`Reader::check_sentence`]).
+    fn refusal(&self, cue: Cue, text: &str) -> String {
+        let named_by = self.lexicon.selectable();
+        match cue {
+            Cue::Except => format!(
+                "\"{text}\": a set of tasks minus some is not supported; name the tasks the \
+                 preference is about (they can be named by {named_by})"
+            ),
+            Cue::Rest => format!(
+                "\"{text}\" means the tasks not named, which a preference cannot select; name \
+                 them (the tasks can be named by {named_by})"
+            ),
+            Cue::Indifferent => format!(
+                "\"{text}\": this says what is not wanted either way, or lifts a wish, so there \
+                 is no preference to add; to drop one in force, remove it; otherwise say what \
+                 should happen"
+            ),
+            Cue::Correction => {
+                format!("\"{text}\": the sentence corrects itself; say only what you want")
+            }
+            Cue::Quantity => format!(
+                "\"{text}\": a part of a set of tasks is not supported; name the tasks (they \
+                 can be named by {named_by})"
+            ),
+            _ => format!(
+                "\"{text}\" asks to be told something, which is not a preference; the plans \
+                 shown and their charts say it"
+            ),
+        }
     }
 
     /// The preference of one clause (several for a chain of orderings), each with what its
@@ -269,14 +271,15 @@ impl Reader<'_> {
         let mut times: Vec<i64> = Vec::new();
         let mut window: Option<(i64, i64)> = None;
         for (p, it) in clause.iter().enumerate() {
-            let negative = negated(clause, p) || blocked;
+            let negated_here = negated(clause, p);
+            let negative = negated_here || blocked;
             match (&it.tag, it.cue()) {
                 // "first … then": the ordering absorbs "first"
                 (_, Some(Cue::Kind(k, absorbed))) if !absorbed || orderings.is_empty() => {
-                    if negated(clause, p) && !piece_has_tasks(clause, p) {
+                    if negated_here && !piece_has_tasks(clause, p) {
                         contrasts.push((k, it.text.clone()));
                     } else {
-                        kinds.push((k, it.text.clone(), negated(clause, p)));
+                        kinds.push((k, it.text.clone(), negated_here));
                     }
                 }
                 (&Tag::When(rel, t), _) => {
