@@ -136,7 +136,11 @@ pub fn describe_without(
             continue;
         }
         if let (Some(a), Some(b)) = (after, before) {
-            parts.push(format!("“{}” {} instead of {}", name(k), pct(*a), pct(*b)));
+            parts.push(if pct(*a) == pct(*b) {
+                format!("“{}” stays at {}", name(k), pct(*a))
+            } else {
+                format!("“{}” {} instead of {}", name(k), pct(*a), pct(*b))
+            });
         }
     }
     parts.push(if m == now_makespan {
@@ -212,18 +216,61 @@ pub fn tension(compiled: &Preferences, starts: &[i64], names: &[String]) -> Opti
     ))
 }
 
-/// The words of each preference for messages: its sentence (origin) when it has one, else
-/// `fallback` (its echo).
+/// The words of each preference for messages: its sentence (origin) when it has one and no
+/// other preference came from the same sentence, else `fallback` (its echo). One sentence can
+/// say two things ("Red first, weight 3, and blue last"); naming both by it would read
+/// "without “Red first, …”: “Red first, …” 100 % instead of 62 %".
 pub fn names(prefs: &[Preference], fallback: &[String]) -> Vec<String> {
+    let origin = |p: &Preference| p.origin.trim().to_string();
     prefs
         .iter()
         .enumerate()
         .map(|(k, p)| {
-            if p.origin.trim().is_empty() {
-                fallback.get(k).cloned().unwrap_or_default()
+            let o = origin(p);
+            let shared = prefs.iter().filter(|q| origin(q) == o).count() > 1;
+            if o.is_empty() || shared {
+                fallback.get(k).cloned().unwrap_or_else(|| p.origin.clone())
             } else {
                 p.origin.clone()
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn without(dropped: usize, satisfaction: Vec<Option<f64>>, makespan: i64) -> WithoutOne {
+        WithoutOne {
+            dropped,
+            status: Status::Optimal,
+            starts: Some(Vec::new()),
+            makespan: Some(makespan),
+            penalties: vec![0; satisfaction.len()],
+            satisfaction,
+        }
+    }
+
+    #[test]
+    fn a_counterfactual_says_what_changes_and_what_stays() {
+        let names = ["red early".to_string(), "blue late".to_string()];
+        let now = [Some(1.0), Some(0.62)];
+        // Dropping "red early" buys nothing for "blue late", and loses "red early" itself.
+        let w = without(0, vec![Some(0.4), Some(0.62)], 260);
+        assert_eq!(
+            describe_without(&w, &names, &now, 260),
+            "without “red early”: “blue late” stays at 62 %, makespan 260 as now \
+             (“red early” itself 40 % instead of 100 %)"
+        );
+        let w = without(1, vec![Some(1.0), Some(-0.2)], 231);
+        assert_eq!(
+            describe_without(&w, &names, &now, 260),
+            "without “blue late”: “red early” stays at 100 %, makespan 231 instead of 260 \
+             (“blue late” itself -20 % instead of 62 %)"
+        );
+        let w = without(1, vec![Some(0.9), Some(0.62)], 260);
+        assert!(describe_without(&w, &names, &now, 260)
+            .starts_with("without “blue late”: “red early” 90 % instead of 100 %"));
+    }
 }

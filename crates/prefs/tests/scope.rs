@@ -570,3 +570,23 @@ fn what_tells_of_something_else_does_not_narrow_the_set() {
         [precede(colour("red"), colour("blue"))]
     );
 }
+
+/// Two preferences from one sentence are named by what each means, not by the shared sentence,
+/// in every message that names preferences (counterfactuals, conflicts, tensions); a
+/// preference of its own sentence keeps the sentence.
+#[test]
+fn two_things_said_in_one_sentence_are_told_apart_by_name() {
+    let p = case_study();
+    let mut both = prefs(&p, "Red first, weight 3, and blue last");
+    assert_eq!(both.len(), 2);
+    both.extend(prefs(&p, "Let me do all my inspections in one go"));
+    let echoes: Vec<String> = both
+        .iter()
+        .map(|x| prefsched_prefs::echo(&p, x).unwrap())
+        .collect();
+    let names = prefsched_prefs::whatif::names(&both, &echoes);
+    assert_eq!(names[0], echoes[0]);
+    assert_eq!(names[1], echoes[1]);
+    assert_ne!(names[0], names[1]);
+    assert_eq!(names[2], "Let me do all my inspections in one go");
+}
