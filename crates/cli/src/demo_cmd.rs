@@ -288,13 +288,13 @@ fn summarise(
         }
         // The trade-offs on show: for each preference said, the shown plan that keeps it at
         // 80 % or more with the most for the others (else the one that meets it best).
-        for t in round.trade_offs() {
-            outln!(
-                "  {}",
-                t.words(round, &|k| names
-                    .get(k)
-                    .map_or_else(|| format!("P{}", k + 1), |n| format!("“{n}”")))
-            );
+        let label = |k: usize| {
+            names
+                .get(k)
+                .map_or_else(|| format!("P{}", k + 1), |n| format!("“{n}”"))
+        };
+        for t in round.trade_off_words(&label) {
+            outln!("  {}", t.words);
         }
         if let Some(t) = round.tension(problem) {
             outln!("  {t}");

@@ -73,13 +73,87 @@ pub fn trade_offs(sat: &[Vec<Option<f64>>]) -> Vec<TradeOff> {
     out
 }
 
+/// When the plan of every trade-off keeps every scaled preference at [`KEPT`] or more, there
+/// is nothing to trade: one line instead of one per preference that each names a plan meeting
+/// all of them. That plan (the one of them with the largest sum, ties to the lower), else
+/// `None`.
+pub fn all_kept(sat: &[Vec<Option<f64>>], offs: &[TradeOff]) -> Option<usize> {
+    let keeps_all = |j: usize| {
+        sat.get(j)
+            .is_some_and(|row| row.iter().flatten().all(|&x| is_kept(x)))
+    };
+    if offs.is_empty() || !offs.iter().all(|t| keeps_all(t.shown)) {
+        return None;
+    }
+    let sum = |j: usize| -> f64 { sat[j].iter().flatten().sum() };
+    offs.iter()
+        .map(|t| t.shown)
+        .fold(None, |best: Option<usize>, j| match best {
+            Some(b) if sum(b) > sum(j) || (sum(b) == sum(j) && b < j) => Some(b),
+            _ => Some(j),
+        })
+}
+
 impl Round {
+    /// The shown plans' satisfactions, `[shown][preference]`.
+    fn shown_satisfaction(&self) -> Vec<Vec<Option<f64>>> {
+        self.shown.iter().map(|s| s.satisfaction.clone()).collect()
+    }
+
     /// The trade-offs on show ([`trade_offs`] of the shown plans' satisfactions).
     pub fn trade_offs(&self) -> Vec<TradeOff> {
-        let sat: Vec<Vec<Option<f64>>> =
-            self.shown.iter().map(|s| s.satisfaction.clone()).collect();
-        trade_offs(&sat)
+        trade_offs(&self.shown_satisfaction())
     }
+
+    /// The trade-offs on show in words, each preference named by `label`: one line per
+    /// preference ([`TradeOff::words`]), or one line when a shown plan keeps them all
+    /// ([`all_kept`]): "#1 keeps every preference at 80 % or more: P1 100 %, P2 93 %".
+    pub fn trade_off_words(&self, label: &dyn Fn(usize) -> String) -> Vec<TradeOffLine> {
+        let offs = self.trade_offs();
+        if let Some(j) = all_kept(&self.shown_satisfaction(), &offs) {
+            return vec![TradeOffLine {
+                preference: None,
+                shown: j,
+                words: format!(
+                    "#{} keeps every preference at {:.0} % or more: {}",
+                    j + 1,
+                    KEPT * 100.0,
+                    satisfactions(self, j, label)
+                ),
+            }];
+        }
+        offs.into_iter()
+            .map(|t| TradeOffLine {
+                preference: Some(t.preference),
+                shown: t.shown,
+                words: t.words(self, label),
+            })
+            .collect()
+    }
+}
+
+/// One line of [`Round::trade_off_words`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct TradeOffLine {
+    /// The preference it is about (`None`: every one, kept by one plan).
+    pub preference: Option<usize>,
+    /// The shown plan it names (index into the round's shown plans).
+    pub shown: usize,
+    /// The line.
+    pub words: String,
+}
+
+/// "P1 83 %, P2 68 %": every scaled preference's satisfaction on shown plan `shown`.
+fn satisfactions(round: &Round, shown: usize, label: &dyn Fn(usize) -> String) -> String {
+    let sat = round
+        .shown
+        .get(shown)
+        .map_or(&[][..], |s| s.satisfaction.as_slice());
+    sat.iter()
+        .enumerate()
+        .filter_map(|(k, x)| x.map(|y| format!("{} {:.0} %", label(k), y * 100.0)))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 impl TradeOff {
@@ -100,21 +174,12 @@ impl TradeOff {
     /// 83 %, P2 68 %" — the plan's number as shown (from 1) and the satisfaction of every
     /// scaled preference on it, so the person checks it on the plan's bars.
     pub fn words(&self, round: &Round, label: &dyn Fn(usize) -> String) -> String {
-        let sat = round
-            .shown
-            .get(self.shown)
-            .map_or(&[][..], |s| s.satisfaction.as_slice());
-        let all: Vec<String> = sat
-            .iter()
-            .enumerate()
-            .filter_map(|(k, x)| x.map(|y| format!("{} {:.0} %", label(k), y * 100.0)))
-            .collect();
         format!(
             "for {}, #{} {}: {}",
             label(self.preference),
             self.shown + 1,
             self.lead(),
-            all.join(", ")
+            satisfactions(round, self.shown, label)
         )
     }
 }
@@ -122,6 +187,28 @@ impl TradeOff {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn one_line_when_a_shown_plan_keeps_every_preference() {
+        let s = |v: &[f64]| v.iter().map(|&x| Some(x)).collect::<Vec<_>>();
+        // Plans 1 and 2 keep both; P0's line names plan 2 (more for P1), P1's plan 1 (more
+        // for P0): nothing to trade, plan 2 has the larger sum.
+        let sat = vec![s(&[1.0, 0.1]), s(&[0.95, 0.8]), s(&[0.8, 1.0])];
+        let offs = trade_offs(&sat);
+        assert_eq!(offs.len(), 2);
+        assert_eq!(all_kept(&sat, &offs), Some(2));
+        // When one line's plan misses a preference, every line is said.
+        let sat = vec![s(&[1.0, 0.1]), s(&[0.7, 0.9]), s(&[0.9, 0.5])];
+        let offs = trade_offs(&sat);
+        assert_eq!(all_kept(&sat, &offs), None);
+        // A hard preference (no satisfaction) does not count.
+        let sat = vec![
+            vec![Some(0.9), None, Some(0.85)],
+            vec![Some(0.1), None, Some(1.0)],
+        ];
+        let offs = trade_offs(&sat);
+        assert_eq!(all_kept(&sat, &offs), Some(0));
+    }
 
     #[test]
     fn kept_plans_first_then_the_best_meeting_one() {

@@ -626,19 +626,20 @@ pub(crate) fn session_page(
         },
     );
     // The trade-offs on show, in the words of the terminal session and the demo.
-    let trade = current.trade_offs();
+    let trade = current.trade_off_words(&|k| format!("P{}", k + 1));
     if !trade.is_empty() {
         let _ = write!(
             body,
-            r#"<div class="panel" id="tradeoffs"><h2>Trade-offs on show</h2><ul>{lines}</ul><p class="muted">For each preference said: the shown plan that keeps it at {kept:.0} % or more with the most for the others, else the one that meets it best; the numbers are that plan's bars below.</p></div>"#,
+            r#"<div class="panel" id="tradeoffs"><h2>Trade-offs on show</h2><ul>{lines}</ul><p class="muted">For each preference said: the shown plan that keeps it at {kept:.0} % or more with the most for the others, else the one that meets it best (one line when a shown plan keeps them all); the numbers are that plan's bars below.</p></div>"#,
             kept = prefsched_prefs::whatif::KEPT * 100.0,
             lines = trade
                 .iter()
                 .map(|t| format!(
                     r#"<li data-pref="{}" data-shown="{}">{}</li>"#,
-                    t.preference,
+                    t.preference
+                        .map_or_else(|| "all".to_string(), |k| k.to_string()),
                     t.shown,
-                    esc(&t.words(current, &|k| format!("P{}", k + 1)))
+                    esc(&t.words)
                 ))
                 .collect::<String>()
         );

@@ -216,7 +216,9 @@ fn the_trade_offs_on_show_name_a_shown_plan_and_match_its_bars() {
         .and_then(|p| p.split("</ul>").next())
         .expect("a trade-offs panel");
     let lines: Vec<&str> = panel.split("<li ").skip(1).collect();
-    assert_eq!(lines.len(), 2, "one line per preference said: {panel}");
+    // One line per preference said, or one line when a shown plan keeps both at 80 % or more.
+    let all_kept = lines.len() == 1 && lines[0].starts_with(r#"data-pref="all""#);
+    assert!(lines.len() == 2 || all_kept, "{panel}");
     // A card's bars: preference index -> its percent text.
     let card = |n: usize| -> Vec<String> {
         let head = format!("<h3>#{n} <span");
@@ -241,7 +243,9 @@ fn the_trade_offs_on_show_name_a_shown_plan_and_match_its_bars() {
                 .and_then(|v| v.parse().ok())
                 .expect("data attributes")
         };
-        assert_eq!(attr("data-pref"), k);
+        if !all_kept {
+            assert_eq!(attr("data-pref"), k);
+        }
         let n = attr("data-shown") + 1;
         let text = line
             .split('>')
@@ -250,10 +254,12 @@ fn the_trade_offs_on_show_name_a_shown_plan_and_match_its_bars() {
             .split("</li")
             .next()
             .unwrap();
-        assert!(
-            text.starts_with(&format!("for P{}, #{n} ", k + 1)),
-            "{text}"
-        );
+        let lead = if all_kept {
+            format!("#{n} keeps every preference at 80 % or more: ")
+        } else {
+            format!("for P{}, #{n} ", k + 1)
+        };
+        assert!(text.starts_with(&lead), "{text}");
         let bars = card(n);
         for (m, bar) in bars.iter().enumerate() {
             assert!(
@@ -265,6 +271,12 @@ fn the_trade_offs_on_show_name_a_shown_plan_and_match_its_bars() {
         if text.contains("keeps it at 80 %") {
             let pct: f64 = bars[k].trim_end_matches(" %").parse().unwrap();
             assert!(pct >= 80.0, "{text}: P{} at {pct}", k + 1);
+        }
+        if all_kept {
+            for bar in &bars {
+                let pct: f64 = bar.trim_end_matches(" %").parse().unwrap();
+                assert!(pct >= 80.0, "{text}: {bar}");
+            }
         }
     }
 }

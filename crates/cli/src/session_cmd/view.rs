@@ -177,8 +177,8 @@ impl super::Ui {
             }
             writeln!(out, "{line}")?;
         }
-        for t in r.trade_offs() {
-            writeln!(out, "  {}", t.words(r, &|k| format!("P{}", k + 1)))?;
+        for t in r.trade_off_words(&|k| format!("P{}", k + 1)) {
+            writeln!(out, "  {}", t.words)?;
         }
         if let Some(t) = r.tension(session.problem()) {
             writeln!(out, "  {t}")?;
