@@ -585,11 +585,12 @@ impl Ui {
                         self.backend.as_ref(),
                         None,
                     )?;
+                    let words = satisfaction_words(r, &w.satisfaction);
                     writeln!(
                         out,
-                        "Schedule {n}: makespan {}; {}",
+                        "Schedule {n}: makespan {}{}{words}",
                         w.makespan,
-                        satisfaction_words(r, &w.satisfaction)
+                        if words.is_empty() { "" } else { "; " },
                     )?;
                     for line in &w.lines {
                         writeln!(out, "  {line}")?;
