@@ -360,13 +360,11 @@ fn report(
     // Summary table.
     let _ = writeln!(
         h,
-        "<h2>Summary</h2><table><tr><th>round</th><th class=\"l\">preferences in force</th><th>plans</th><th>makespan</th><th>{}</th><th>mean coverage</th><th>representative: makespan, {}</th><th>time (s)</th></tr>",
+        "<h2>Summary</h2><table><tr><th>round</th><th class=\"l\">preferences in force</th><th>plans</th><th>makespan</th><th>{}</th><th>mean coverage</th><th>representative: makespan; what was said, met</th><th>time (s)</th></tr>",
         latent.iter().map(|p| format!("coverage {}", esc(short(&p.origin)))).collect::<Vec<_>>().join("</th><th>"),
-        latent.iter().map(|p| esc(short(&p.origin))).collect::<Vec<_>>().join(", ")
     );
     for (r, f) in session.rounds().iter().zip(facts) {
         let ms = r.makespans(problem);
-        let rep = r.representative().map(|i| r.shown[i].plan);
         let _ = writeln!(
             h,
             "<tr><td>{}</td><td class=\"l\">{}</td><td>{}</td><td>{}–{}</td><td>{}</td><td>{:.2}</td><td>{}</td><td>{:.1}</td></tr>",
@@ -377,15 +375,11 @@ fn report(
             ms.iter().max().unwrap_or(&0),
             f.coverage.per_pref.iter().map(|c| format!("{:.2}", c.span)).collect::<Vec<_>>().join("</td><td>"),
             f.coverage.mean_span,
-            rep.map_or("–".into(), |p| format!(
-                "{}, {}",
-                ms[p],
-                f.latent.iter().map(|v| v[p].to_string()).collect::<Vec<_>>().join(", ")
-            )),
+            r.representative().map_or("–".into(), |i| representative_words(r, i)),
             f.seconds
         );
     }
-    h.push_str("</table>\n<p><small>Coverage of a latent preference = the share of its range over all plans found that the shown plans span. The representative is the shown plan of lowest cost (makespan + W·Σ w·λ of the preferences in force).</small></p>\n");
+    h.push_str("</table>\n<p><small>Coverage of a latent preference = the share of its range over all plans found that the shown plans span. The representative is the shown plan that best balances the preferences in force (P1 = the first said, …; the arithmetic is under each round's details).</small></p>\n");
     for (r, f) in session.rounds().iter().zip(facts) {
         round_section(&mut h, session, r, f, latent, &key);
     }
@@ -413,6 +407,26 @@ fn report(
     }
     h.push_str("</body></html>\n");
     h
+}
+
+/// "260; P1 100 %, P2 68 %": the representative's makespan and how well it meets each
+/// preference in force ("met" for a hard one).
+fn representative_words(r: &Round, i: usize) -> String {
+    let s = &r.shown[i];
+    let met: Vec<String> = s
+        .satisfaction
+        .iter()
+        .enumerate()
+        .map(|(k, x)| match x {
+            Some(x) => format!("P{} {:.0} %", k + 1, x * 100.0),
+            None => format!("P{} met", k + 1),
+        })
+        .collect();
+    if met.is_empty() {
+        s.makespan.to_string()
+    } else {
+        format!("{}; {}", s.makespan, met.join(", "))
+    }
 }
 
 fn round_section(
@@ -451,7 +465,8 @@ fn round_section(
             "<p>Preferences in force:</p><ul>{}</ul>",
             r.preferences
                 .iter()
-                .map(|p| format!("<li>{}</li>", esc(&p.echo)))
+                .enumerate()
+                .map(|(k, p)| format!("<li>P{}: {}</li>", k + 1, esc(&p.echo)))
                 .collect::<String>()
         );
     }
@@ -520,23 +535,22 @@ fn round_section(
         }
     }
     h.push_str("</div>\n");
+    // What the person reads: makespan, how well each preference said is met, what sets the
+    // plan apart. The solver's arithmetic (λ of the latent preferences, the cost) is behind
+    // "details", as in the web UI.
     let _ = write!(
         h,
-        "<table><tr><th>#</th><th>makespan</th>{}{}<th>cost</th><th>stands for</th><th class=\"l\">what sets it apart</th></tr>",
+        "<table><tr><th>#</th><th>makespan</th>{}<th>stands for</th><th class=\"l\">what sets it apart</th></tr>",
         r.preferences
             .iter()
             .enumerate()
             .map(|(k, p)| format!("<th title=\"{}\">P{} met</th>", esc(&p.echo), k + 1))
             .collect::<String>(),
-        latent
-            .iter()
-            .map(|p| format!("<th>λ {}</th>", esc(short(&p.origin))))
-            .collect::<String>()
     );
     for (i, s) in r.shown.iter().enumerate() {
         let _ = writeln!(
             h,
-            "<tr{}><td>{}</td><td>{}</td>{}{}<td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>",
+            "<tr{}><td>{}</td><td>{}</td>{}<td>{}</td><td class=\"l\">{}</td></tr>",
             if Some(i) == rep { " class=\"rep\"" } else { "" },
             i + 1,
             s.makespan,
@@ -547,14 +561,40 @@ fn round_section(
                     x.map_or("–".to_string(), |x| format!("{:.0} %", x * 100.0))
                 ))
                 .collect::<String>(),
-            f.latent
-                .iter()
-                .map(|v| format!("<td>{}</td>", v[s.plan]))
-                .collect::<String>(),
-            s.cost,
             s.cluster_size,
             esc(&s.description)
         );
     }
     h.push_str("</table>\n");
+    // The trade-offs on show and any tension, as the terminal prints them.
+    let trade: Vec<String> = r
+        .trade_off_words(&|k| format!("P{}", k + 1))
+        .into_iter()
+        .map(|t| format!("<li>{}</li>", esc(&t.words)))
+        .chain(r.tension(problem).map(|t| format!("<li>{}</li>", esc(&t))))
+        .collect();
+    if !trade.is_empty() {
+        let _ = writeln!(h, "<p>Trade-offs on show:</p><ul>{}</ul>", trade.concat());
+    }
+    let _ = write!(
+        h,
+        "<details><summary>Details: the solver's arithmetic</summary><table><tr><th>#</th>{}<th>cost</th></tr>",
+        latent
+            .iter()
+            .map(|p| format!("<th>λ {}</th>", esc(short(&p.origin))))
+            .collect::<String>()
+    );
+    for (i, s) in r.shown.iter().enumerate() {
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td>{}<td>{}</td></tr>",
+            i + 1,
+            f.latent
+                .iter()
+                .map(|v| format!("<td>{}</td>", v[s.plan]))
+                .collect::<String>(),
+            s.cost,
+        );
+    }
+    h.push_str("</table><p><small>λ = a latent preference's penalty (the scatter plots' axes; lower is better); cost = makespan + W·Σ w·λ/range of the preferences in force, which the representative minimises.</small></p></details>\n");
 }

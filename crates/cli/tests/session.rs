@@ -431,6 +431,33 @@ fn the_demo_tells_the_case_study_story_and_writes_a_self_contained_report() {
     assert!(html.contains("P1 red early vs P2 low-stock late"));
     assert!(html.contains("The person says: <q>Let me do all my inspections in one go</q>"));
     assert!(html.contains("The picked schedule"));
+    // The person's view leads with satisfaction; the solver's arithmetic (λ, cost) is only
+    // behind each round's details.
+    assert_eq!(
+        html.matches("<summary>Details: the solver's arithmetic</summary>")
+            .count(),
+        3
+    );
+    let outside_details: String = html
+        .split("<details>")
+        .map(|part| {
+            part.split_once("</details>")
+                .map_or(part, |(_, after)| after)
+        })
+        .collect();
+    assert!(outside_details.contains("P1 met</th>"));
+    for arithmetic in ["<th>λ ", "<th>cost</th>", "W·Σ"] {
+        assert!(
+            !outside_details.contains(arithmetic),
+            "{arithmetic} outside details"
+        );
+    }
+    assert!(html.contains("<th>cost</th>"));
+    assert_eq!(
+        html.matches("<p>Trade-offs on show:</p>").count(),
+        2,
+        "rounds 1 and 2"
+    );
     // self-contained: no scripts, no links to elsewhere
     assert!(!html.contains("<script"));
     let outside: Vec<&str> = html
