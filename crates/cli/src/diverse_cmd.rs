@@ -241,9 +241,23 @@ fn outcome_json(
         }
         v
     };
+    // The preference rows of the run (as a schedule's, on its first plan): their `best` and
+    // `baseline` are the scales every plan's satisfaction was measured against, which
+    // `select` and `explain` reuse.
+    let preferences: Vec<prefsched_prefs::Preference> =
+        prefs.items.iter().map(|c| c.preference.clone()).collect();
+    let rows = match out.all.first() {
+        Some(first) if !preferences.is_empty() => crate::prefs_cmd::preferences_json(
+            &crate::prefs_cmd::echo_lines(p, &preferences),
+            prefs,
+            &first.starts,
+        ),
+        _ => Value::Null,
+    };
     json!({
         "instance": p.name,
         "backend": backend,
+        "preferences": rows,
         "settings": {
             "k": args.k, "alpha": args.alpha, "a": args.a, "b": args.b,
             "round_time": args.round_time, "round_dtime": args.round_dtime,

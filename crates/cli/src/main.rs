@@ -642,7 +642,7 @@ fn explain(
         .as_ref()
         .filter(|_| written_bound == Some(bound))
     {
-        Some(rows) => reuse_scales(compiled, &echoes, rows),
+        Some(rows) => prefsched_prefs::report::reuse_scales(compiled, &echoes, rows),
         None => (compiled, 0),
     };
     if reused > 0 {
@@ -678,48 +678,6 @@ fn explain(
         );
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// `compiled` with the scales of `rows` (a schedule file's `preferences`) for every scaled
-/// preference whose echo they list with a best and a baseline; how many were taken.
-fn reuse_scales(
-    compiled: prefsched_prefs::Preferences,
-    echoes: &[String],
-    rows: &serde_json::Value,
-) -> (prefsched_prefs::Preferences, usize) {
-    let Some(rows) = rows.as_array() else {
-        return (compiled, 0);
-    };
-    let mut reused = 0;
-    let scales: Vec<Option<prefsched_prefs::Scale>> = compiled
-        .scales
-        .iter()
-        .zip(echoes)
-        .map(|(own, echo)| {
-            let Some(own) = own else {
-                return None;
-            };
-            let written = rows.iter().find_map(|r| {
-                (r.get("echo")?.as_str()? == echo).then_some(())?;
-                let best = r.get("best")?.as_i64()?;
-                let baseline = r.get("baseline")?.as_i64()?;
-                let source = prefsched_prefs::ScaleSource::parse(r.get("scale_source")?.as_str()?)?;
-                (best <= baseline).then_some(prefsched_prefs::Scale {
-                    best,
-                    baseline,
-                    source,
-                })
-            });
-            match written {
-                Some(s) => {
-                    reused += 1;
-                    Some(s)
-                }
-                None => Some(*own),
-            }
-        })
-        .collect();
-    (compiled.with_scales(scales), reused)
 }
 
 /// The result of a run of `plan`: preferences that do not compile for the run's bound are bad

@@ -63,7 +63,11 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
         output::check_writable(path, "--json")?;
     }
     let set = load_plans(&p, &args.plans).map_err(|e| bad(e.to_string()))?;
-    let plans = set.plans;
+    let prefsched_model::PlanSet {
+        plans,
+        bound: written_bound,
+        preferences: written,
+    } = set;
     if plans.is_empty() {
         return Err(bad(format!("{}: no plans", args.plans.display())));
     }
@@ -72,9 +76,8 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
     }
     // The bound of the run the plans came from, when the file says it; else their largest
     // makespan. It is the horizon of `late` preferences and sets the penalty scale.
-    let bound = set
-        .bound
-        .unwrap_or_else(|| plans.iter().map(|s| makespan(&p, s)).max().unwrap_or(0));
+    let bound =
+        written_bound.unwrap_or_else(|| plans.iter().map(|s| makespan(&p, s)).max().unwrap_or(0));
     let gathered = prefs_cmd::gather(&p, &args.prefs)?;
     for line in gathered.understood(&p) {
         eprintln!("{line}");
@@ -90,16 +93,26 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
         costs,
         selection: sel,
         descriptions: words,
+        reused,
     } = prefsched_session::choose_to_show(
         &p,
         &plans,
         bound,
         &prefs,
         args.prefs.weighting,
+        // The run's own scales, when the file is of the same bound.
+        written.as_ref().filter(|_| written_bound.is_some()),
         args.a,
         &cfg,
     )
     .map_err(|e| bad(e.to_string()))?;
+    if reused > 0 {
+        eprintln!(
+            "({reused} of {} preferences measured as in {})",
+            prefs.len(),
+            args.plans.display()
+        );
+    }
     let groups = sel.assignment.as_ref().map(|a| members(a));
     let echoes = prefs_cmd::echo_lines(&p, &prefs);
     let mut chosen = Vec::new();
@@ -124,11 +137,12 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
             .collect();
         let said = words.get(k).map_or("", String::as_str);
         outln!(
-            "{:>3}. plan {:>4}  makespan {:>5}  stands for {:>4} plans  {}{}",
+            "{:>3}. plan {:>4}  makespan {:>5}  stands for {:>4} {}  {}{}",
             k + 1,
             c.plan,
             schedule.makespan,
             c.cluster_size,
+            if c.cluster_size == 1 { "plan " } else { "plans" },
             if met.is_empty() {
                 String::new()
             } else {

@@ -91,6 +91,78 @@ fn select_shows_distinct_valid_plans_and_the_same_ones_again() {
     assert_eq!(picks[0], picks[1], "same seed, same plans");
 }
 
+/// Plans made with a preference in force: `select` weighs it by the scale the run measured
+/// (its best within the bound, its value without preferences), which `diverse --json` states,
+/// so each chosen plan has the satisfaction `diverse` gave it — not one measured over plans
+/// that were all made for it, whose shortest is no preference-free plan.
+#[test]
+fn select_measures_preferences_as_the_run_the_plans_came_from() {
+    let dir = tempfile::tempdir().unwrap();
+    let cs = case_study();
+    let cs = cs.to_str().unwrap();
+    let plans = dir.path().join("plans.json");
+    let red = "Finish the red assembly as early as possible";
+    let out = run(&[
+        "diverse",
+        cs,
+        "--k",
+        "2",
+        "--round-dtime",
+        "0.1",
+        "--prefer",
+        red,
+        "--json",
+        plans.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let made: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&plans).unwrap()).unwrap();
+    let row = &made["preferences"][0];
+    assert!(
+        row["best"].as_i64().unwrap() < row["baseline"].as_i64().unwrap(),
+        "{row}"
+    );
+    let json = dir.path().join("sel.json");
+    let out = run(&[
+        "select",
+        plans.to_str().unwrap(),
+        "--instance",
+        cs,
+        "--features",
+        "assembly,low_stock,inspection",
+        "--n",
+        "4",
+        "--prefer",
+        red,
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("(1 of 1 preferences measured as in "),
+        "{stderr}"
+    );
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let all = made["all"].as_array().unwrap();
+    for c in doc["chosen"].as_array().unwrap() {
+        let plan = &all[c["index"].as_u64().unwrap() as usize];
+        let sat = c["preferences"][0]["satisfaction"].as_f64().unwrap();
+        let written = plan["satisfaction"][0].as_f64().unwrap();
+        assert!(
+            (sat - written).abs() < 1e-9,
+            "select {sat}, diverse {written}"
+        );
+        assert_eq!(c["preferences"][0]["best"], row["best"]);
+        assert_eq!(c["preferences"][0]["baseline"], row["baseline"]);
+    }
+}
+
 #[test]
 fn select_rejects_bad_input_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();

@@ -102,3 +102,45 @@ pub fn keys(compiled: &Preferences) -> Vec<String> {
         })
         .collect()
 }
+
+/// `compiled` with the scales of `rows` (a schedule file's `preferences`) for every scaled
+/// preference whose echo they list with a best and a baseline; how many were taken.
+pub fn reuse_scales(
+    compiled: Preferences,
+    echoes: &[String],
+    rows: &Value,
+) -> (Preferences, usize) {
+    let Some(rows) = rows.as_array() else {
+        return (compiled, 0);
+    };
+    let mut reused = 0;
+    let scales: Vec<Option<crate::Scale>> = compiled
+        .scales
+        .iter()
+        .zip(echoes)
+        .map(|(own, echo)| {
+            let Some(own) = own else {
+                return None;
+            };
+            let written = rows.iter().find_map(|r| {
+                (r.get("echo")?.as_str()? == echo).then_some(())?;
+                let best = r.get("best")?.as_i64()?;
+                let baseline = r.get("baseline")?.as_i64()?;
+                let source = crate::ScaleSource::parse(r.get("scale_source")?.as_str()?)?;
+                (best <= baseline).then_some(crate::Scale {
+                    best,
+                    baseline,
+                    source,
+                })
+            });
+            match written {
+                Some(s) => {
+                    reused += 1;
+                    Some(s)
+                }
+                None => Some(*own),
+            }
+        })
+        .collect();
+    (compiled.with_scales(scales), reused)
+}

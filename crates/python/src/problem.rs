@@ -104,6 +104,10 @@ fn with_preferences(
     doc["preferences"] = report::preferences_json(&echoes, terms, starts);
 }
 
+/// Plans given to `select`: their start times, the bound they were made under and the
+/// preference rows they state.
+type PlansGiven = (Vec<Vec<i64>>, Option<i64>, Option<Value>);
+
 impl PyProblem {
     /// The instance JSON as text (what pickling keeps).
     pub(crate) fn json_text(&self) -> String {
@@ -117,7 +121,9 @@ impl PyProblem {
 
     /// Plans given to `select`: a `PlanSet` (its bound), or a list of `Schedule`s / schedule
     /// dicts (the bound their documents say, else their largest makespan).
-    fn plans_of(&self, plans: &Bound<'_, PyAny>) -> PyResult<(Vec<Vec<i64>>, Option<i64>)> {
+    /// With the start times and the bound, the preference rows of the first schedule (the
+    /// scales of the run the plans came from; see `prefsched_model::PlanSet::preferences`).
+    fn plans_of(&self, plans: &Bound<'_, PyAny>) -> PyResult<PlansGiven> {
         if let Ok(set) = plans.extract::<PyRef<'_, PyPlanSet>>() {
             let py = plans.py();
             let starts = set
@@ -125,11 +131,17 @@ impl PyProblem {
                 .iter()
                 .map(|s| s.bind(py).get().starts_vec())
                 .collect::<PyResult<Vec<_>>>()?;
-            return Ok((starts, Some(set.bound)));
+            let rows = set
+                .all
+                .first()
+                .and_then(|s| s.bind(py).get().doc.get("preferences").cloned())
+                .filter(Value::is_array);
+            return Ok((starts, Some(set.bound), rows));
         }
         let mut out = Vec::new();
         let mut seen = std::collections::HashSet::new();
         let mut bounds = Vec::new();
+        let mut rows = None;
         let iter = plans
             .try_iter()
             .map_err(|_| bad("plans: a PlanSet or a list of schedules"))?;
@@ -151,12 +163,16 @@ impl PyProblem {
                 }
             }
             bounds.push(doc.get("bound").and_then(Value::as_i64));
+            if k == 0 {
+                rows = doc.get("preferences").cloned().filter(Value::is_array);
+            }
         }
         let bound = match bounds.first() {
             Some(Some(b)) if bounds.iter().all(|x| *x == Some(*b)) => Some(*b),
             _ => None,
         };
-        Ok((out, bound))
+        // Scales hold for one bound: only when every plan states the same one.
+        Ok((out, bound, rows.filter(|_| bound.is_some())))
     }
 }
 
@@ -484,7 +500,7 @@ impl PyProblem {
         prefer: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Vec<PySchedule>> {
         let p = self.problem.clone();
-        let (starts, bound) = self.plans_of(plans)?;
+        let (starts, bound, rows) = self.plans_of(plans)?;
         if starts.is_empty() {
             return Err(bad("plans: no plans"));
         }
@@ -509,6 +525,7 @@ impl PyProblem {
                 bound,
                 &preferences,
                 Weighting::ScaleFree,
+                rows.as_ref(),
                 1,
                 &cfg,
             )

@@ -21,30 +21,46 @@ pub struct Showing {
     pub selection: Selection,
     /// Per chosen plan, what sets it apart from the other chosen ones, in words.
     pub descriptions: Vec<String>,
+    /// How many preferences are weighed by the scales the plans' file states (the run they
+    /// came from) rather than by the plans themselves.
+    pub reused: usize,
 }
 
 /// Choose `cfg.n` plans of `plans` to show. `bound` is the makespan bound of the run the
-/// plans came from (the horizon of "as late as possible"); scale-free weights are measured
-/// over the plans given (the best value among them; 0 % on the shortest plan, the first among
-/// equals), since no solver runs here.
+/// plans came from (the horizon of "as late as possible"). Scale-free weights are those the
+/// run measured when `written` (the preference rows of the plans' file,
+/// [`prefsched_model::PlanSet::preferences`]) states them for the same preference; the others
+/// are measured over the plans given (the best value among them; 0 % on the shortest plan, the
+/// first among equals), since no solver runs here. (The shortest of a run made *with* the
+/// preference is no preference-free plan: measured over such plans alone, a plan can read
+/// −550 %.)
+#[allow(clippy::too_many_arguments, reason = "each is one input of the choice")]
 pub fn choose_to_show(
     problem: &Problem,
     plans: &[Vec<i64>],
     bound: i64,
     preferences: &[Preference],
     weighting: Weighting,
+    written: Option<&serde_json::Value>,
     a: i64,
     cfg: &SelectConfig,
 ) -> Result<Showing, SessionError> {
     let terms = Preferences::compile(problem, preferences, bound)?;
-    let terms = match weighting {
-        Weighting::Raw => terms,
+    let (terms, reused) = match weighting {
+        Weighting::Raw => (terms, 0),
         Weighting::ScaleFree => {
             let shortest = (0..plans.len())
                 .min_by_key(|&i| (makespan(problem, &plans[i]), i))
                 .unwrap_or(0);
             let scales = prefsched_prefs::scale::over_plans(&terms, plans, shortest);
-            terms.with_scales(scales)
+            let terms = terms.with_scales(scales);
+            match written {
+                Some(rows) => {
+                    let echoes = prefsched_prefs::report::echo_lines(problem, preferences);
+                    prefsched_prefs::report::reuse_scales(terms, &echoes, rows)
+                }
+                None => (terms, 0),
+            }
         }
     };
     let costs = plan_costs(problem, plans, a, &terms, bound);
@@ -56,5 +72,6 @@ pub fn choose_to_show(
         costs,
         selection,
         descriptions,
+        reused,
     })
 }

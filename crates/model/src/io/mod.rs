@@ -156,6 +156,7 @@ pub fn parse_plans(problem: &Problem, text: &str, file_label: &str) -> Result<Pl
             }]))
         }
     };
+    let first_rows = items.first().and_then(|i| i.get("preferences")).cloned();
     let mut plans = Vec::with_capacity(items.len());
     let mut diagnostics = Vec::new();
     for (i, item) in items.into_iter().enumerate() {
@@ -185,9 +186,15 @@ pub fn parse_plans(problem: &Problem, text: &str, file_label: &str) -> Result<Pl
         }
     }
     if diagnostics.is_empty() {
+        let preferences = value
+            .get("preferences")
+            .or(first_rows.as_ref())
+            .filter(|v| v.is_array())
+            .cloned();
         Ok(PlanSet {
             plans,
             bound: value.get("bound").and_then(Value::as_i64),
+            preferences,
         })
     } else {
         Err(invalid(diagnostics))
@@ -214,6 +221,11 @@ pub struct PlanSet {
     pub plans: Vec<Vec<i64>>,
     /// The makespan bound of the run, when the file states it (`"bound"`).
     pub bound: Option<i64>,
+    /// The preference rows the file states (`"preferences"` at its top, else on its first
+    /// schedule: what `diverse`, `solve` and `select` write), as written. Their `best` and
+    /// `baseline` say what each preference's satisfaction was measured against in the run the
+    /// plans came from, for a reader that weighs the same preferences again.
+    pub preferences: Option<Value>,
 }
 
 /// Reads a plans file (see [`parse_plans`]); a name ending in `.gz` is gunzipped first.
