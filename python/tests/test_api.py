@@ -423,6 +423,36 @@ def test_plan_sets_slice_and_count_their_rounds(problem, plans):
         plans[2**70]
 
 
+def red_finish(problem, s):
+    red = [t["id"] for t in problem.tasks if t["features"].get("assembly") == "red"]
+    return max(s.ends[t] for t in red)
+
+
+def test_select_shows_only_plans_that_meet_the_hard_preferences(problem, plans):
+    finishes = sorted(red_finish(problem, s) for s in plans)
+    deadline = finishes[len(finishes) // 2]
+    meeting = sum(1 for s in plans if red_finish(problem, s) <= deadline)
+    assert meeting >= 1
+    rule = f"The red assembly must be finished by {deadline}"
+    chosen = problem.select(plans, n=len(plans), method="topk", prefer=[rule])
+    assert len(chosen) == meeting
+    assert all(red_finish(problem, s) <= deadline for s in chosen)
+    # Each chosen plan keeps where it came from.
+    for s in chosen:
+        assert s.status in ("optimal", "feasible")
+        assert s.round is not None
+    with pytest.raises(prefsched.BadInput, match="hard preferences"):
+        problem.select(plans, prefer=[f"The red assembly must be finished by {finishes[0] - 1}"])
+
+
+def test_a_plan_among_many_is_optimal_only_when_proven_of_optimal_makespan(problem, plans):
+    for s in plans:
+        proven = plans.t_opt_status == "optimal" and s.makespan == plans.t_opt
+        assert s.status == ("optimal" if proven else "feasible")
+    weighed = problem.diverse(**QUICK, prefer=[RED])
+    assert all(s.status == "feasible" for s in weighed)
+
+
 def test_select_counts_a_plan_given_twice_once(problem, plans):
     s = plans[0]
     shown = problem.select([s, s, s], n=2)

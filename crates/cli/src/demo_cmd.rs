@@ -281,7 +281,7 @@ fn summarise(
             .satisfaction
             .iter()
             .zip(&names)
-            .filter_map(|(x, n)| x.map(|x| format!("“{n}” {:.0} %", x * 100.0)))
+            .filter_map(|(x, n)| x.map(|x| format!("“{n}” {}", crate::prefs_cmd::percent(x))))
             .collect();
         if !met.is_empty() {
             outln!("  how well it meets what was said: {}", met.join(", "));
@@ -418,7 +418,7 @@ fn representative_words(r: &Round, i: usize) -> String {
         .iter()
         .enumerate()
         .map(|(k, x)| match x {
-            Some(x) => format!("P{} {:.0} %", k + 1, x * 100.0),
+            Some(x) => format!("P{} {}", k + 1, crate::prefs_cmd::percent(*x)),
             None => format!("P{} met", k + 1),
         })
         .collect();
@@ -558,7 +558,7 @@ fn round_section(
                 .iter()
                 .map(|x| format!(
                     "<td>{}</td>",
-                    x.map_or("–".to_string(), |x| format!("{:.0} %", x * 100.0))
+                    x.map_or("–".to_string(), crate::prefs_cmd::percent)
                 ))
                 .collect::<String>(),
             s.cluster_size,

@@ -119,7 +119,7 @@ pub(crate) fn satisfaction_lines(
 
 /// A satisfaction as a whole percentage ("82 %", "-15 %").
 pub(crate) fn percent(x: f64) -> String {
-    format!("{:.0} %", x * 100.0)
+    prefsched_prefs::report::percent(x)
 }
 
 /// The preferences given, with what the translation of each one's sentence skipped.

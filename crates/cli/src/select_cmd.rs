@@ -83,6 +83,22 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
         eprintln!("{line}");
     }
     let prefs = gathered.preferences;
+    // Only plans that meet every hard preference are candidates; the output keeps the plans'
+    // indices in the file.
+    let given = plans.len();
+    let index_of = prefsched_session::admissible(&p, &plans, bound, &prefs)
+        .map_err(|e| bad(format!("{}: {e}", args.plans.display())))?;
+    if index_of.len() < given {
+        eprintln!(
+            "({} of {given} plans break a hard preference and are left out)",
+            given - index_of.len()
+        );
+    }
+    let plans: Vec<Vec<i64>> = if index_of.len() == given {
+        plans
+    } else {
+        index_of.iter().map(|&i| plans[i].clone()).collect()
+    };
     let mut cfg = SelectConfig::new(args.features.clone());
     cfg.n = args.n;
     cfg.method = args.method;
@@ -119,7 +135,7 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
     outln!(
         "{} of {} plans by {}:",
         sel.chosen.len(),
-        plans.len(),
+        given,
         args.method.as_str()
     );
     for (k, c) in sel.chosen.iter().enumerate() {
@@ -139,7 +155,7 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
         outln!(
             "{:>3}. plan {:>4}  makespan {:>5}  stands for {:>4} {}  {}{}",
             k + 1,
-            c.plan,
+            index_of[c.plan],
             schedule.makespan,
             c.cluster_size,
             if c.cluster_size == 1 { "plan " } else { "plans" },
@@ -151,7 +167,7 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
             said
         );
         let mut v = serde_json::to_value(&schedule)?;
-        v["index"] = json!(c.plan);
+        v["index"] = json!(index_of[c.plan]);
         v["cluster_size"] = json!(c.cluster_size);
         v["sets_apart"] = json!(apart);
         v["description"] = json!(said);
@@ -175,7 +191,7 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
             "method": args.method.as_str(),
             "seed": args.seed,
             "features": args.features,
-            "plans_in": plans.len(),
+            "plans_in": given,
             "bound": bound,
             "chosen": chosen,
             "seconds": t.total().as_secs_f64(),

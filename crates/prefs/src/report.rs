@@ -144,3 +144,30 @@ pub fn reuse_scales(
         .collect();
     (compiled.with_scales(scales), reused)
 }
+
+/// A satisfaction as a whole percentage for people ("82 %", "-15 %"); never "-0 %". Below
+/// −100 % it reads "< -100 %": a plan that much worse than with no preference at all is far
+/// off, and a preference whose achievable range is a few time units would otherwise read
+/// "-36850 %" for a plan 700 units later (the exact value stays in the JSON).
+pub fn percent(x: f64) -> String {
+    if x < -1.0 {
+        return "< -100 %".to_string();
+    }
+    let p = (x * 100.0).round();
+    format!("{} %", if p == 0.0 { 0.0 } else { p })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::percent;
+
+    #[test]
+    fn percentages_read_as_people_expect() {
+        assert_eq!(percent(0.823), "82 %");
+        assert_eq!(percent(1.0), "100 %");
+        assert_eq!(percent(-0.004), "0 %");
+        assert_eq!(percent(-0.15), "-15 %");
+        assert_eq!(percent(-1.0), "-100 %");
+        assert_eq!(percent(-368.5), "< -100 %");
+    }
+}

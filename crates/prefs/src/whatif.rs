@@ -129,7 +129,7 @@ pub fn describe_without(
             w.status.as_str()
         );
     };
-    let pct = |x: f64| format!("{:.0} %", x * 100.0);
+    let pct = crate::report::percent;
     let mut parts = Vec::new();
     for (k, (after, before)) in w.satisfaction.iter().zip(now).enumerate() {
         if k == w.dropped {
@@ -200,7 +200,7 @@ pub fn tension(compiled: &Preferences, starts: &[i64], names: &[String]) -> Opti
         .collect();
     let pcts: Vec<String> = low
         .iter()
-        .map(|(_, x)| format!("{:.0} %", x * 100.0))
+        .map(|(_, x)| crate::report::percent(*x))
         .collect();
     let join = |v: &[String]| match v {
         [a, b] => format!("{a} and {b}"),

@@ -540,6 +540,35 @@ fn what_tells_of_something_else_does_not_narrow_the_set() {
             prefsched_prefs::canonical_selector(r1("blue"))
         )
     );
+    // An agent that is the subject does both sides too; an agent in a noun phrase does not.
+    let canon = |t: &Template| match t {
+        Template::Precede { before, after } => (
+            prefsched_prefs::canonical_selector(before.clone()),
+            prefsched_prefs::canonical_selector(after.clone()),
+        ),
+        other => panic!("{other:?}"),
+    };
+    let scoped = (
+        prefsched_prefs::canonical_selector(r1("red")),
+        prefsched_prefs::canonical_selector(r1("blue")),
+    );
+    for sentence in [
+        "robot1 should do red before blue",
+        "Robot1 works on red before blue",
+        "robot1 has to do red then blue",
+    ] {
+        let got = templates(sentence);
+        assert_eq!(got.len(), 1, "{sentence}: {got:?}");
+        assert_eq!(canon(&got[0]), scoped, "{sentence}");
+    }
+    let got = templates("robot1's red tasks before blue");
+    assert_eq!(
+        canon(&got[0]),
+        (
+            prefsched_prefs::canonical_selector(r1("red")),
+            prefsched_prefs::canonical_selector(colour("blue"))
+        )
+    );
     // …while "Red, then blue" is red before blue.
     assert_eq!(
         templates("Red, then blue"),

@@ -88,6 +88,22 @@ fn positive_seconds(name: &str, s: Option<f64>) -> PyResult<Option<f64>> {
     }
 }
 
+/// A plan's `status` among many (`diverse`, a session's round): "optimal" when it is proven to
+/// be of optimal makespan and nothing else is weighed (no soft preference in force), else
+/// "feasible" (it meets the bound and every rule; the run optimised something else too).
+pub(crate) fn plan_status(
+    t_opt: i64,
+    t_opt_status: &str,
+    makespan: i64,
+    soft_preferences: bool,
+) -> &'static str {
+    if !soft_preferences && t_opt_status == "optimal" && makespan == t_opt {
+        "optimal"
+    } else {
+        "feasible"
+    }
+}
+
 /// The facts every run adds to the schedules it returns.
 fn with_preferences(
     doc: &mut Value,
@@ -104,9 +120,17 @@ fn with_preferences(
     doc["preferences"] = report::preferences_json(&echoes, terms, starts);
 }
 
-/// Plans given to `select`: their start times, the bound they were made under and the
-/// preference rows they state.
-type PlansGiven = (Vec<Vec<i64>>, Option<i64>, Option<Value>);
+/// Plans given to `select`.
+struct PlansGiven {
+    /// Each plan's start times.
+    starts: Vec<Vec<i64>>,
+    /// The bound they were made under, when they say one.
+    bound: Option<i64>,
+    /// The preference rows they state (the run's scales).
+    rows: Option<Value>,
+    /// Per plan, `{"status", "round"}` of its document (null where none).
+    origin: Vec<Value>,
+}
 
 impl PyProblem {
     /// The instance JSON as text (what pickling keeps).
@@ -120,10 +144,11 @@ impl PyProblem {
     }
 
     /// Plans given to `select`: a `PlanSet` (its bound), or a list of `Schedule`s / schedule
-    /// dicts (the bound their documents say, else their largest makespan).
-    /// With the start times and the bound, the preference rows of the first schedule (the
-    /// scales of the run the plans came from; see `prefsched_model::PlanSet::preferences`).
+    /// dicts (the bound their documents say, else their largest makespan); with the
+    /// preference rows of the first schedule (the scales of the run the plans came from; see
+    /// `prefsched_model::PlanSet::preferences`) and each plan's `status` and `round`.
     fn plans_of(&self, plans: &Bound<'_, PyAny>) -> PyResult<PlansGiven> {
+        let facts = |doc: &Value| json!({"status": doc.get("status"), "round": doc.get("round")});
         if let Ok(set) = plans.extract::<PyRef<'_, PyPlanSet>>() {
             let py = plans.py();
             let starts = set
@@ -131,14 +156,21 @@ impl PyProblem {
                 .iter()
                 .map(|s| s.bind(py).get().starts_vec())
                 .collect::<PyResult<Vec<_>>>()?;
+            let origin = set.all.iter().map(|s| facts(&s.bind(py).get().doc)).collect();
             let rows = set
                 .all
                 .first()
                 .and_then(|s| s.bind(py).get().doc.get("preferences").cloned())
                 .filter(Value::is_array);
-            return Ok((starts, Some(set.bound), rows));
+            return Ok(PlansGiven {
+                starts,
+                bound: Some(set.bound),
+                rows,
+                origin,
+            });
         }
         let mut out = Vec::new();
+        let mut origin = Vec::new();
         let mut seen = std::collections::HashSet::new();
         let mut bounds = Vec::new();
         let mut rows = None;
@@ -160,6 +192,7 @@ impl PyProblem {
             for plan in set.plans {
                 if seen.insert(plan.clone()) {
                     out.push(plan);
+                    origin.push(facts(&doc));
                 }
             }
             bounds.push(doc.get("bound").and_then(Value::as_i64));
@@ -171,8 +204,13 @@ impl PyProblem {
             Some(Some(b)) if bounds.iter().all(|x| *x == Some(*b)) => Some(*b),
             _ => None,
         };
-        // Scales hold for one bound: only when every plan states the same one.
-        Ok((out, bound, rows.filter(|_| bound.is_some())))
+        Ok(PlansGiven {
+            starts: out,
+            bound,
+            // Scales hold for one bound: only when every plan states the same one.
+            rows: rows.filter(|_| bound.is_some()),
+            origin,
+        })
     }
 }
 
@@ -451,9 +489,11 @@ impl PyProblem {
             });
         }
         let status = out.t_opt_status.as_str().to_string();
+        let soft = preferences.iter().any(|x| !x.enforced());
         let sched = |x: &Plan| -> PyResult<Py<PySchedule>> {
+            let plan_status = plan_status(out.t_opt, &status, x.makespan, soft);
             let mut doc = json!({
-                "instance": p.name, "status": status, "backend": b.name(),
+                "instance": p.name, "status": plan_status, "backend": b.name(),
                 "round": x.round, "t_opt": out.t_opt, "bound": out.bound,
                 "penalties": {}, "interrupted": out.stopped,
             });
@@ -500,7 +540,12 @@ impl PyProblem {
         prefer: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Vec<PySchedule>> {
         let p = self.problem.clone();
-        let (starts, bound, rows) = self.plans_of(plans)?;
+        let PlansGiven {
+            starts,
+            bound,
+            rows,
+            origin,
+        } = self.plans_of(plans)?;
         if starts.is_empty() {
             return Err(bad("plans: no plans"));
         }
@@ -513,6 +558,10 @@ impl PyProblem {
         let bound =
             bound.unwrap_or_else(|| starts.iter().map(|s| makespan(&p, s)).max().unwrap_or(0));
         let preferences = gather(&p, prefer)?;
+        // Only plans that meet every hard preference are candidates (indices kept).
+        let index_of = prefsched_session::admissible(&p, &starts, bound, &preferences)
+            .map_err(|e| bad(format!("plans: {e}")))?;
+        let starts: Vec<Vec<i64>> = index_of.iter().map(|&i| starts[i].clone()).collect();
         let features = features.unwrap_or_else(|| p.feature_names());
         let mut cfg = SelectConfig::new(features);
         cfg.n = n;
@@ -539,8 +588,12 @@ impl PyProblem {
             .enumerate()
             .map(|(k, c)| {
                 let s = &starts[c.plan];
+                let given = index_of[c.plan];
+                let facts = origin.get(given);
                 let mut doc = json!({
-                    "instance": p.name, "index": c.plan, "cluster_size": c.cluster_size,
+                    "instance": p.name, "index": given, "cluster_size": c.cluster_size,
+                    "status": facts.and_then(|f| f.get("status")),
+                    "round": facts.and_then(|f| f.get("round")),
                     "description": showing.descriptions.get(k), "bound": bound,
                     "cost": showing.costs[c.plan].cost, "method": method.as_str(),
                     "penalties": report::penalties_json(&showing.terms, s),

@@ -66,7 +66,13 @@ impl PySession {
                 doc["cluster_size"] = json!(sh.cluster_size);
                 doc["kept"] = json!(sh.kept);
                 doc["cost"] = json!(sh.cost);
-                doc["status"] = json!(round.t_opt_status);
+                let soft = round.preferences.iter().any(|x| !x.preference.enforced());
+                doc["status"] = json!(crate::problem::plan_status(
+                    round.t_opt,
+                    &round.t_opt_status,
+                    sh.makespan,
+                    soft
+                ));
                 if let Some(Value::Array(prefs)) = doc.get_mut("preferences") {
                     for (p, sat) in prefs.iter_mut().zip(&sh.satisfaction) {
                         p["satisfaction"] = json!(sat);

@@ -58,7 +58,7 @@ pub use round::{
 };
 pub use session::{check_weight, Session};
 pub use settings::Settings;
-pub use showing::{choose_to_show, Showing};
+pub use showing::{admissible, choose_to_show, Showing};
 pub use store::{Choice, SessionInfo, Store, SCHEMA_VERSION};
 pub use tradeoff::{all_kept, trade_offs, TradeOff, TradeOffLine};
 pub use why::{hard_conflict, why, Why};

@@ -26,6 +26,39 @@ pub struct Showing {
     pub reused: usize,
 }
 
+/// The plans of `plans` (indices) that meet every hard preference of `preferences` compiled
+/// for `bound`: only those may be shown (a plan that breaks a rule is no candidate, whatever
+/// its cost). An error when none does.
+pub fn admissible(
+    problem: &Problem,
+    plans: &[Vec<i64>],
+    bound: i64,
+    preferences: &[Preference],
+) -> Result<Vec<usize>, SessionError> {
+    if !preferences.iter().any(Preference::enforced) {
+        return Ok((0..plans.len()).collect());
+    }
+    let terms = Preferences::compile(problem, preferences, bound)?;
+    let ok: Vec<usize> = (0..plans.len())
+        .filter(|&i| {
+            prefsched_plan::ObjectiveTerms::violations(&terms, problem, &plans[i]).is_empty()
+        })
+        .collect();
+    if ok.is_empty() {
+        let rules: Vec<String> = preferences
+            .iter()
+            .filter(|p| p.enforced())
+            .map(|p| format!("“{}”", p.origin))
+            .collect();
+        return Err(SessionError::BadInput(format!(
+            "none of the {} plans given meets the hard preferences {}",
+            plans.len(),
+            rules.join(", ")
+        )));
+    }
+    Ok(ok)
+}
+
 /// Choose `cfg.n` plans of `plans` to show. `bound` is the makespan bound of the run the
 /// plans came from (the horizon of "as late as possible"). Scale-free weights are those the
 /// run measured when `written` (the preference rows of the plans' file,

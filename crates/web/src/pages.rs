@@ -173,7 +173,7 @@ fn plan_card(
                 match sat.get(k).copied().flatten() {
                     Some(x) => (
                         (x * 100.0).clamp(0.0, 100.0),
-                        format!("{:.0} %", x * 100.0),
+                        prefsched_prefs::report::percent(x),
                         if x < 0.0 { "missed" } else { "" },
                     ),
                     None => (0.0, format!("λ {lambda}"), ""),
@@ -311,8 +311,31 @@ fn preference_box(
         .iter()
         .filter(|u| u.verdict == Verdict::Pending)
     {
-        let weight = u.items.first().map_or(1, |i| i.preference.weight);
+        // One sentence can say several things, each with its own weight and hardness
+        // ("Finish orange early, weight 4, and blue late, weight 2"): then the form keeps
+        // each as said unless the person sets one for all. With one thing said, its weight
+        // and hardness are pre-filled; "hard" is offered only for a kind that can be a rule.
+        let several = u.items.len() > 1;
+        let weight = if several {
+            String::new()
+        } else {
+            u.items.first().map_or(1, |i| i.preference.weight).to_string()
+        };
         let hard = u.items.iter().any(|i| i.preference.hard);
+        let can_be_hard = u.items.iter().any(|i| i.preference.template.can_be_hard());
+        let hardness = if several {
+            format!(
+                r#"<label>rules <select name="hardness"><option value="as-said" selected>as said{}</option><option value="hard">all hard (must hold)</option><option value="soft">all weighed</option></select></label>"#,
+                if hard { " (some must hold)" } else { "" }
+            )
+        } else if can_be_hard {
+            format!(
+                r#"<label><input type="checkbox" name="hard" value="on"{}> hard (must hold)</label>"#,
+                if hard { " checked" } else { "" }
+            )
+        } else {
+            String::new()
+        };
         let _ = write!(
             s,
             r#"<div class="pending" data-utterance="{n}"><div class="muted">You said: “{}”</div>"#,
@@ -334,11 +357,11 @@ fn preference_box(
             s,
             r#"<form method="post" action="/sessions/{id}/answer" class="inline">
 <input type="hidden" name="utterance" value="{n}">
-<label>weight <input type="number" name="weight" min="1" max="{max}" value="{weight}"></label>
-<label><input type="checkbox" name="hard" value="on"{}> hard (must hold)</label>
+<label>weight <input type="number" name="weight" min="1" max="{max}" value="{weight}"{placeholder}></label>
+{hardness}
 <button type="submit" name="action" value="confirm" class="confirm">Confirm</button>
 <button type="submit" name="action" value="reject" class="secondary reject">Not what I meant</button></form></div>"#,
-            if hard { " checked" } else { "" },
+            placeholder = if several { r#" placeholder="as said""# } else { "" },
             n = u.index,
             max = prefsched_prefs::MAX_WEIGHT,
         );

@@ -443,14 +443,28 @@ fn weight_and_hard(f: &HashMap<String, String>) -> Result<(Option<i64>, bool), F
     Ok((weight, f.contains_key("hard")))
 }
 
+/// The confirm form's hardness: a `hardness` choice (a sentence that says several things:
+/// `as-said` keeps each one's own, `hard` / `soft` sets all), else the `hard` checkbox.
+fn hardness(f: &HashMap<String, String>) -> Result<Option<bool>, Failure> {
+    match f.get("hardness").map(|h| h.trim()) {
+        None => Ok(Some(f.contains_key("hard"))),
+        Some("as-said" | "") => Ok(None),
+        Some("hard") => Ok(Some(true)),
+        Some("soft") => Ok(Some(false)),
+        Some(other) => Err(Failure::Bad(format!(
+            "hardness {other:?}: expected as-said, hard or soft"
+        ))),
+    }
+}
+
 async fn answer(State(st): State<AppState>, Path(id): Path<String>, form: FormBody) -> Response {
     change_by_form(&st, &id, form, None, |s, f| {
         let u: usize = number(f, "utterance", "the utterance")?;
         match f.get("action").map(String::as_str) {
             Some("reject") => s.reject(u)?,
             _ => {
-                let (weight, hard) = weight_and_hard(f)?;
-                s.confirm(u, weight, Some(hard))?;
+                let (weight, _) = weight_and_hard(f)?;
+                s.confirm(u, weight, hardness(f)?)?;
             }
         }
         Ok(None)

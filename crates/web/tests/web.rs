@@ -647,3 +647,60 @@ fn names_from_instance_files_and_sentences_are_escaped() {
     );
     assert!(!page.body.contains("<img"));
 }
+
+/// A sentence that says two things, each with its own weight or as a rule: the confirm form
+/// offers "as said" (no weight pre-filled, no single "hard" box), and confirming it as the form
+/// stands keeps each one as it was said.
+#[test]
+fn a_sentence_of_several_preferences_is_confirmed_as_said() {
+    let srv = start();
+    let id = srv.create_case_study();
+    let sentence = "Finish the orange assembly early, weight 4, and the blue assembly must come \
+                    before the green assembly";
+    let r = srv.post(
+        &format!("/sessions/{id}/say"),
+        &[("sentence", sentence), ("translator", "offline")],
+    );
+    assert_eq!(r.status, 303, "{}", r.body);
+    let page = srv.get(&format!("/sessions/{id}")).body;
+    let form = page
+        .split(r#"class="pending" data-utterance=""#)
+        .nth(1)
+        .and_then(|p| p.split("</form>").next())
+        .expect("the pending sentence's form");
+    assert!(form.contains(r#"name="hardness""#), "{form}");
+    assert!(form.contains(r#"value="" placeholder="as said""#), "{form}");
+    assert!(!form.contains(r#"name="hard""#), "{form}");
+    let r = srv.post(
+        &format!("/sessions/{id}/answer"),
+        &[
+            ("utterance", "0"),
+            ("weight", ""),
+            ("hardness", "as-said"),
+            ("action", "confirm"),
+        ],
+    );
+    assert_eq!(r.status, 303, "{}", r.body);
+    let export = srv.get(&format!("/sessions/{id}/export.json")).json();
+    let echoes: Vec<&str> = export["preferences"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["echo"].as_str().unwrap())
+        .collect();
+    assert_eq!(echoes.len(), 2, "{echoes:?}");
+    assert!(echoes[0].ends_with("finish as early as possible, weight 4"), "{echoes:?}");
+    assert!(echoes[1].ends_with(", hard"), "{echoes:?}");
+    // A hardness the form does not offer is refused, naming the field.
+    let r = srv.post(
+        &format!("/sessions/{id}/say"),
+        &[("sentence", "The red assembly must come before the green assembly")],
+    );
+    assert_eq!(r.status, 303, "{}", r.body);
+    let r = srv.post(
+        &format!("/sessions/{id}/answer"),
+        &[("utterance", "1"), ("hardness", "sideways"), ("action", "confirm")],
+    );
+    assert_eq!(r.status, 422, "{}", r.body);
+    assert!(r.body.contains("hardness"), "{}", r.body);
+}

@@ -162,11 +162,21 @@ fn name_must_be_a_string() {
 #[test]
 fn agents_are_required_and_non_empty() {
     let v = json!({"tasks": []});
-    assert_single(&v, "agents", "required field is missing");
+    let d = diagnostics(&v);
+    assert!(d.iter().any(|x| x.path == "agents" && x.message == "required field is missing"), "{d:?}");
     let v = json!({"agents": [], "tasks": []});
-    assert_single(&v, "agents", "must contain at least one agent");
+    let d = diagnostics(&v);
+    assert!(d.iter().any(|x| x.path == "agents" && x.message == "must contain at least one agent"), "{d:?}");
     let v = json!({"agents": {}, "tasks": []});
-    assert_single(&v, "agents", "expected an array, found an object");
+    let d = diagnostics(&v);
+    assert!(d.iter().any(|x| x.path == "agents" && x.message == "expected an array, found an object"), "{d:?}");
+}
+
+#[test]
+fn an_instance_without_tasks_is_refused() {
+    let v = with(|v| v["tasks"] = json!([]));
+    let d = diagnostics(&v);
+    assert!(d.iter().any(|x| x.path == "tasks" && x.message == "must contain at least one task"), "{d:?}");
 }
 
 #[test]

@@ -269,6 +269,10 @@ impl Validator {
         else {
             return (Vec::new(), ids);
         };
+        // Nothing to schedule: every view would show one empty plan.
+        if list.is_empty() {
+            self.error("tasks", "must contain at least one task");
+        }
         let mut agent_index: HashMap<&str, usize> = HashMap::new();
         for (i, agent) in agents.iter().enumerate() {
             if !agent.id.is_empty() {

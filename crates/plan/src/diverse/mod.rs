@@ -174,7 +174,7 @@ pub fn diverse<C: CompileTerms + ?Sized>(
     }
     Ok(DiverseOutcome {
         t_opt: bound.t_opt,
-        t_opt_status: rounds[0].status,
+        t_opt_status: bound.t_opt_status,
         bound: bound.bound,
         best,
         all: col.all,

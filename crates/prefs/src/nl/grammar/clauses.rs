@@ -2,6 +2,7 @@
 //! clause is meant.
 
 use super::super::lexicon::{Cue, Dir, Item, Rel, Tag};
+use crate::Selector;
 
 /// Clause boundaries: punctuation and conjunctions.
 pub(super) fn is_boundary(it: &Item) -> bool {
@@ -146,9 +147,36 @@ pub(super) fn orderings(clause: &[Item]) -> Vec<Ordering> {
         // tasks named in the pieces before it are a scope of both sides (robot1's red before
         // robot1's blue), not part of the first side only.
         let own = piece_of(clause, p);
-        let scope: Vec<usize> = before.iter().copied().filter(|&m| m < own.start).collect();
-        let left_here: Vec<usize> = before.iter().copied().filter(|&m| m >= own.start).collect();
+        let mut scope: Vec<usize> = before.iter().copied().filter(|&m| m < own.start).collect();
+        let mut left_here: Vec<usize> =
+            before.iter().copied().filter(|&m| m >= own.start).collect();
         let right_here: Vec<usize> = after.iter().copied().filter(|&m| m < own.end).collect();
+        // "robot1 should do red before blue", "Robot3 works on red before orange": an agent
+        // that is the subject of the clause (it opens the piece and a word that is no task
+        // follows it) does both sides, as with "robot1: red then blue". "robot1's red tasks
+        // before blue" keeps it on the first side (the agent is part of a noun phrase).
+        if scope.is_empty() {
+            if let Some(&subject) = left_here.first() {
+                let opens = (own.start..subject).all(|k| is_small(&clause[k]));
+                let verb_follows = clause.get(subject + 1).is_some_and(|next| {
+                    let modal = matches!(
+                        next.tag,
+                        Tag::Cue(Cue::Hard | Cue::Soft(_) | Cue::Strength(_))
+                    );
+                    (modal || is_small(next)) && next.text != "'s" && next.text != "'"
+                });
+                let others_after = right_here.iter().all(|&m| !is_agent(&clause[m]));
+                if is_agent(&clause[subject])
+                    && opens
+                    && verb_follows
+                    && left_here.len() > 1
+                    && others_after
+                {
+                    scope = vec![subject];
+                    left_here.remove(0);
+                }
+            }
+        }
         if !scope.is_empty() && !left_here.is_empty() && !right_here.is_empty() {
             let neg = negated(clause, p);
             let forward = (dir == Dir::Forward) != (neg && time != Some(Rel::Until));
@@ -202,6 +230,18 @@ pub(super) fn orderings(clause: &[Item]) -> Vec<Ordering> {
         });
     }
     out
+}
+
+/// Whether an item names an agent's tasks ("robot1", "the human"; not "I": the speaker's
+/// "I do red before blue" stays as read).
+fn is_agent(it: &Item) -> bool {
+    matches!(&it.tag, Tag::Task(Selector::Agent(_)))
+}
+
+/// A word that carries no task, kind or time: a filler or a small noun-phrase word ("should",
+/// "works", "on", "the").
+fn is_small(it: &Item) -> bool {
+    matches!(it.tag, Tag::Cue(Cue::Filler | Cue::Np) | Tag::Unknown)
 }
 
 /// A chain of orderings of one direction, "A then B then C" or "C after B after A": the task
