@@ -158,7 +158,11 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
             index_of[c.plan],
             schedule.makespan,
             c.cluster_size,
-            if c.cluster_size == 1 { "plan " } else { "plans" },
+            if c.cluster_size == 1 {
+                "plan "
+            } else {
+                "plans"
+            },
             if met.is_empty() {
                 String::new()
             } else {

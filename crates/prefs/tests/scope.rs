@@ -232,6 +232,22 @@ fn what_a_preference_cannot_say_is_refused_not_reversed() {
             ("Blue early, magenta late", "magenta"),
             // A choice is not both.
             ("Red first or blue first", "choice"),
+            // A question after a wish is not a wish; a sentence that opens with "no" takes
+            // back the one before; "or not" leaves it open; "do not do it" takes it back.
+            (
+                "Finish red first. Why is blue late?",
+                "\"Why is blue late?\" is a question",
+            ),
+            ("Finish red first. No, blue first.", "takes back"),
+            ("Red first. Nope - blue first.", "takes back"),
+            ("Red first, or not", "not wanted either way"),
+            ("Red first, and do not do it", "Red first"),
+            // A "when" clause that says how tasks lie is a condition.
+            ("When blue is late, do red first", "condition"),
+            (
+                "Whenever the red tasks come first, keep the inspections together",
+                "condition",
+            ),
             // Indifference and rejection are not requests.
             (
                 "It doesn't matter if red comes before blue",
@@ -618,4 +634,26 @@ fn two_things_said_in_one_sentence_are_told_apart_by_name() {
     assert_eq!(names[1], echoes[1]);
     assert_ne!(names[0], names[1]);
     assert_eq!(names[2], "Let me do all my inspections in one go");
+}
+
+/// How strongly and how firmly: "slightly important" is less than "important"; "necessary" is a
+/// must-word; "when X is done" stays an ordering.
+#[test]
+fn degrees_of_importance_and_necessity() {
+    let p = case_study();
+    let one = |sentence: &str| {
+        let got = prefs(&p, sentence);
+        assert_eq!(got.len(), 1, "{sentence}: {got:?}");
+        got.into_iter().next().unwrap()
+    };
+    let w = |sentence: &str| one(sentence).weight;
+    assert!(w("Red first, slightly important") < w("Red first, important"));
+    assert!(w("Red first, slightly important") > w("Red first, not important"));
+    assert!(w("Red first, somewhat important") < w("Red first, important"));
+    assert!(one("It is absolutely necessary that red is finished by 100").hard);
+    assert!(one("It is necessary that red comes before blue").hard);
+    assert_eq!(
+        one("When the red assembly is done, do the blue one").template,
+        precede(colour("red"), colour("blue"))
+    );
 }

@@ -156,7 +156,11 @@ impl PyProblem {
                 .iter()
                 .map(|s| s.bind(py).get().starts_vec())
                 .collect::<PyResult<Vec<_>>>()?;
-            let origin = set.all.iter().map(|s| facts(&s.bind(py).get().doc)).collect();
+            let origin = set
+                .all
+                .iter()
+                .map(|s| facts(&s.bind(py).get().doc))
+                .collect();
             let rows = set
                 .all
                 .first()

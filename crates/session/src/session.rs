@@ -180,9 +180,9 @@ impl Session {
                         e.echo
                     )),
                     Some(Relation::Opposite) => out.push(format!(
-                        "Note: this pulls the opposite way from “{}”, which is in force: the \
-                         two are weighed against each other and neither can be met fully.",
-                        e.echo
+                        "Note: this pulls the opposite way from “{}”, which is in force: {}",
+                        e.echo,
+                        opposite_consequence(&it.preference, &e.preference)
                     )),
                     None => {}
                 }
@@ -191,9 +191,10 @@ impl Session {
                 if relation(problem, &it.preference, &other.preference) == Some(Relation::Opposite)
                 {
                     out.push(format!(
-                        "Note: this sentence asks for opposite things, “{}” and “{}”: they \
-                         are weighed against each other and neither can be met fully.",
-                        other.echo, it.echo
+                        "Note: this sentence asks for opposite things, “{}” and “{}”: {}",
+                        other.echo,
+                        it.echo,
+                        opposite_consequence(&it.preference, &other.preference)
                     ));
                 }
             }
@@ -725,5 +726,22 @@ impl Session {
             },
             |s, _| s.chosen = Some(choice),
         )
+    }
+}
+
+/// What follows from two preferences that pull opposite ways: two rules cannot both hold (no
+/// plan meets them: the next round fails with the conflict), a rule wins over a weighed
+/// preference, and two weighed ones are traded against each other.
+fn opposite_consequence(a: &Preference, b: &Preference) -> &'static str {
+    match (a.enforced(), b.enforced()) {
+        (true, true) => {
+            "both are rules, so no plan can meet them both and the next round will fail; make \
+             one of them weighed (or drop it)."
+        }
+        (true, false) | (false, true) => {
+            "the rule holds in every plan, so the weighed one can only be met as far as the rule \
+             allows."
+        }
+        (false, false) => "the two are weighed against each other and neither can be met fully.",
     }
 }

@@ -151,7 +151,9 @@ fn satisfactions(round: &Round, shown: usize, label: &dyn Fn(usize) -> String) -
         .map_or(&[][..], |s| s.satisfaction.as_slice());
     sat.iter()
         .enumerate()
-        .filter_map(|(k, x)| x.map(|y| format!("{} {}", label(k), prefsched_prefs::report::percent(y))))
+        .filter_map(|(k, x)| {
+            x.map(|y| format!("{} {}", label(k), prefsched_prefs::report::percent(y)))
+        })
         .collect::<Vec<_>>()
         .join(", ")
 }

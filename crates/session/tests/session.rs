@@ -730,6 +730,19 @@ fn notes_tell_of_repeats_and_opposite_pulls() {
         notes.iter().any(|n| n.contains("opposite things")),
         "{notes:?}"
     );
+    // Two rules the other way round cannot both hold: said so, not "weighed".
+    let (_, notes) = say(
+        &mut s,
+        "The blue assembly must come before the green, and the green must come before the blue",
+    );
+    let opposite: Vec<&String> = notes.iter().filter(|n| n.contains("opposite")).collect();
+    assert!(!opposite.is_empty(), "{notes:?}");
+    assert!(
+        opposite
+            .iter()
+            .all(|n| n.contains("no plan can meet them both") && !n.contains("weighed against")),
+        "{notes:?}"
+    );
     // Unrelated: nothing to say.
     let (_, notes) = say(&mut s, "Do all my inspections in one go");
     assert!(notes.is_empty(), "{notes:?}");

@@ -319,7 +319,10 @@ fn preference_box(
         let weight = if several {
             String::new()
         } else {
-            u.items.first().map_or(1, |i| i.preference.weight).to_string()
+            u.items
+                .first()
+                .map_or(1, |i| i.preference.weight)
+                .to_string()
         };
         let hard = u.items.iter().any(|i| i.preference.hard);
         let can_be_hard = u.items.iter().any(|i| i.preference.template.can_be_hard());
@@ -361,7 +364,11 @@ fn preference_box(
 {hardness}
 <button type="submit" name="action" value="confirm" class="confirm">Confirm</button>
 <button type="submit" name="action" value="reject" class="secondary reject">Not what I meant</button></form></div>"#,
-            placeholder = if several { r#" placeholder="as said""# } else { "" },
+            placeholder = if several {
+                r#" placeholder="as said""#
+            } else {
+                ""
+            },
             n = u.index,
             max = prefsched_prefs::MAX_WEIGHT,
         );

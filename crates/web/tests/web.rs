@@ -689,17 +689,27 @@ fn a_sentence_of_several_preferences_is_confirmed_as_said() {
         .map(|p| p["echo"].as_str().unwrap())
         .collect();
     assert_eq!(echoes.len(), 2, "{echoes:?}");
-    assert!(echoes[0].ends_with("finish as early as possible, weight 4"), "{echoes:?}");
+    assert!(
+        echoes[0].ends_with("finish as early as possible, weight 4"),
+        "{echoes:?}"
+    );
     assert!(echoes[1].ends_with(", hard"), "{echoes:?}");
     // A hardness the form does not offer is refused, naming the field.
     let r = srv.post(
         &format!("/sessions/{id}/say"),
-        &[("sentence", "The red assembly must come before the green assembly")],
+        &[(
+            "sentence",
+            "The red assembly must come before the green assembly",
+        )],
     );
     assert_eq!(r.status, 303, "{}", r.body);
     let r = srv.post(
         &format!("/sessions/{id}/answer"),
-        &[("utterance", "1"), ("hardness", "sideways"), ("action", "confirm")],
+        &[
+            ("utterance", "1"),
+            ("hardness", "sideways"),
+            ("action", "confirm"),
+        ],
     );
     assert_eq!(r.status, 422, "{}", r.body);
     assert!(r.body.contains("hardness"), "{}", r.body);

@@ -163,20 +163,36 @@ fn name_must_be_a_string() {
 fn agents_are_required_and_non_empty() {
     let v = json!({"tasks": []});
     let d = diagnostics(&v);
-    assert!(d.iter().any(|x| x.path == "agents" && x.message == "required field is missing"), "{d:?}");
+    assert!(
+        d.iter()
+            .any(|x| x.path == "agents" && x.message == "required field is missing"),
+        "{d:?}"
+    );
     let v = json!({"agents": [], "tasks": []});
     let d = diagnostics(&v);
-    assert!(d.iter().any(|x| x.path == "agents" && x.message == "must contain at least one agent"), "{d:?}");
+    assert!(
+        d.iter()
+            .any(|x| x.path == "agents" && x.message == "must contain at least one agent"),
+        "{d:?}"
+    );
     let v = json!({"agents": {}, "tasks": []});
     let d = diagnostics(&v);
-    assert!(d.iter().any(|x| x.path == "agents" && x.message == "expected an array, found an object"), "{d:?}");
+    assert!(
+        d.iter()
+            .any(|x| x.path == "agents" && x.message == "expected an array, found an object"),
+        "{d:?}"
+    );
 }
 
 #[test]
 fn an_instance_without_tasks_is_refused() {
     let v = with(|v| v["tasks"] = json!([]));
     let d = diagnostics(&v);
-    assert!(d.iter().any(|x| x.path == "tasks" && x.message == "must contain at least one task"), "{d:?}");
+    assert!(
+        d.iter()
+            .any(|x| x.path == "tasks" && x.message == "must contain at least one task"),
+        "{d:?}"
+    );
 }
 
 #[test]

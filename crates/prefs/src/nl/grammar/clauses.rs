@@ -33,6 +33,24 @@ pub(super) fn negated(clause: &[Item], p: usize) -> bool {
         .any(|it| matches!(it.cue(), Some(Cue::Neg | Cue::HardNeg)))
 }
 
+/// "When blue is late, do red first": a clause opened by "when" (or "once", "as soon as")
+/// whose own piece says how tasks lie ("is late", "comes first") is a condition on the plan,
+/// not an ordering ("when red is done, do blue" is one: "done" says no kind). The word that
+/// opens it, if so.
+pub(super) fn conditional_when(clause: &[Item]) -> Option<&Item> {
+    let p = clause.iter().position(|it| it.tag != Tag::Punct)?;
+    let opener = &clause[p];
+    let word = |w: &str| opener.text.eq_ignore_ascii_case(w);
+    let opens = word("whenever")
+        || (matches!(opener.cue(), Some(Cue::Order { sub: true, .. }))
+            && ["when", "once", "as soon as"].iter().any(|w| word(w)));
+    let piece = piece_of(clause, p);
+    let says_how = clause[p + 1..piece.end]
+        .iter()
+        .any(|it| matches!(it.cue(), Some(Cue::Kind(..))));
+    (opens && says_how).then_some(opener)
+}
+
 /// Whether the piece holding item `p` names tasks of its own.
 pub(super) fn piece_has_tasks(clause: &[Item], p: usize) -> bool {
     clause[piece_of(clause, p)].iter().any(Item::is_mention)

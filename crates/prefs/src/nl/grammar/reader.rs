@@ -136,6 +136,13 @@ impl Reader<'_> {
         // plan, not a preference (hedges such as "if possible", "if that's OK" are words of
         // their own).
         for clause in clauses {
+            if let Some(w) = conditional_when(clause) {
+                return Err(self.fail(format!(
+                    "\"{}\" … with how tasks lie is a condition, which is not supported (a \
+                     preference holds in every plan); say what should happen",
+                    w.text
+                )));
+            }
             let condition = clause.iter().find(|it| it.cue() == Some(Cue::Condition));
             let says = clause.iter().any(|it| {
                 matches!(
@@ -154,11 +161,26 @@ impl Reader<'_> {
         if let Some((cue, text)) = first_of(&[Cue::Quantity, Cue::Query]) {
             return Err(self.fail(self.refusal(cue, text)));
         }
-        if is_question(self.sentence) {
-            return Err(self.fail(
-                "a question about the plans, not a preference; say what should happen (\"do \
+        // Each sentence on its own: "Finish red first. Why is blue late?" holds a question,
+        // which is not a wish ("blue late").
+        if let Some(q) = sentences(self.sentence).find(|s| is_question(s)) {
+            return Err(self.fail(format!(
+                "{}a question about the plans, not a preference; say what should happen (\"do \
                  red before blue\"), or ask for it (\"could we do red first?\")",
-            ));
+                if q.trim() == self.sentence.trim() {
+                    String::new()
+                } else {
+                    format!("\"{}\" is ", q.trim())
+                }
+            )));
+        }
+        // "Red first. No, blue first.": a later sentence that opens with "no" takes back
+        // what came before.
+        if let Some(no) = sentences(self.sentence).skip(1).find(|s| opens_with_no(s)) {
+            return Err(self.fail(format!(
+                "\"{}\" takes back what was said before it; say only what you want",
+                no.trim()
+            )));
         }
         for clause in clauses.iter().skip(1) {
             let first = clause.iter().find(|it| it.tag != Tag::Punct);
@@ -720,6 +742,23 @@ fn opposite(said: Kind, negated: Kind) -> bool {
 /// Whether `sentence` is a question about the plans ("Is red before blue?", "Why is A
 /// first?"), not a request ("Could we do red first?", "Is it possible to do red first?"): it
 /// ends with "?" and opens with a question word or a verb asking about a state of affairs.
+/// The sentences of a text, each with its end mark ("Red first." "Why is blue late?").
+fn sentences(text: &str) -> impl Iterator<Item = &str> {
+    text.split_inclusive(['.', '!', '?', '\n'])
+        .filter(|s| s.chars().any(char::is_alphanumeric))
+}
+
+/// "No, blue first.", "Nope - …": a sentence that opens with a bare "no".
+fn opens_with_no(sentence: &str) -> bool {
+    let s = sentence.trim_start().to_lowercase();
+    ["no", "nope", "nah"].iter().any(|w| {
+        s.strip_prefix(w).is_some_and(|rest| {
+            rest.trim_start()
+                .starts_with([',', '!', ';', ':', '-', '–', '—'])
+        })
+    })
+}
+
 fn is_question(sentence: &str) -> bool {
     let s = sentence.trim();
     if !s.ends_with('?') {
