@@ -48,6 +48,7 @@ def _find_ortools() -> None:
 _find_ortools()
 
 from ._prefsched import (  # noqa: E402
+    ORTOOLS_LIB_ENV,
     ORTOOLS_VERSION,
     BadInput,
     Error,
@@ -64,6 +65,7 @@ from ._prefsched import (  # noqa: E402
 __all__ = [
     "BadInput",
     "Error",
+    "ORTOOLS_LIB_ENV",
     "ORTOOLS_VERSION",
     "PlanSet",
     "Preference",

@@ -158,3 +158,29 @@ def test_a_round_with_conflicting_hard_preferences_names_them():
         s.run_round()
     assert a.sentence in str(e.value) and b.sentence in str(e.value)
     assert s.rounds == 0 and len(s.preferences) == 2  # the session is kept as it was
+
+
+def test_preferences_can_be_taken_back_edited_and_explained(problem):
+    s = prefsched.Session(":memory:", problem, settings=SETTINGS)
+    red = s.say(RED)
+    assert red.notes == []
+    again = s.say("The red tasks first")
+    assert any("in force already" in n for n in again.notes), again.notes
+    assert s.undo() == 1
+    assert [p["index"] for p in s.preferences] == [0]
+    late = s.say("Leave the low-stock parts for as late as possible")
+    assert late.notes == []
+    s.edit(2, weight=3)
+    by_index = {p["index"]: p for p in s.preferences}
+    assert by_index[2]["weight"] == 3 and by_index[0]["weight"] == 1
+    s.remove(0)
+    assert [p["index"] for p in s.preferences] == [2]
+    with pytest.raises(prefsched.BadInput, match="no preference 0 in force"):
+        s.remove(0)
+    with pytest.raises(prefsched.BadInput, match="no round"):
+        s.why(0)
+    s.run_round()
+    lines = s.why(0)
+    assert len(lines) == 1 and lines[0].startswith("without “Leave the low-stock parts"), lines
+    with pytest.raises(prefsched.BadInput, match="no shown plan"):
+        s.why(99)

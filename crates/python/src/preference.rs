@@ -21,6 +21,9 @@ pub(crate) struct PyPreference {
     pub(crate) sentence: String,
     pub(crate) items: Vec<Preference>,
     pub(crate) echoes: Vec<String>,
+    /// What the person should know about it next to the preferences in force (a session's
+    /// `say`: it repeats one, pulls against one); empty elsewhere.
+    pub(crate) notes: Vec<String>,
 }
 
 impl PyPreference {
@@ -72,6 +75,12 @@ impl PyPreference {
     fn hard(&self) -> bool {
         self.items.first().is_some_and(|p| p.hard)
     }
+    /// What to know about it beside the preferences in force (`Session.say`): that it says
+    /// again what one in force says (it counts twice), or pulls the opposite way from one.
+    #[getter]
+    fn notes(&self) -> Vec<String> {
+        self.notes.clone()
+    }
     fn __repr__(&self) -> String {
         format!("<prefsched.Preference: {}>", self.echo())
     }
@@ -98,6 +107,7 @@ pub(crate) fn translate(
         sentence,
         items: t.preferences,
         echoes: t.echo,
+        notes: Vec::new(),
     })
 }
 

@@ -223,7 +223,7 @@ impl PySession {
         let list: Vec<Value> = s
             .active()
             .map(|e| {
-                json!({"origin": e.preference.origin, "echo": e.echo,
+                json!({"index": e.index, "origin": e.preference.origin, "echo": e.echo,
                        "weight": e.preference.weight, "hard": e.preference.hard})
             })
             .collect();
@@ -238,7 +238,19 @@ impl PySession {
     #[pyo3(signature = (progress=None))]
     fn run_round(&self, py: Python<'_>, progress: Option<Py<PyAny>>) -> PyResult<Vec<PySchedule>> {
         let mut s = self.lock()?;
-        let (backend, _) = backend_for(s.settings().backend).map_err(crate::errors::cp)?;
+        let (backend, note) = backend_for(s.settings().backend).map_err(crate::errors::cp)?;
+        // As `solve` and `diverse` do: say so when "auto" falls back to Pumpkin.
+        if s.settings().backend == prefsched_cp::BackendChoice::Auto && backend.name() == "pumpkin"
+        {
+            let msg = note.unwrap_or_else(|| "backend: pumpkin".into());
+            let msg = std::ffi::CString::new(msg).unwrap_or_default();
+            PyErr::warn(
+                py,
+                &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+                &msg,
+                1,
+            )?;
+        }
         let stop = StopToken::new();
         let index = s.rounds().len();
         let b = backend.as_ref();
@@ -312,6 +324,7 @@ impl PySession {
         let pending = py
             .detach(|| session_ref.say(sentence, translator.as_ref(), &name))
             .map_err(session)?;
+        let notes = s.notes(&pending);
         let added = s
             .confirm(pending.utterance, weight, hard)
             .map_err(session)?;
@@ -325,7 +338,59 @@ impl PySession {
             sentence: sentence.to_string(),
             items: entries.iter().map(|e| e.preference.clone()).collect(),
             echoes: entries.iter().map(|e| e.echo.clone()).collect(),
+            notes,
         })
+    }
+
+    /// Remove preference `index` (its `index` in `preferences`) from those in force for the
+    /// next round (the terminal's `remove N`, which counts from 1; it stays in the record).
+    fn remove(&self, index: usize) -> PyResult<()> {
+        self.lock()?.remove_preference(index).map_err(session)
+    }
+
+    /// Remove the preference added last that is still in force (the terminal's `undo`);
+    /// returns its index, or None when none is in force.
+    fn undo(&self) -> PyResult<Option<usize>> {
+        self.lock()?.undo().map_err(session)
+    }
+
+    /// Give preference `index` a new weight and/or make it hard or soft (the terminal's
+    /// `edit N W [hard|soft]`); None keeps what it has.
+    #[pyo3(signature = (index, weight=None, hard=None))]
+    fn edit(&self, index: usize, weight: Option<i64>, hard: Option<bool>) -> PyResult<()> {
+        self.lock()?
+            .edit_preference(index, weight, hard)
+            .map_err(session)
+    }
+
+    /// What each preference in force costs shown plan `i` of the last round (the terminal's
+    /// `why N`, which counts from 1): per preference, the best plan found without it, in
+    /// words ("without “…”: “…” 100 % instead of 62 %, makespan 231 instead of 260").
+    /// Re-solves, time-boxed by the session's seed limit; Ctrl-C stops them.
+    fn why(&self, py: Python<'_>, i: i64) -> PyResult<Vec<String>> {
+        let s = self.lock()?;
+        let Some(r) = s.rounds().len().checked_sub(1) else {
+            return Err(bad("why: no round has run yet"));
+        };
+        let round = &s.rounds()[r];
+        let n = round.shown.len() as i64;
+        let at = if i < 0 { i + n } else { i };
+        let Some(shown) = usize::try_from(at).ok().and_then(|k| round.shown.get(k)) else {
+            return Err(bad(format!(
+                "why: no shown plan {i} (round {r} shows {n}, numbered from 0)"
+            )));
+        };
+        let (backend, _) = backend_for(s.settings().backend).map_err(crate::errors::cp)?;
+        let stop = StopToken::new();
+        let problem = s.problem();
+        let b = backend.as_ref();
+        let run = interrupt::run(py, &stop, || {
+            prefsched_session::why(problem, round, shown.plan, b, Some(&stop))
+        })?;
+        if let Some(sig) = run.signal {
+            return Err(sig);
+        }
+        Ok(run.value.map_err(session)?.lines)
     }
 
     /// Pick plan `i` of the last round's shown plans (0-based, as the list `run_round`
