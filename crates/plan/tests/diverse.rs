@@ -98,8 +98,12 @@ per_backend! {
         let second = run(&p, b, &c);
         assert_eq!(first.best, second.best, "{}", b.name());
         assert_eq!(first.all, second.all, "{}", b.name());
-        let other_seed = run(&p, b, &DiverseConfig { seed: 7, ..c });
+        let other_seed = run(&p, b, &DiverseConfig { seed: 7, ..c.clone() });
         assert_valid(&p, &other_seed, 3, true, b.name());
+        // With two workers too (CP-SAT interleaves its workers under a deterministic limit).
+        let two = DiverseConfig { workers: 2, ..c };
+        let first = run(&p, b, &two);
+        assert_eq!(first.all, run(&p, b, &two).all, "{}, 2 workers", b.name());
     }
 
     fn a_stop_request_ends_the_round_and_keeps_the_plans(b) {

@@ -353,6 +353,12 @@ fn to_params(params: &SolveParams) -> proto::SatParameters {
         catch_sigint_signal: Some(false),
         solution_pool_size: (params.pool_size > 0).then(|| (params.pool_size + 1) as i32),
         fill_additional_solutions_in_response: (params.pool_size > 0).then_some(true),
+        // Same seed, same plans: under a deterministic limit with several workers CP-SAT's
+        // parallel portfolio depends on thread timing (a 2-worker diverse run gave 24 plans,
+        // then 61); its interleaved search runs the workers' subsolvers in deterministic
+        // batches instead. One worker is deterministic as it is.
+        interleave_search: (params.deterministic_limit.is_some() && params.workers > 1)
+            .then_some(true),
         ..Default::default()
     }
 }
