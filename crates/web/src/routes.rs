@@ -501,7 +501,25 @@ async fn edit_preference(
 /// Register and start the next round of `id` on the worker pool.
 async fn launch_round(st: &AppState, id: SessionId) -> Result<(), Failure> {
     let store = st.store.clone();
-    let settings = blocking(move || Ok(store.load(id)?.settings().clone())).await?;
+    let (settings, pending) = blocking(move || {
+        let s = store.load(id)?;
+        let pending: Vec<String> = s
+            .utterances()
+            .iter()
+            .filter(|u| u.verdict == prefsched_session::Verdict::Pending)
+            .map(|u| u.text.clone())
+            .collect();
+        Ok((s.settings().clone(), pending))
+    })
+    .await?;
+    // A sentence typed but not confirmed is not in force: starting the round anyway would
+    // leave it out without a word.
+    if let Some(text) = pending.first() {
+        return Err(Failure::Bad(format!(
+            "“{text}” is not confirmed yet: confirm it (or “Not what I meant”) before the next \
+             round"
+        )));
+    }
     let steps = settings.k + 2;
     let Some((stop, reporter)) = st.jobs.register(id.0, steps) else {
         return Err(Failure::Bad(

@@ -713,4 +713,8 @@ fn a_sentence_of_several_preferences_is_confirmed_as_said() {
     );
     assert_eq!(r.status, 422, "{}", r.body);
     assert!(r.body.contains("hardness"), "{}", r.body);
+    // A sentence not confirmed is not left out of the next round without a word.
+    let r = srv.post(&format!("/sessions/{id}/rounds"), &[]);
+    assert_eq!(r.status, 422, "{}", r.body);
+    assert!(r.body.contains("is not confirmed yet"), "{}", r.body);
 }
