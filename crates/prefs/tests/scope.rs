@@ -242,6 +242,10 @@ fn what_a_preference_cannot_say_is_refused_not_reversed() {
             ("Red first. Nope - blue first.", "takes back"),
             ("Red first, or not", "not wanted either way"),
             ("Red first, and do not do it", "Red first"),
+            (
+                "Finish red early weight 3 weight 5",
+                "two weights (3 and 5)",
+            ),
             // A "when" clause that says how tasks lie is a condition.
             ("When blue is late, do red first", "condition"),
             (

@@ -95,7 +95,24 @@ fn list_diagnostics(diagnostics: &[Diagnostic]) -> String {
 /// Parses and validates an instance. `file_label` names the source in errors, and its file
 /// stem is the default name (`"instance"` if it has none).
 pub fn parse_problem(text: &str, file_label: &str) -> Result<Problem, LoadError> {
-    let value: Value = serde_json::from_str(text).map_err(|e| json_error(&e, file_label))?;
+    // A byte-order mark (what some Windows editors write first) is not part of the JSON.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let value: Value = serde_json::from_str(text).map_err(|e| {
+        let mut err = json_error(&e, file_label);
+        // A job-shop benchmark file (numbers, no braces) given where an instance belongs.
+        if let LoadError::Json {
+            message, line: 1, ..
+        } = &mut err
+        {
+            if looks_like_job_shop(text) {
+                message.push_str(
+                    " (this looks like a job-shop benchmark file: convert it with `prefsched \
+                     import jsp FILE` or `prefsched import taillard FILE`)",
+                );
+            }
+        }
+        err
+    })?;
     let default_name = Path::new(file_label)
         .file_stem()
         .and_then(|s| s.to_str())
@@ -122,6 +139,7 @@ pub fn load_problem(path: &Path) -> Result<Problem, LoadError> {
 /// one schedule. Every schedule must pass the checker; each problem is reported with its path
 /// (`all[3]: …`).
 pub fn parse_plans(problem: &Problem, text: &str, file_label: &str) -> Result<PlanSet, LoadError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let value: Value = serde_json::from_str(text).map_err(|e| json_error(&e, file_label))?;
     let invalid = |diagnostics| LoadError::InvalidPlans {
         file: file_label.to_string(),
@@ -245,6 +263,19 @@ pub fn load_plans(problem: &Problem, path: &Path) -> Result<PlanSet, LoadError> 
             .map_err(|e| io(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))?
     };
     parse_plans(problem, &text, &path.display().to_string())
+}
+
+/// Whether `text` starts like a job-shop file: lines of whole numbers (JSPLIB's comment lines
+/// start with "#").
+fn looks_like_job_shop(text: &str) -> bool {
+    let mut lines = text
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with('#'));
+    lines.next().is_some_and(|first| {
+        let numbers = first.split_whitespace().count();
+        numbers >= 2 && first.split_whitespace().all(|w| w.parse::<u64>().is_ok())
+    })
 }
 
 fn json_error(error: &serde_json::Error, file: &str) -> LoadError {

@@ -115,6 +115,19 @@ fn full_count_is_the_union_of_explicit_and_htn_pairs() {
 }
 
 #[test]
+fn a_byte_order_mark_is_not_part_of_the_json_and_a_job_shop_file_is_named() {
+    let text = format!("\u{feff}{}", base());
+    assert!(parse_problem(&text, "bom.json").is_ok());
+    let err = parse_problem("# ft06\n6 6\n2 1 0 3 1 6 3 7 5 3 4 6\n", "ft06.txt").unwrap_err();
+    assert!(
+        err.to_string().contains("prefsched import jsp FILE"),
+        "{err}"
+    );
+    let err = parse_problem("hello", "x.json").unwrap_err();
+    assert!(!err.to_string().contains("job-shop"), "{err}");
+}
+
+#[test]
 fn malformed_json_reports_line_and_column() {
     let err = parse_problem("{\n  \"name\": \"x\",\n}", "bad.json").unwrap_err();
     match &err {

@@ -136,6 +136,20 @@ impl Reader<'_> {
         // plan, not a preference (hedges such as "if possible", "if that's OK" are words of
         // their own).
         for clause in clauses {
+            // "weight 3 weight 5": which one? Not the last silently.
+            let mut weights: Vec<i64> = clause
+                .iter()
+                .filter_map(|it| match it.tag {
+                    Tag::Weight(w) => Some(w),
+                    _ => None,
+                })
+                .collect();
+            weights.dedup();
+            if let [a, b, ..] = weights[..] {
+                return Err(self.fail(format!(
+                    "two weights ({a} and {b}) for one preference; say one"
+                )));
+            }
             if let Some(w) = conditional_when(clause) {
                 return Err(self.fail(format!(
                     "\"{}\" … with how tasks lie is a condition, which is not supported (a \
