@@ -152,8 +152,8 @@ impl Reader<'_> {
             }
             if let Some(w) = conditional_when(clause) {
                 return Err(self.fail(format!(
-                    "\"{}\" … with how tasks lie is a condition, which is not supported (a \
-                     preference holds in every plan); say what should happen",
+                    "\"{} …\" is a condition on how the plan turns out, which a preference \
+                     cannot hold (it holds in every plan); say what should happen",
                     w.text
                 )));
             }
