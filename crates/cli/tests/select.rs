@@ -13,28 +13,32 @@ fn run(args: &[&str]) -> Output {
         .expect("runs")
 }
 
+/// `prefsched diverse` on the case study with `args`, written to `dir`/plans.json: its path
+/// and its JSON.
+fn diverse(dir: &std::path::Path, args: &[&str]) -> (std::path::PathBuf, serde_json::Value) {
+    let plans = dir.join("plans.json");
+    let cs = case_study();
+    let mut all = vec!["diverse", cs.to_str().unwrap()];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--json", plans.to_str().unwrap()]);
+    let out = run(&all);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc = serde_json::from_str(&std::fs::read_to_string(&plans).unwrap()).unwrap();
+    (plans, doc)
+}
+
 #[test]
 fn select_shows_distinct_valid_plans_and_the_same_ones_again() {
     let dir = tempfile::tempdir().unwrap();
     let cs = case_study();
     let cs = cs.to_str().unwrap();
-    let plans = dir.path().join("plans.json");
-    let out = run(&[
-        "diverse",
-        cs,
-        "--k",
-        "3",
-        "--round-dtime",
-        "0.3",
-        "--backend",
-        "pumpkin",
-        "--json",
-        plans.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let (plans, _) = diverse(
+        dir.path(),
+        &["--k", "3", "--round-dtime", "0.3", "--backend", "pumpkin"],
     );
     let problem = load_problem(&case_study()).unwrap();
     let mut picks = Vec::new();
@@ -100,27 +104,11 @@ fn select_measures_preferences_as_the_run_the_plans_came_from() {
     let dir = tempfile::tempdir().unwrap();
     let cs = case_study();
     let cs = cs.to_str().unwrap();
-    let plans = dir.path().join("plans.json");
     let red = "Finish the red assembly as early as possible";
-    let out = run(&[
-        "diverse",
-        cs,
-        "--k",
-        "2",
-        "--round-dtime",
-        "0.1",
-        "--prefer",
-        red,
-        "--json",
-        plans.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let (plans, made) = diverse(
+        dir.path(),
+        &["--k", "2", "--round-dtime", "0.1", "--prefer", red],
     );
-    let made: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&plans).unwrap()).unwrap();
     let row = &made["preferences"][0];
     assert!(
         row["best"].as_i64().unwrap() < row["baseline"].as_i64().unwrap(),
