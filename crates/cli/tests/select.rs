@@ -31,11 +31,28 @@ fn diverse(dir: &std::path::Path, args: &[&str]) -> (std::path::PathBuf, serde_j
     (plans, doc)
 }
 
+/// `prefsched select` of 4 plans of `plans` on the case study's features with `args`, written to
+/// `json`.
+fn select(plans: &std::path::Path, json: &std::path::Path, args: &[&str]) -> Output {
+    let cs = case_study();
+    let mut all = vec![
+        "select",
+        plans.to_str().unwrap(),
+        "--instance",
+        cs.to_str().unwrap(),
+        "--features",
+        "assembly,low_stock,inspection",
+        "--n",
+        "4",
+    ];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--json", json.to_str().unwrap()]);
+    run(&all)
+}
+
 #[test]
 fn select_shows_distinct_valid_plans_and_the_same_ones_again() {
     let dir = tempfile::tempdir().unwrap();
-    let cs = case_study();
-    let cs = cs.to_str().unwrap();
     let (plans, _) = diverse(
         dir.path(),
         &["--k", "3", "--round-dtime", "0.3", "--backend", "pumpkin"],
@@ -47,22 +64,16 @@ fn select_shows_distinct_valid_plans_and_the_same_ones_again() {
         .enumerate()
     {
         let json = dir.path().join(format!("sel{i}.json"));
-        let out = run(&[
-            "select",
-            plans.to_str().unwrap(),
-            "--instance",
-            cs,
-            "--features",
-            "assembly,low_stock,inspection",
-            "--n",
-            "4",
-            "--method",
-            method,
-            "--prefer",
-            "finish the red assembly as early as possible",
-            "--json",
-            json.to_str().unwrap(),
-        ]);
+        let out = select(
+            &plans,
+            &json,
+            &[
+                "--method",
+                method,
+                "--prefer",
+                "finish the red assembly as early as possible",
+            ],
+        );
         let stdout = String::from_utf8_lossy(&out.stdout);
         assert!(
             out.status.success(),
@@ -102,8 +113,6 @@ fn select_shows_distinct_valid_plans_and_the_same_ones_again() {
 #[test]
 fn select_measures_preferences_as_the_run_the_plans_came_from() {
     let dir = tempfile::tempdir().unwrap();
-    let cs = case_study();
-    let cs = cs.to_str().unwrap();
     let red = "Finish the red assembly as early as possible";
     let (plans, made) = diverse(
         dir.path(),
@@ -115,20 +124,7 @@ fn select_measures_preferences_as_the_run_the_plans_came_from() {
         "{row}"
     );
     let json = dir.path().join("sel.json");
-    let out = run(&[
-        "select",
-        plans.to_str().unwrap(),
-        "--instance",
-        cs,
-        "--features",
-        "assembly,low_stock,inspection",
-        "--n",
-        "4",
-        "--prefer",
-        red,
-        "--json",
-        json.to_str().unwrap(),
-    ]);
+    let out = select(&plans, &json, &["--prefer", red]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
     assert!(
