@@ -14,7 +14,7 @@ use prefsched_prefs::{
 use crate::{bad, output};
 
 use prefsched_prefs::report::rows;
-pub(crate) use prefsched_prefs::report::{echo_lines, penalties_json, preferences_json};
+pub(crate) use prefsched_prefs::report::{echo_lines, penalties_json, percent, preferences_json};
 
 /// Which translator reads `--prefer` sentences.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -115,11 +115,6 @@ pub(crate) fn satisfaction_lines(
             line
         })
         .collect()
-}
-
-/// A satisfaction as a whole percentage ("82 %", "-15 %").
-pub(crate) fn percent(x: f64) -> String {
-    prefsched_prefs::report::percent(x)
 }
 
 /// The preferences given, with what the translation of each one's sentence skipped.
