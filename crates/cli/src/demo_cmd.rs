@@ -277,22 +277,17 @@ fn summarise(
             vals.join(", ")
         );
         let names = round.names();
-        let met: Vec<String> = round.shown[i]
-            .satisfaction
-            .iter()
-            .zip(&names)
-            .filter_map(|(x, n)| x.map(|x| format!("“{n}” {}", crate::prefs_cmd::percent(x))))
-            .collect();
-        if !met.is_empty() {
-            outln!("  how well it meets what was said: {}", met.join(", "));
-        }
-        // The trade-offs on show: for each preference said, the shown plan that keeps it at
-        // 80 % or more with the most for the others (else the one that meets it best).
         let label = |k: usize| {
             names
                 .get(k)
                 .map_or_else(|| format!("P{}", k + 1), |n| format!("“{n}”"))
         };
+        let met = round.satisfaction_words(i, &label);
+        if !met.is_empty() {
+            outln!("  how well it meets what was said: {met}");
+        }
+        // The trade-offs on show: for each preference said, the shown plan that keeps it at
+        // 80 % or more with the most for the others (else the one that meets it best).
         for t in round.trade_off_words(&label) {
             outln!("  {}", t.words);
         }

@@ -109,8 +109,9 @@ impl Round {
     /// preference ([`TradeOff::words`]), or one line when a shown plan keeps them all
     /// ([`all_kept`]): "#1 keeps every preference at 80 % or more: P1 100 %, P2 93 %".
     pub fn trade_off_words(&self, label: &dyn Fn(usize) -> String) -> Vec<TradeOffLine> {
-        let offs = self.trade_offs();
-        if let Some(j) = all_kept(&self.shown_satisfaction(), &offs) {
+        let sat = self.shown_satisfaction();
+        let offs = trade_offs(&sat);
+        if let Some(j) = all_kept(&sat, &offs) {
             return vec![TradeOffLine {
                 preference: None,
                 shown: j,
@@ -118,7 +119,7 @@ impl Round {
                     "#{} keeps every preference at {:.0} % or more: {}",
                     j + 1,
                     KEPT * 100.0,
-                    satisfactions(self, j, label)
+                    self.satisfaction_words(j, label)
                 ),
             }];
         }
@@ -129,6 +130,22 @@ impl Round {
                 words: t.words(self, label),
             })
             .collect()
+    }
+
+    /// "P1 83 %, P2 68 %": every scaled preference's satisfaction on shown plan `shown`, each
+    /// preference named by `label`.
+    pub fn satisfaction_words(&self, shown: usize, label: &dyn Fn(usize) -> String) -> String {
+        let sat = self
+            .shown
+            .get(shown)
+            .map_or(&[][..], |s| s.satisfaction.as_slice());
+        sat.iter()
+            .enumerate()
+            .filter_map(|(k, x)| {
+                x.map(|y| format!("{} {}", label(k), prefsched_prefs::report::percent(y)))
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
     }
 }
 
@@ -141,21 +158,6 @@ pub struct TradeOffLine {
     pub shown: usize,
     /// The line.
     pub words: String,
-}
-
-/// "P1 83 %, P2 68 %": every scaled preference's satisfaction on shown plan `shown`.
-fn satisfactions(round: &Round, shown: usize, label: &dyn Fn(usize) -> String) -> String {
-    let sat = round
-        .shown
-        .get(shown)
-        .map_or(&[][..], |s| s.satisfaction.as_slice());
-    sat.iter()
-        .enumerate()
-        .filter_map(|(k, x)| {
-            x.map(|y| format!("{} {}", label(k), prefsched_prefs::report::percent(y)))
-        })
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
 impl TradeOff {
@@ -181,7 +183,7 @@ impl TradeOff {
             label(self.preference),
             self.shown + 1,
             self.lead(),
-            satisfactions(round, self.shown, label)
+            round.satisfaction_words(self.shown, label)
         )
     }
 }

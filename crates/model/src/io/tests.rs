@@ -46,6 +46,15 @@ fn assert_single(value: &Value, path: &str, message: &str) {
     assert_eq!(single(value), (path.to_string(), message.to_string()));
 }
 
+/// `value` is refused with (among others) `message` at `path`.
+fn assert_has(value: &Value, path: &str, message: &str) {
+    let d = diagnostics(value);
+    assert!(
+        d.iter().any(|x| x.path == path && x.message == message),
+        "{d:?}"
+    );
+}
+
 fn with(edit: impl FnOnce(&mut Value)) -> Value {
     let mut v = base();
     edit(&mut v);
@@ -175,37 +184,17 @@ fn name_must_be_a_string() {
 #[test]
 fn agents_are_required_and_non_empty() {
     let v = json!({"tasks": []});
-    let d = diagnostics(&v);
-    assert!(
-        d.iter()
-            .any(|x| x.path == "agents" && x.message == "required field is missing"),
-        "{d:?}"
-    );
+    assert_has(&v, "agents", "required field is missing");
     let v = json!({"agents": [], "tasks": []});
-    let d = diagnostics(&v);
-    assert!(
-        d.iter()
-            .any(|x| x.path == "agents" && x.message == "must contain at least one agent"),
-        "{d:?}"
-    );
+    assert_has(&v, "agents", "must contain at least one agent");
     let v = json!({"agents": {}, "tasks": []});
-    let d = diagnostics(&v);
-    assert!(
-        d.iter()
-            .any(|x| x.path == "agents" && x.message == "expected an array, found an object"),
-        "{d:?}"
-    );
+    assert_has(&v, "agents", "expected an array, found an object");
 }
 
 #[test]
 fn an_instance_without_tasks_is_refused() {
     let v = with(|v| v["tasks"] = json!([]));
-    let d = diagnostics(&v);
-    assert!(
-        d.iter()
-            .any(|x| x.path == "tasks" && x.message == "must contain at least one task"),
-        "{d:?}"
-    );
+    assert_has(&v, "tasks", "must contain at least one task");
 }
 
 #[test]
