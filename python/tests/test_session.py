@@ -115,8 +115,11 @@ def test_progress_events_are_dicts_of_numbers(problem):
     done = [e for e in events if e["event"] == "SolveDone"]
     assert done and all(isinstance(e["plans"], int) and e["plans"] >= 1 for e in done)
     assert {e["event"] for e in events} <= {
-        "Started", "SolveStarted", "SolveDone", "Aiming", "Selecting", "Finished"
+        "Started", "SolveStarted", "SolveDone", "Aiming", "Aimed", "Selecting", "Finished"
     }
+    # Aimed solves report as each finishes: 1, 2, ... of all of them.
+    aimed = [(e["done"], e["of"]) for e in events if e["event"] == "Aimed"]
+    assert aimed == [(d, aimed[0][1]) for d in range(1, len(aimed) + 1)]
 
 
 def test_a_session_used_while_another_thread_runs_a_round_says_it_is_busy():

@@ -25,7 +25,7 @@ pub use objective::{
     solve_baseline, solve_bound, start_cost, Baseline, Bound, CompileContext, CompileTerms,
     NoTerms, ObjectiveTerms, MAX_ALPHA, MAX_LIMIT_SECONDS, PROBE_DETERMINISTIC, PROBE_WALL_SECONDS,
 };
-pub use parallel::parallel_map;
+pub use parallel::{parallel_map, parallel_map_reporting};
 pub use polish::{moves_apply, polish, task_groups, warm_start, PASSES};
 pub use preferred::{
     solve_preferred, solve_then_preferred, PreferredOptions, PreferredOutcome, SolvedThenPreferred,

@@ -21,7 +21,7 @@ use std::collections::HashMap;
 use prefsched_cp::{Backend, SolveParams, Status, StopToken};
 use prefsched_model::Problem;
 use prefsched_plan::{
-    best_start, parallel_map, solve_preferred, Baseline, Limit, PreferredOptions,
+    best_start, parallel_map_reporting, solve_preferred, Baseline, Limit, PreferredOptions,
 };
 use prefsched_prefs::latent::Direction;
 use prefsched_prefs::whatif::{is_kept, Fixed, KEPT};
@@ -163,14 +163,23 @@ pub(crate) fn direction_weight(stated: &[Preference]) -> i64 {
 
 /// Run the aimed solves of `directions` (two at a time where two cores are free); results
 /// in direction order. A stop request skips the directions not started.
-pub(crate) fn aim(ctx: &AimContext<'_>, directions: &[Target]) -> Result<Vec<Found>, SessionError> {
+pub(crate) fn aim(
+    ctx: &AimContext<'_>,
+    directions: &[Target],
+    done: &mut dyn FnMut(usize),
+) -> Result<Vec<Found>, SessionError> {
     let threads = std::thread::available_parallelism()
         .map_or(1, std::num::NonZeroUsize::get)
         .min(2);
-    let results = parallel_map(directions, threads, |i, target| match target {
-        Target::Latent(d) => one(ctx, d, i),
-        Target::Keep(k) => kept(ctx, *k, i),
-    });
+    let results = parallel_map_reporting(
+        directions,
+        threads,
+        |i, target| match target {
+            Target::Latent(d) => one(ctx, d, i),
+            Target::Keep(k) => kept(ctx, *k, i),
+        },
+        done,
+    );
     let mut out = Vec::new();
     for r in results {
         if let Some(f) = r? {

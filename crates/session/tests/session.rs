@@ -52,7 +52,27 @@ fn a_session_survives_a_reopen_and_continues() {
         assert_eq!(r.index, 0);
         assert!(!r.plans.is_empty() && !r.shown.is_empty());
         assert!(r.preferences.is_empty());
-        assert!(matches!(events[0], RoundEvent::Started { steps: 6 }));
+        // The steps announced are the events that move a progress bar: each solve, each
+        // aimed solve as it finishes (counted 1, 2, … of all), the selection.
+        let RoundEvent::Started { steps } = events[0] else {
+            panic!("{:?}", events[0])
+        };
+        let solves = events
+            .iter()
+            .filter(|e| matches!(e, RoundEvent::SolveDone { .. }))
+            .count();
+        let aimed: Vec<(usize, usize)> = events
+            .iter()
+            .filter_map(|e| match *e {
+                RoundEvent::Aimed { done, of } => Some((done, of)),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(solves, 4, "the seed solve and k = 3 diverse rounds");
+        assert!(!aimed.is_empty());
+        let of = aimed[0].1;
+        assert_eq!(aimed, (1..=of).map(|d| (d, of)).collect::<Vec<_>>());
+        assert_eq!(steps, solves + of + 1);
         assert!(matches!(events.last(), Some(RoundEvent::Finished { .. })));
         let p = s
             .say(

@@ -303,7 +303,7 @@ async fn render(
         conflict: st.jobs.conflict(id.0),
         why: st.jobs.why(id.0),
     };
-    let llm = st.config.llm.is_ok();
+    let llm = st.config.llm.as_ref().map(|_| ()).map_err(Clone::clone);
     let page = blocking(move || {
         let session = store.load(id)?;
         let notice = notice.or_else(|| failure.map(Notice::error));
@@ -313,7 +313,7 @@ async fn render(
             &progress,
             notice.as_ref(),
             &sentence,
-            llm,
+            &llm,
             &notes,
         ))
     })
@@ -534,8 +534,12 @@ async fn launch_round(st: &AppState, id: SessionId) -> Result<(), Failure> {
         }
         let mut session = store.load(id).map_err(|e| e.to_string())?;
         let (backend, _) = backend_for(settings.backend).map_err(|e| e.to_string())?;
+        // The round announces its steps (with one per aimed solve) when it starts.
+        let mut steps = steps;
+        let k = settings.k;
         let mut on_event = |ev: RoundEvent| match ev {
-            RoundEvent::Started { steps } => {
+            RoundEvent::Started { steps: all } => {
+                steps = all;
                 reporter.report(0, steps, "finding the optimal makespan".into())
             }
             RoundEvent::SolveStarted { solve: 0, .. } => {
@@ -548,12 +552,17 @@ async fn launch_round(st: &AppState, id: SessionId) -> Result<(), Failure> {
                 reporter.report(solve + 1, steps, format!("{plans} plans found so far"))
             }
             RoundEvent::Aiming { directions } => reporter.report(
-                steps.saturating_sub(2),
+                k + 1,
                 steps,
-                format!("aiming at {directions} preferences not said yet"),
+                format!("aimed solves: 0 of {directions} done"),
+            ),
+            RoundEvent::Aimed { done, of } => reporter.report(
+                k + 1 + done,
+                steps,
+                format!("aimed solves: {done} of {of} done"),
             ),
             RoundEvent::Selecting { plans } => reporter.report(
-                steps - 1,
+                steps.saturating_sub(1),
                 steps,
                 format!("choosing the plans to show among {plans}"),
             ),

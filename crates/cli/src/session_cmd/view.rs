@@ -74,11 +74,12 @@ pub(crate) fn progress(bar: &ProgressBar, round: usize, ev: &RoundEvent) {
             bar.inc(1);
             bar.set_message(format!("round {round}: {plans} plans"));
         }
-        RoundEvent::Aiming { directions } => {
+        RoundEvent::Aiming { directions } => bar.set_message(format!(
+            "round {round}: aimed solves 0 of {directions} done"
+        )),
+        RoundEvent::Aimed { done, of } => {
             bar.inc(1);
-            bar.set_message(format!(
-                "round {round}: aiming at {directions} preferences not said yet"
-            ))
+            bar.set_message(format!("round {round}: aimed solves {done} of {of} done"))
         }
         RoundEvent::Selecting { plans } => bar.set_message(format!(
             "round {round}: choosing the plans to show among {plans}"
@@ -155,7 +156,16 @@ impl super::Ui {
         }
         for (k, p) in r.preferences.iter().enumerate() {
             let mut line = format!("  P{} = [{}] {}", k + 1, p.entry.wrapping_add(1), p.echo);
-            if let Some(Some(sc)) = r.scales.get(k) {
+            // What it is on the best balance shown, in numbers found on its chart.
+            if let Some(words) = best.and_then(|i| {
+                let starts = r.plans.get(r.shown[i].plan)?;
+                prefsched_prefs::report::on_the_chart(session.problem(), &p.preference, starts)
+                    .map(|w| (i, w))
+            }) {
+                line.push_str(&format!("; on #{}*: {}", words.0 + 1, words.1));
+            }
+            // Its penalty's scale is the solver's arithmetic: shown on request.
+            if let (true, Some(Some(sc))) = (details, r.scales.get(k)) {
                 line.push_str(&format!(
                     "; 100 % = {} (its best within the bound{}), 0 % = {} (no preferences)",
                     sc.best,

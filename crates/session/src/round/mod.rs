@@ -19,7 +19,8 @@ mod stored;
 /// What a round reports while it runs (for a progress bar or server-sent events).
 #[derive(Clone, Debug, PartialEq)]
 pub enum RoundEvent {
-    /// The round starts: `steps` = the seed solve, the k diverse rounds and the selection.
+    /// The round starts: `steps` = the seed solve, the k diverse rounds, one per aimed
+    /// direction (none without aimed solves) and the selection.
     Started {
         /// Steps in all.
         steps: usize,
@@ -48,6 +49,13 @@ pub enum RoundEvent {
     Aiming {
         /// Directions aimed at.
         directions: usize,
+    },
+    /// An aimed solve finished (they run in parallel, so `done` counts, it does not name one).
+    Aimed {
+        /// Aimed solves finished so far.
+        done: usize,
+        /// Directions aimed at.
+        of: usize,
     },
     /// The plans to show are being chosen among `plans`.
     Selecting {
@@ -81,6 +89,7 @@ impl RoundEvent {
             RoundEvent::Aiming { directions } => {
                 json!({"event": "Aiming", "directions": directions})
             }
+            RoundEvent::Aimed { done, of } => json!({"event": "Aimed", "done": done, "of": of}),
             RoundEvent::Selecting { plans } => json!({"event": "Selecting", "plans": plans}),
             RoundEvent::Finished { seconds } => json!({"event": "Finished", "seconds": seconds}),
         }
@@ -404,7 +413,7 @@ pub fn compute_round(
         Vec::new()
     };
     progress(RoundEvent::Started {
-        steps: settings.k + 2 + usize::from(!directions.is_empty()),
+        steps: settings.k + 2 + directions.len(),
     });
     let mut on_progress = |ev: Progress| match ev {
         Progress::RoundStarted { round, of } => {
@@ -478,7 +487,10 @@ pub fn compute_round(
             known: &known,
             stop,
         };
-        aim::aim(&ctx, &directions)?
+        let of = directions.len();
+        aim::aim(&ctx, &directions, &mut |done| {
+            progress(RoundEvent::Aimed { done, of })
+        })?
     };
     aim::settle(problem, &mut found, &plans, out.bound)?;
     for s in found.iter().flat_map(|f| &f.plans) {
