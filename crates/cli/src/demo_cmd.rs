@@ -12,7 +12,7 @@ use anyhow::{Context, Result};
 use prefsched_cp::backend_for;
 use prefsched_model::Problem;
 use prefsched_plan::Limit;
-use prefsched_prefs::{OfflineTranslator, Preference, Translator};
+use prefsched_prefs::{probe_key, OfflineTranslator, Preference, Scale, Translator};
 use prefsched_render::{scatter_svg, svg_gantt, xml_escape as esc, ColorKey, ScatterSeries};
 use prefsched_select::{coverage, Coverage};
 use prefsched_session::{
@@ -264,17 +264,26 @@ fn summarise(
     );
     if let Some(i) = round.representative() {
         let plan = round.shown[i].plan;
+        // P1–P3 on it in numbers the person finds on its chart (their penalties are in the
+        // report's details).
         let vals: Vec<String> = latent
             .iter()
             .zip(&values)
-            .map(|(p, v)| format!("{} = {}", short(&p.origin), v[plan]))
+            .map(|(p, v)| {
+                let words = prefsched_prefs::report::on_the_chart(problem, p, &round.plans[plan]);
+                format!(
+                    "{} ({})",
+                    short(&p.origin),
+                    words.unwrap_or_else(|| format!("penalty {}", v[plan]))
+                )
+            })
             .collect();
         outln!(
-            "  representative (the lowest-cost shown plan): #{} of {}, makespan {}, {}",
+            "  representative (the lowest-cost shown plan): #{} of {}, makespan {}; {}",
             i + 1,
             round.shown.len(),
             round.shown[i].makespan,
-            vals.join(", ")
+            vals.join("; ")
         );
         let names = round.names();
         let label = |k: usize| {
@@ -375,8 +384,9 @@ fn report(
         );
     }
     h.push_str("</table>\n<p><small>Coverage of a latent preference = the share of its range over all plans found that the shown plans span. The representative is the shown plan that best balances the preferences in force (P1 = the first said, …; the arithmetic is under each round's details).</small></p>\n");
+    let scales = latent_scales(session, latent);
     for (r, f) in session.rounds().iter().zip(facts) {
-        round_section(&mut h, session, r, f, latent, &key);
+        round_section(&mut h, session, r, f, latent, &scales, &key);
     }
     if let (Some(c), Some(schedule)) = (session.chosen(), session.chosen_schedule()) {
         let _ = writeln!(
@@ -424,12 +434,34 @@ fn representative_words(r: &Round, i: usize) -> String {
     }
 }
 
+/// Each latent preference's scale (100 % = its best within the bound, 0 % = as with no
+/// preference), from the latest round that states it (the story states all three by its last
+/// round; matched by what it asks of which tasks, [`probe_key`]); `None` where no round does,
+/// e.g. on an instance whose sentences read otherwise; its plots then show the penalty λ.
+fn latent_scales(session: &Session, latent: &[Preference]) -> Vec<Option<Scale>> {
+    let problem = session.problem();
+    latent
+        .iter()
+        .map(|p| {
+            let key = probe_key(problem, p);
+            session.rounds().iter().rev().find_map(|r| {
+                r.preferences
+                    .iter()
+                    .zip(&r.scales)
+                    .find(|(q, _)| probe_key(problem, &q.preference) == key)
+                    .and_then(|(_, s)| *s)
+            })
+        })
+        .collect()
+}
+
 fn round_section(
     h: &mut String,
     session: &Session,
     r: &Round,
     f: &Facts,
     latent: &[Preference],
+    scales: &[Option<Scale>],
     key: &ColorKey,
 ) {
     let problem = session.problem();
@@ -482,26 +514,45 @@ fn round_section(
         if b >= latent.len() {
             continue;
         }
+        // In percent of each one's achievable improvement where the story states it (higher
+        // is better); the penalty λ otherwise (lower is better).
+        let measure = |k: usize, plan: usize| {
+            let v = f.latent[k][plan];
+            scales[k].map_or(v as f64, |s| 100.0 * s.satisfaction(v))
+        };
+        let axis = |k: usize| match scales[k] {
+            Some(_) => format!("{} met (%)", latent[k].origin),
+            None => format!("{} (penalty)", latent[k].origin),
+        };
         let pts = |idx: &[usize]| -> Vec<(f64, f64)> {
             idx.iter()
-                .map(|&i| (f.latent[a][i] as f64, f.latent[b][i] as f64))
+                .map(|&i| (measure(a, i), measure(b, i)))
                 .collect()
         };
         let all: Vec<usize> = (0..r.plans.len()).collect();
         let mut series = vec![
             ScatterSeries::new("all plans", pts(&all)),
-            ScatterSeries::new("shown", pts(&shown)),
+            ScatterSeries::labelled(
+                "shown",
+                pts(&shown),
+                (1..=shown.len()).map(|k| format!("#{k}")).collect(),
+            ),
         ];
         if let Some(i) = rep {
             series.push(ScatterSeries::new("representative", pts(&[shown[i]])));
         }
+        let better = match (scales[a], scales[b]) {
+            (Some(_), Some(_)) => "higher is better",
+            (None, None) => "lower is better",
+            _ => "percent: higher is better, penalty: lower",
+        };
         h.push_str(&scatter_svg(
             &format!(
-                "Round {}: {} vs {} (lower is better)",
+                "Round {}: {} vs {} ({better})",
                 r.index, latent[a].origin, latent[b].origin
             ),
-            &latent[a].origin,
-            &latent[b].origin,
+            &axis(a),
+            &axis(b),
             &series,
         ));
     }
@@ -591,5 +642,5 @@ fn round_section(
             s.cost,
         );
     }
-    h.push_str("</table><p><small>λ = a latent preference's penalty (the scatter plots' axes; lower is better); cost = makespan + W·Σ w·λ/range of the preferences in force, which the representative minimises.</small></p></details>\n");
+    h.push_str("</table><p><small>λ = a latent preference's penalty (lower is better; the scatter plots show it in percent of its achievable improvement within the bound, 100 % = its best alone, 0 % = as with no preference); cost = makespan + W·Σ w·λ/range of the preferences in force, which the representative minimises.</small></p></details>\n");
 }

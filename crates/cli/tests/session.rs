@@ -103,6 +103,8 @@ quit
         "[1] tasks with colour = a (3 tasks): finish as early as possible, weight 3  (from \"Finish colour a as early as possible\")",
         "Round 1: ",
         "P1 = [1] tasks with colour = a",
+        // what it is on the best balance shown, in numbers found on its chart
+        "*: tasks with colour = a: the last ends at ",
         "100 % = ",
         "Re-solving without each preference",
         "without “Finish colour a as early as possible”: ",
@@ -429,6 +431,13 @@ fn the_demo_tells_the_case_study_story_and_writes_a_self_contained_report() {
     // per round two scatter plots and three Gantt charts, then the picked one
     assert_eq!(html.matches("<svg").count(), 3 * 5 + 1);
     assert!(html.contains("P1 red early vs P2 low-stock late"));
+    // The plots measure what the person said in percent (the story states all three), and
+    // each shown plan's mark carries its number in the table below it.
+    assert!(
+        html.contains("P1 red early met (%)") && html.contains("P3 inspections grouped met (%)")
+    );
+    assert!(html.contains("(higher is better)") && !html.contains("lower is better)"));
+    assert!(html.contains(r#"class="mark-label""#));
     assert!(html.contains("The person says: <q>Let me do all my inspections in one go</q>"));
     assert!(html.contains("The picked schedule"));
     // The person's view leads with satisfaction; the solver's arithmetic (λ, cost) is only

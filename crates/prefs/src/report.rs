@@ -4,7 +4,7 @@
 use prefsched_model::Problem;
 use serde_json::{json, Value};
 
-use crate::{echo, Preference, Preferences};
+use crate::{echo, Preference, Preferences, Template};
 
 /// The plain-words echo of each preference (the text of the "I understood" lines and of the
 /// penalty lines); a preference that cannot be described says why instead.
@@ -145,6 +145,76 @@ pub fn reuse_scales(
     (compiled.with_scales(scales), reused)
 }
 
+/// What a preference measures on a plan, in numbers the person finds on its Gantt chart:
+/// "tasks with assembly = red: the last ends at 79", "tasks with low_stock = true: the first
+/// starts at 150, on average at 188", "tasks with inspection = true: from 40 to 190". The
+/// satisfaction says how good that is; this says what it is. `None` for a script (its terms
+/// are its own), a selector that does not fit, or no such tasks.
+pub fn on_the_chart(problem: &Problem, p: &Preference, starts: &[i64]) -> Option<String> {
+    // (start, end) of a set's tasks, with its words.
+    let set = |s: &crate::Selector| -> Option<(String, Vec<(i64, i64)>)> {
+        let tasks: Vec<(i64, i64)> = s
+            .resolve(problem)
+            .ok()?
+            .into_iter()
+            .map(|i| {
+                let start = *starts.get(i)?;
+                Some((start, start + problem.tasks.get(i)?.duration))
+            })
+            .collect::<Option<_>>()?;
+        (!tasks.is_empty()).then(|| (format!("tasks with {s}"), tasks))
+    };
+    let first = |t: &[(i64, i64)]| t.iter().map(|&(s, _)| s).min().unwrap_or(0);
+    let last = |t: &[(i64, i64)]| t.iter().map(|&(_, e)| e).max().unwrap_or(0);
+    Some(match &p.template {
+        Template::Early(s) | Template::Deadline { tasks: s, .. } => {
+            let (name, t) = set(s)?;
+            format!("{name}: the last ends at {}", last(&t))
+        }
+        Template::Late(s) => {
+            let (name, t) = set(s)?;
+            let mean = t.iter().map(|&(s, _)| s).sum::<i64>() / t.len() as i64;
+            if t.len() == 1 {
+                format!("{name}: starts at {mean}")
+            } else {
+                format!(
+                    "{name}: the first starts at {}, on average at {mean}",
+                    first(&t)
+                )
+            }
+        }
+        Template::Release { tasks: s, .. } => {
+            let (name, t) = set(s)?;
+            format!("{name}: the first starts at {}", first(&t))
+        }
+        Template::Group(s) => {
+            let (name, t) = set(s)?;
+            format!("{name}: from {} to {}", first(&t), last(&t))
+        }
+        Template::Precede { before, after } => {
+            let ((b, tb), (a, ta)) = (set(before)?, set(after)?);
+            format!(
+                "{b}: the last ends at {}; {a}: the first starts at {}",
+                last(&tb),
+                first(&ta)
+            )
+        }
+        Template::Avoid { tasks, from, to } => {
+            let (name, t) = set(tasks)?;
+            let inside: i64 = t
+                .iter()
+                .map(|&(s, e)| (e.min(*to) - s.max(*from)).max(0))
+                .sum();
+            if inside == 0 {
+                format!("{name}: none between {from} and {to}")
+            } else {
+                format!("{name}: {inside} time units between {from} and {to}")
+            }
+        }
+        Template::Script { .. } => return None,
+    })
+}
+
 /// A satisfaction as a whole percentage for people ("82 %", "-15 %"); never "-0 %". Below
 /// −100 % it reads "< -100 %": a plan that much worse than with no preference at all is far
 /// off, and a preference whose achievable range is a few time units would otherwise read
@@ -159,7 +229,84 @@ pub fn percent(x: f64) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::percent;
+    use super::{on_the_chart, percent};
+    use crate::{Preference, Selector, Template};
+    use prefsched_model::{parse_problem, FeatureValue};
+
+    #[test]
+    fn what_a_preference_measures_is_said_in_chart_numbers() {
+        // Three tasks of one agent: a (10) and b (5) are red, c (4) is not.
+        let p = parse_problem(
+            r#"{"agents": [{"id": "h", "kind": "human"}], "tasks": [
+                {"id": "a", "agent": "h", "duration": 10, "features": {"c": "red"}},
+                {"id": "b", "agent": "h", "duration": 5, "features": {"c": "red"}},
+                {"id": "c", "agent": "h", "duration": 4, "features": {"c": "blue"}}]}"#,
+            "t.json",
+        )
+        .unwrap();
+        let sel = |v: &str| Selector::Feature {
+            name: "c".into(),
+            value: FeatureValue::Str(v.into()),
+        };
+        let pref = |template| Preference {
+            template,
+            weight: 1,
+            hard: false,
+            origin: String::new(),
+        };
+        let starts = [4, 20, 0];
+        let say = |t| on_the_chart(&p, &pref(t), &starts);
+        assert_eq!(
+            say(Template::Early(sel("red"))).as_deref(),
+            Some("tasks with c = red: the last ends at 25")
+        );
+        assert_eq!(
+            say(Template::Late(sel("red"))).as_deref(),
+            Some("tasks with c = red: the first starts at 4, on average at 12")
+        );
+        assert_eq!(
+            say(Template::Late(sel("blue"))).as_deref(),
+            Some("tasks with c = blue: starts at 0")
+        );
+        assert_eq!(
+            say(Template::Group(sel("red"))).as_deref(),
+            Some("tasks with c = red: from 4 to 25")
+        );
+        assert_eq!(
+            say(Template::Precede {
+                before: sel("blue"),
+                after: sel("red")
+            })
+            .as_deref(),
+            Some("tasks with c = blue: the last ends at 4; tasks with c = red: the first starts at 4")
+        );
+        // a runs over [4, 14) and b over [20, 25): 6 + 2 units inside [8, 22).
+        assert_eq!(
+            say(Template::Avoid {
+                tasks: sel("red"),
+                from: 8,
+                to: 22
+            })
+            .as_deref(),
+            Some("tasks with c = red: 8 time units between 8 and 22")
+        );
+        assert_eq!(
+            say(Template::Avoid {
+                tasks: sel("red"),
+                from: 14,
+                to: 20
+            })
+            .as_deref(),
+            Some("tasks with c = red: none between 14 and 20")
+        );
+        // No such tasks, or a selector that does not fit: nothing to say.
+        assert_eq!(say(Template::Early(sel("green"))), None);
+        let other = Selector::Feature {
+            name: "zone".into(),
+            value: FeatureValue::Int(1),
+        };
+        assert_eq!(say(Template::Early(other)), None);
+    }
 
     #[test]
     fn percentages_read_as_people_expect() {

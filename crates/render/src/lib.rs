@@ -424,6 +424,8 @@ pub struct ScatterSeries {
     pub name: String,
     /// The points (x, y).
     pub points: Vec<(f64, f64)>,
+    /// A short label per point drawn beside its mark ("#3"), or none (empty).
+    pub labels: Vec<String>,
 }
 
 impl ScatterSeries {
@@ -432,7 +434,26 @@ impl ScatterSeries {
         ScatterSeries {
             name: name.to_string(),
             points,
+            labels: Vec::new(),
         }
+    }
+
+    /// A named series whose points carry labels, one per point (e.g. the number a plan has
+    /// on its card), drawn beside the marks so that a point can be found on the page.
+    pub fn labelled(name: &str, points: Vec<(f64, f64)>, labels: Vec<String>) -> ScatterSeries {
+        ScatterSeries {
+            labels,
+            ..ScatterSeries::new(name, points)
+        }
+    }
+}
+
+/// A coordinate for a tooltip: an integer as such, else one decimal.
+fn coordinate(v: f64) -> String {
+    if v.fract() == 0.0 {
+        format!("{v:.0}")
+    } else {
+        format!("{v:.1}")
     }
 }
 
@@ -467,11 +488,12 @@ pub fn scatter_svg(title: &str, x_label: &str, y_label: &str, series: &[ScatterS
         r##"<rect x="{left}" y="{top}" width="{w}" height="{h}" fill="none" stroke="#333"/>"##
     );
     for (lo, hi, vertical) in [(x0, x1, true), (y0, y1, false)] {
-        let step = nice_step(((hi - lo).ceil() as i64).max(1), 6) as f64;
-        let mut t = (lo / step).ceil() * step;
-        while t <= hi {
+        // Whole ticks, counted in integers (no "-0", no drift).
+        let step = nice_step(((hi - lo).ceil() as i64).max(1), 6);
+        let mut t = (lo / step as f64).ceil() as i64 * step;
+        while t as f64 <= hi {
             if vertical {
-                let x = px(t);
+                let x = px(t as f64);
                 let _ = writeln!(
                     s,
                     r##"<line x1="{x:.1}" y1="{}" x2="{x:.1}" y2="{}" stroke="#333"/><text x="{x:.1}" y="{}" text-anchor="middle">{t}</text>"##,
@@ -480,7 +502,7 @@ pub fn scatter_svg(title: &str, x_label: &str, y_label: &str, series: &[ScatterS
                     top + h + 16.0
                 );
             } else {
-                let y = py(t);
+                let y = py(t as f64);
                 let _ = writeln!(
                     s,
                     r##"<line x1="{}" y1="{y:.1}" x2="{left}" y2="{y:.1}" stroke="#333"/><text x="{}" y="{:.1}" text-anchor="end">{t}</text>"##,
@@ -517,7 +539,40 @@ pub fn scatter_svg(title: &str, x_label: &str, y_label: &str, series: &[ScatterS
             r#"<g class="series" data-name="{}">"#,
             xml_escape(&series.name)
         );
-        for &(x, y) in &series.points {
+        // Marks at the same place share one label ("#1, #10"), drawn at the first of them.
+        let mut at_place: Vec<((u64, u64), String)> = Vec::new();
+        for (n, &(x, y)) in series.points.iter().enumerate() {
+            let Some(l) = series.labels.get(n).filter(|l| !l.is_empty()) else {
+                continue;
+            };
+            match at_place
+                .iter_mut()
+                .find(|(p, _)| *p == (x.to_bits(), y.to_bits()))
+            {
+                Some((_, all)) => {
+                    all.push_str(", ");
+                    all.push_str(l);
+                }
+                None => at_place.push(((x.to_bits(), y.to_bits()), l.clone())),
+            }
+        }
+        let mut labelled: Vec<(u64, u64)> = Vec::new();
+        for (n, &(x, y)) in series.points.iter().enumerate() {
+            let label = series.labels.get(n).map_or("", String::as_str);
+            let place = (x.to_bits(), y.to_bits());
+            let shared = at_place
+                .iter()
+                .find(|(p, _)| *p == place)
+                .map(|(_, l)| l.as_str())
+                .filter(|_| !labelled.contains(&place));
+            let tip = {
+                let at = format!("{}, {}", coordinate(x), coordinate(y));
+                xml_escape(&if label.is_empty() {
+                    at
+                } else {
+                    format!("{label}: {at}")
+                })
+            };
             if k == 0 {
                 let _ = write!(
                     s,
@@ -531,11 +586,11 @@ pub fn scatter_svg(title: &str, x_label: &str, y_label: &str, series: &[ScatterS
                 let _ = match k % 3 {
                     1 => write!(
                         s,
-                        r#"<circle cx="{cx:.1}" cy="{cy:.1}" r="{r}" fill="none" stroke="{color}" stroke-width="1.8"><title>{x}, {y}</title></circle>"#
+                        r#"<circle cx="{cx:.1}" cy="{cy:.1}" r="{r}" fill="none" stroke="{color}" stroke-width="1.8"><title>{tip}</title></circle>"#
                     ),
                     2 => write!(
                         s,
-                        r#"<rect x="{:.1}" y="{:.1}" width="{}" height="{}" fill="none" stroke="{color}" stroke-width="1.8"><title>{x}, {y}</title></rect>"#,
+                        r#"<rect x="{:.1}" y="{:.1}" width="{}" height="{}" fill="none" stroke="{color}" stroke-width="1.8"><title>{tip}</title></rect>"#,
                         cx - r,
                         cy - r,
                         2.0 * r,
@@ -543,7 +598,7 @@ pub fn scatter_svg(title: &str, x_label: &str, y_label: &str, series: &[ScatterS
                     ),
                     _ => write!(
                         s,
-                        r#"<path d="M{cx:.1} {:.1} L{:.1} {:.1} L{:.1} {:.1} Z" fill="none" stroke="{color}" stroke-width="1.8"><title>{x}, {y}</title></path>"#,
+                        r#"<path d="M{cx:.1} {:.1} L{:.1} {:.1} L{:.1} {:.1} Z" fill="none" stroke="{color}" stroke-width="1.8"><title>{tip}</title></path>"#,
                         cy - r,
                         cx + r,
                         cy + r,
@@ -551,6 +606,16 @@ pub fn scatter_svg(title: &str, x_label: &str, y_label: &str, series: &[ScatterS
                         cy + r
                     ),
                 };
+                if let Some(all) = shared {
+                    labelled.push(place);
+                    let _ = write!(
+                        s,
+                        r#"<text class="mark-label" x="{:.1}" y="{:.1}" font-size="10" fill="{color}">{}</text>"#,
+                        cx + r + 2.0,
+                        cy - r,
+                        xml_escape(all)
+                    );
+                }
             }
         }
         s.push_str("</g>\n");
@@ -589,6 +654,54 @@ mod tests {
         assert_eq!(svg.matches("<circle").count(), 3 + 1 + 2);
         assert!(svg.contains("all (3)") && svg.contains("shown (1)"));
         assert!(svg.contains("x &lt;cost&gt;"));
+    }
+
+    #[test]
+    fn labelled_marks_carry_their_labels() {
+        let svg = scatter_svg(
+            "t",
+            "x",
+            "y",
+            &[
+                ScatterSeries::new("all", vec![(0.0, 0.0), (1.0, 2.5)]),
+                ScatterSeries::labelled(
+                    "shown",
+                    vec![(0.0, 0.0), (1.0, 2.5)],
+                    vec!["#1".into(), "#2".into()],
+                ),
+            ],
+        );
+        assert_eq!(svg.matches(r#"class="mark-label""#).count(), 2);
+        // Marks at one place share one label; a negative zero tick reads "0".
+        let same = scatter_svg(
+            "t",
+            "x",
+            "y",
+            &[
+                ScatterSeries::new("all", vec![(-30.0, -5.0), (40.0, 20.0)]),
+                ScatterSeries::labelled(
+                    "shown",
+                    vec![(1.0, 2.0), (1.0, 2.0), (3.0, 2.0)],
+                    vec!["#1".into(), "#10".into(), "#2".into()],
+                ),
+            ],
+        );
+        assert_eq!(same.matches(r#"class="mark-label""#).count(), 2, "{same}");
+        assert!(same.contains(">#1, #10</text>") && same.contains(">#2</text>"));
+        assert!(!same.contains(">-0<"), "{same}");
+        assert!(svg.contains(">#2</text>"), "{svg}");
+        assert!(svg.contains("<title>#2: 1, 2.5</title>"), "{svg}");
+        // Unlabelled series draw no labels.
+        let plain = scatter_svg(
+            "t",
+            "x",
+            "y",
+            &[
+                ScatterSeries::new("all", vec![(1.0, 1.0)]),
+                ScatterSeries::new("shown", vec![(1.0, 1.0)]),
+            ],
+        );
+        assert!(!plain.contains("mark-label"));
     }
 
     #[test]

@@ -11,7 +11,9 @@ use prefsched_render::{scatter_svg, svg_gantt_to, ColorKey, ScatterSeries};
 pub(crate) enum Axis {
     /// The makespan.
     Makespan,
-    /// The penalty λ of the active preference with this index (0-based).
+    /// The active preference with this index (0-based): its satisfaction in percent (100 =
+    /// its best within the bound, 0 = as with no preference), or its penalty λ where it has no
+    /// scale (a hard preference, raw weighting).
     Pref(usize),
     /// The latest end of the tasks with `feature = value`.
     LastEnd(String, String),
@@ -47,13 +49,14 @@ impl Axis {
         }
     }
 
-    /// The axis label, with preference labels from `prefs`.
-    pub(crate) fn label(&self, prefs: &[String]) -> String {
+    /// The axis label, with the preferences' names from `prefs`.
+    pub(crate) fn label(&self, prefs: &[PrefName]) -> String {
         match self {
             Axis::Makespan => "makespan".into(),
             Axis::Pref(i) => match prefs.get(*i) {
-                Some(p) => format!("penalty of P{}: {p}", i + 1),
-                None => format!("penalty of P{}", i + 1),
+                Some(p) if p.scaled => format!("P{} met (%): {}", i + 1, p.echo),
+                Some(p) => format!("penalty of P{}: {}", i + 1, p.echo),
+                None => format!("P{}", i + 1),
             },
             Axis::LastEnd(f, v) => format!("last end of {f} = {v}"),
             Axis::MeanStart(f, v) => format!("mean start of {f} = {v}"),
@@ -79,14 +82,10 @@ impl Axis {
         out
     }
 
-    /// The value on a plan (`starts` in task order, `penalties` one per preference); `None`
-    /// when the axis does not apply (no such preference, no such tasks).
-    pub(crate) fn value(
-        &self,
-        problem: &Problem,
-        starts: &[i64],
-        penalties: &[i64],
-    ) -> Option<f64> {
+    /// The value on a plan; `None` when the axis does not apply (no such preference, no such
+    /// tasks).
+    pub(crate) fn value(&self, problem: &Problem, plan: &Point<'_>) -> Option<f64> {
+        let starts = plan.starts;
         // (start, end) of the tasks with feature f = v.
         let tasks = |f: &str, v: &str| -> Vec<(i64, i64)> {
             problem
@@ -105,7 +104,10 @@ impl Axis {
                 .map(|(t, s)| s + t.duration)
                 .max()
                 .map(|m| m as f64),
-            Axis::Pref(i) => penalties.get(*i).map(|&p| p as f64),
+            Axis::Pref(i) => match plan.satisfaction.get(*i) {
+                Some(Some(x)) => Some(100.0 * x),
+                _ => plan.penalties.get(*i).map(|&p| p as f64),
+            },
             Axis::LastEnd(f, v) => tasks(f, v).iter().map(|&(_, e)| e).max().map(|m| m as f64),
             Axis::MeanStart(f, v) => {
                 let ts = tasks(f, v);
@@ -148,39 +150,45 @@ pub(crate) fn gantt(
     )
 }
 
-/// One plan for the scatter: its start times and penalties.
+/// A preference in force as the scatter names it.
+pub(crate) struct PrefName {
+    /// What it says (its echo).
+    pub(crate) echo: String,
+    /// Whether it has a scale, so that its axis is its satisfaction in percent.
+    pub(crate) scaled: bool,
+}
+
+/// One plan for the scatter: its start times, penalties and satisfactions (one per preference
+/// in force; `None` where a preference has no scale).
 pub(crate) struct Point<'a> {
     pub(crate) starts: &'a [i64],
     pub(crate) penalties: &'a [i64],
+    pub(crate) satisfaction: &'a [Option<f64>],
 }
 
-/// The scatter of every plan (grey) and the shown plans (marked), and the picked one if any.
+/// The scatter of every plan (grey) and the shown plans (marked with their card numbers
+/// "#1", "#2", …), and the picked one if any.
 pub(crate) fn scatter(
     problem: &Problem,
-    prefs: &[String],
+    prefs: &[PrefName],
     all: &[Point<'_>],
     shown: &[Point<'_>],
     chosen: Option<&Point<'_>>,
     x: &Axis,
     y: &Axis,
 ) -> String {
-    let points = |plans: &[&Point<'_>]| -> Vec<(f64, f64)> {
-        plans
-            .iter()
-            .filter_map(|p| {
-                Some((
-                    x.value(problem, p.starts, p.penalties)?,
-                    y.value(problem, p.starts, p.penalties)?,
-                ))
-            })
-            .collect()
-    };
+    let at = |p: &Point<'_>| Some((x.value(problem, p)?, y.value(problem, p)?));
+    let (shown_points, shown_labels): (Vec<(f64, f64)>, Vec<String>) = shown
+        .iter()
+        .enumerate()
+        .filter_map(|(k, p)| Some((at(p)?, format!("#{}", k + 1))))
+        .unzip();
     let mut series = vec![
-        ScatterSeries::new("all plans", points(&all.iter().collect::<Vec<_>>())),
-        ScatterSeries::new("shown", points(&shown.iter().collect::<Vec<_>>())),
+        ScatterSeries::new("all plans", all.iter().filter_map(at).collect()),
+        ScatterSeries::labelled("shown", shown_points, shown_labels),
     ];
     if let Some(c) = chosen {
-        series.push(ScatterSeries::new("picked", points(&[c])));
+        series.push(ScatterSeries::new("picked", at(c).into_iter().collect()));
     }
     scatter_svg(
         "Plans of this round",
@@ -214,6 +222,19 @@ mod tests {
         }
     }
 
+    /// A plan for the axes: start times, penalties, satisfactions.
+    fn at<'a>(
+        starts: &'a [i64],
+        penalties: &'a [i64],
+        satisfaction: &'a [Option<f64>],
+    ) -> Point<'a> {
+        Point {
+            starts,
+            penalties,
+            satisfaction,
+        }
+    }
+
     #[test]
     fn axis_values_on_a_plan() {
         let p = Problem {
@@ -225,7 +246,7 @@ mod tests {
             precedence_count_full: 0,
             vocabulary: Default::default(),
         };
-        assert_eq!(Axis::Makespan.value(&p, &[], &[]), None);
+        assert_eq!(Axis::Makespan.value(&p, &at(&[], &[], &[])), None);
         let p = problem();
         let starts: Vec<i64> = (0..p.tasks.len() as i64).map(|i| i * 10).collect();
         let makespan = p
@@ -235,23 +256,24 @@ mod tests {
             .map(|(t, s)| s + t.duration)
             .max()
             .unwrap();
-        assert_eq!(
-            Axis::Makespan.value(&p, &starts, &[]),
-            Some(makespan as f64)
-        );
-        assert_eq!(Axis::Pref(1).value(&p, &starts, &[4, 9]), Some(9.0));
-        assert_eq!(Axis::Pref(2).value(&p, &starts, &[4, 9]), None);
+        let plain = at(&starts, &[], &[]);
+        assert_eq!(Axis::Makespan.value(&p, &plain), Some(makespan as f64));
+        // A preference with a scale is on its axis in percent; one without (hard) by λ.
+        let two = at(&starts, &[4, 9], &[Some(0.25), None]);
+        assert_eq!(Axis::Pref(0).value(&p, &two), Some(25.0));
+        assert_eq!(Axis::Pref(1).value(&p, &two), Some(9.0));
+        assert_eq!(Axis::Pref(2).value(&p, &two), None);
         let red: Vec<usize> = (0..p.tasks.len())
             .filter(|&i| p.tasks[i].features["assembly"].to_string() == "red")
             .collect();
         let last = red.iter().map(|&i| starts[i] + p.tasks[i].duration).max();
         let end = Axis::LastEnd("assembly".into(), "red".into());
-        assert_eq!(end.value(&p, &starts, &[]), last.map(|v| v as f64));
+        assert_eq!(end.value(&p, &plain), last.map(|v| v as f64));
         let mean = red.iter().map(|&i| starts[i]).sum::<i64>() / red.len() as i64;
         let start = Axis::MeanStart("assembly".into(), "red".into());
-        assert_eq!(start.value(&p, &starts, &[]), Some(mean as f64));
+        assert_eq!(start.value(&p, &plain), Some(mean as f64));
         let none = Axis::MeanStart("assembly".into(), "purple".into());
-        assert_eq!(none.value(&p, &starts, &[]), None);
+        assert_eq!(none.value(&p, &plain), None);
     }
 
     #[test]
@@ -259,23 +281,15 @@ mod tests {
         let p = problem();
         let a: Vec<i64> = vec![0; p.tasks.len()];
         let b: Vec<i64> = vec![5; p.tasks.len()];
-        let all = [
-            Point {
-                starts: &a,
-                penalties: &[1],
-            },
-            Point {
-                starts: &b,
-                penalties: &[2],
-            },
-        ];
-        let shown = [Point {
-            starts: &b,
-            penalties: &[2],
+        let all = [at(&a, &[1], &[Some(1.0)]), at(&b, &[2], &[Some(0.5)])];
+        let shown = [at(&b, &[2], &[Some(0.5)])];
+        let prefs = [PrefName {
+            echo: "red early".into(),
+            scaled: true,
         }];
         let svg = scatter(
             &p,
-            &["red early".into()],
+            &prefs,
             &all,
             &shown,
             Some(&shown[0]),
@@ -285,6 +299,17 @@ mod tests {
         assert!(svg.contains("all plans (2)"), "{svg}");
         assert!(svg.contains("shown (1)"));
         assert!(svg.contains("picked (1)"));
-        assert!(svg.contains("penalty of P1: red early"));
+        // The axis is the person's measure, and each shown mark carries its card's number.
+        assert!(svg.contains("P1 met (%): red early"), "{svg}");
+        assert!(svg.contains(">#1</text>"), "{svg}");
+        assert!(
+            svg.contains("<title>#1: ") && svg.contains(", 50</title>"),
+            "{svg}"
+        );
+        let hard = [PrefName {
+            echo: "red by 100".into(),
+            scaled: false,
+        }];
+        assert_eq!(Axis::Pref(0).label(&hard), "penalty of P1: red by 100");
     }
 }

@@ -8,7 +8,7 @@ use prefsched_model::{words::count, Problem};
 use prefsched_render::ColorKey;
 use prefsched_session::{Round, Session, SessionInfo, Verdict};
 
-use crate::charts::{self, Axis, Point};
+use crate::charts::{self, Axis, Point, PrefName};
 use crate::html::{esc, options, page, Notice};
 use crate::jobs::{RoundProgress, WhyAnswer};
 
@@ -85,6 +85,25 @@ fn all_penalties(problem: &Problem, round: &Round) -> Vec<Vec<i64>> {
     match round.compiled(problem) {
         Ok(c) if !round.preferences.is_empty() => round.plans.iter().map(|s| c.values(s)).collect(),
         _ => vec![Vec::new(); round.plans.len()],
+    }
+}
+
+/// Each plan's satisfaction of each preference in force (`None` without a scale).
+fn all_satisfaction(problem: &Problem, round: &Round) -> Vec<Vec<Option<f64>>> {
+    match round.compiled(problem) {
+        Ok(c) if !round.preferences.is_empty() => {
+            round.plans.iter().map(|s| c.satisfaction(s)).collect()
+        }
+        _ => vec![Vec::new(); round.plans.len()],
+    }
+}
+
+/// How the person knows a plan: "#2 (plan 64)" when it is shown (its card's number), else
+/// "plan 64".
+fn plan_name(round: &Round, plan: usize) -> String {
+    match round.shown.iter().position(|s| s.plan == plan) {
+        Some(k) => format!("#{} (plan {plan})", k + 1),
+        None => format!("plan {plan}"),
     }
 }
 
@@ -185,6 +204,13 @@ fn plan_card(
                 esc(&pref_label(k, &p.echo)),
                 esc(&text)
             );
+            // What that is on this plan's chart ("tasks with assembly = red: the last ends
+            // at 79").
+            if let Some(words) =
+                prefsched_prefs::report::on_the_chart(problem, &p.preference, starts)
+            {
+                let _ = write!(s, r#"<div class="sat-note">{}</div>"#, esc(&words));
+            }
         }
         s.push_str("</div>");
     }
@@ -283,12 +309,28 @@ fn progress_box(session: &Session, p: &RoundProgress) -> String {
     )
 }
 
+/// The translator choice: the language model when it is set up (then the default), else
+/// offered disabled, its tooltip saying what is missing, so that nobody picks it to be told so.
+fn translator_options(llm: &Result<(), String>) -> String {
+    match llm {
+        Ok(()) => options(
+            [("offline", "offline grammar"), ("llm", "language model")],
+            "llm",
+        ),
+        Err(why) => format!(
+            r#"{}<option value="llm" disabled title="{}">language model (not set up)</option>"#,
+            options([("offline", "offline grammar")], "offline"),
+            esc(&format!("the language model is not available: {why}"))
+        ),
+    }
+}
+
 /// The preference box: say a sentence, answer what is pending, edit what is in force.
 fn preference_box(
     session: &Session,
     sentence: &str,
     running: bool,
-    llm: bool,
+    llm: &Result<(), String>,
     conflict: Option<&str>,
 ) -> String {
     let id = session.id();
@@ -301,10 +343,7 @@ fn preference_box(
 <select name="translator" aria-label="translator">{}</select>
 <button type="submit">Check</button></form>"#,
         esc(sentence),
-        options(
-            [("offline", "offline grammar"), ("llm", "language model"),],
-            if llm { "llm" } else { "offline" }
-        ),
+        translator_options(llm),
     );
     for u in session
         .utterances()
@@ -447,7 +486,7 @@ pub(crate) fn session_page(
     progress: &RoundProgress,
     notice: Option<&Notice>,
     sentence: &str,
-    llm: bool,
+    llm: &Result<(), String>,
     notes: &Notes,
 ) -> String {
     let problem = session.problem();
@@ -474,9 +513,9 @@ pub(crate) fn session_page(
                 .unwrap_or_default();
             let _ = write!(
                 body,
-                r#"<div class="panel" id="chosen"><h2>Your pick: plan {} of round {}</h2>
+                r#"<div class="panel" id="chosen"><h2>Your pick: {} of round {}</h2>
 <p><a href="/sessions/{id}/chosen.json" id="download-json" download>Download JSON</a> · <a href="/sessions/{id}/chosen.svg" id="download-svg" download>Download SVG</a></p>{}</div>"#,
-                c.plan,
+                esc(&plan_name(r, c.plan)),
                 c.round,
                 plan_card(
                     session,
@@ -514,14 +553,19 @@ pub(crate) fn session_page(
     // Round navigation and view controls.
     let _ = write!(
         body,
-        r#"<h2><span class="round-number" data-round="{}">Round {}</span> <span class="muted">· {} found, {} shown · t_opt {} ({}), bound {}{}</span></h2><p>"#,
+        r#"<h2><span class="round-number" data-round="{}">Round {}</span> <span class="muted">· {} found, {} shown · {} {}, every plan ends by {} ({} × that){}</span></h2><p>"#,
         current.index,
         current.index,
         count(current.plans.len(), "plan"),
         current.shown.len(),
+        if current.t_opt_status == "optimal" {
+            "shortest possible makespan"
+        } else {
+            "shortest makespan found"
+        },
         current.t_opt,
-        esc(&current.t_opt_status),
         current.bound,
+        current.settings.alpha,
         if current.stopped {
             " · cancelled early"
         } else {
@@ -540,7 +584,15 @@ pub(crate) fn session_page(
         }
     }
     body.push_str("</p>");
-    let prefs: Vec<String> = current.preferences.iter().map(|p| p.echo.clone()).collect();
+    let prefs: Vec<PrefName> = current
+        .preferences
+        .iter()
+        .zip(current.scales.iter().chain(std::iter::repeat(&None)))
+        .map(|(p, scale)| PrefName {
+            echo: p.echo.clone(),
+            scaled: scale.is_some(),
+        })
+        .collect();
     let axes = Axis::all(problem, prefs.len());
     let (dx, dy) = charts::default_axes(problem, prefs.len());
     let pick_axis = |asked: &Option<String>, default: Axis| {
@@ -578,32 +630,18 @@ pub(crate) fn session_page(
     );
     // The scatter of every plan against the shown ones.
     let penalties = all_penalties(problem, current);
-    let points: Vec<Point<'_>> = current
-        .plans
-        .iter()
-        .zip(&penalties)
-        .map(|(s, p)| Point {
-            starts: s,
-            penalties: p,
-        })
-        .collect();
-    let shown_points: Vec<Point<'_>> = current
-        .shown
-        .iter()
-        .filter_map(|s| {
-            Some(Point {
-                starts: current.plans.get(s.plan)?,
-                penalties: penalties.get(s.plan)?,
-            })
-        })
-        .collect();
-    let chosen = session.chosen().filter(|c| c.round == current.index);
-    let chosen_point = chosen.and_then(|c| {
+    let satisfaction = all_satisfaction(problem, current);
+    let point = |plan: usize| {
         Some(Point {
-            starts: current.plans.get(c.plan)?,
-            penalties: penalties.get(c.plan)?,
+            starts: current.plans.get(plan)?,
+            penalties: penalties.get(plan)?,
+            satisfaction: satisfaction.get(plan)?,
         })
-    });
+    };
+    let points: Vec<Point<'_>> = (0..current.plans.len()).filter_map(point).collect();
+    let shown_points: Vec<Point<'_>> = current.shown.iter().filter_map(|s| point(s.plan)).collect();
+    let chosen = session.chosen().filter(|c| c.round == current.index);
+    let chosen_point = chosen.and_then(|c| point(c.plan));
     let shown_options: Vec<(String, String)> = current
         .shown
         .iter()
@@ -626,7 +664,7 @@ pub(crate) fn session_page(
 <input type="hidden" name="round" value="{}"><input type="hidden" name="color" value="{}">
 <label>A <select name="a">{}</select></label> <label>B <select name="b">{}</select></label>
 <button type="submit" class="secondary">Side by side</button></form>
-<p class="muted">Coverage of the shown plans (share of each penalty's range over all plans): {}</p></div></div>"#,
+<p class="muted">How much of what all plans found the shown ones span, per preference: {}</p></div></div>"#,
         charts::scatter(
             problem,
             &prefs,
@@ -732,9 +770,11 @@ pub(crate) fn compare_page(
         .collect();
     let l1: i64 = sa.iter().zip(sb).map(|(x, y)| (x - y).abs()).sum();
     let mut body = format!(
-        r#"<h1>Round {r}: plan {a} and plan {b} <span class="muted">· session #{id}</span></h1>
-<p><a href="/sessions/{id}?round={r}">back to the round</a> · {} of {} tasks start at different times; L1 distance {l1}</p>
+        r#"<h1>Round {r}: {} and {} <span class="muted">· session #{id}</span></h1>
+<p><a href="/sessions/{id}?round={r}">back to the round</a> · {} of {} tasks start at different times, by {l1} time units in all</p>
 <div class="compare">{}{}</div>"#,
+        esc(&plan_name(round, a)),
+        esc(&plan_name(round, b)),
         moved.len(),
         problem.tasks.len(),
         plan_card(
@@ -744,7 +784,7 @@ pub(crate) fn compare_page(
             pen(a),
             &key,
             CardLabel {
-                heading: "A",
+                heading: &format!("A: {}", plan_name(round, a)),
                 chosen: false,
                 with_pick: true
             }
@@ -756,7 +796,7 @@ pub(crate) fn compare_page(
             pen(b),
             &key,
             CardLabel {
-                heading: "B",
+                heading: &format!("B: {}", plan_name(round, b)),
                 chosen: false,
                 with_pick: true
             }

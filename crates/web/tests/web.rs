@@ -62,6 +62,10 @@ fn a_session_runs_rounds_with_a_confirmed_preference_and_ends_with_a_pick() {
     assert_eq!(r.status, 303, "{}", r.body);
     let page = srv.get(&format!("/sessions/{id}"));
     assert!(page.body.contains(r#"<ul id="prefs">"#));
+    // No language model is set up in this test: it is offered disabled, saying why.
+    assert!(page
+        .body
+        .contains(r#"<option value="llm" disabled title="the language model is not available: no language model in this test">"#));
     assert!(page.body.contains(">weight 3</span>"));
     assert!(!page.body.contains(r#"class="pending""#), "answered");
 
@@ -98,6 +102,14 @@ fn a_session_runs_rounds_with_a_confirmed_preference_and_ends_with_a_pick() {
         count(&round1.body, "<td>P1 · tasks with assembly = red (11 tasks): finish as early as possible, weight 2 (best "),
         breakdowns
     );
+    // Under each bar, what it is on that plan's chart.
+    assert_eq!(
+        count(
+            &round1.body,
+            r#"<div class="sat-note">tasks with assembly = red: the last ends at "#
+        ),
+        breakdowns
+    );
     // Each card leads with the preference's satisfaction; the arithmetic sits behind details.
     assert_eq!(
         count(&round1.body, r#"<div class="sat-row" data-pref="0">"#),
@@ -127,7 +139,13 @@ fn a_session_runs_rounds_with_a_confirmed_preference_and_ends_with_a_pick() {
         v.body.contains("inspection:</text>"),
         "legend of the colour feature"
     );
-    assert!(v.body.contains("penalty of P1: tasks with assembly = red"));
+    // A soft preference's axis is its satisfaction in percent, not the solver's penalty, and
+    // each shown plan's mark carries the number of its card.
+    assert!(v.body.contains("P1 met (%): tasks with assembly = red"));
+    assert!(!v.body.contains("penalty of P1"));
+    // (Marks at one place share a label: "#1, #4".)
+    assert!(v.body.contains(r#"class="mark-label""#));
+    assert!(v.body.contains(">#1</text>") || v.body.contains(">#1, #"));
     assert!(v.body.contains("last end of assembly = red"));
     // Unknown view values fall back to the defaults.
     let v = srv.get(&format!("/sessions/{id}?round=9&color=nope&x=pref:7&y=%3C"));
@@ -142,6 +160,15 @@ fn a_session_runs_rounds_with_a_confirmed_preference_and_ends_with_a_pick() {
     assert_eq!(c.status, 200, "{}", c.body);
     assert_eq!(count(&c.body, r#"<div class="plan" data-plan="#), 2);
     assert!(c.body.contains("start at different times"));
+    // The two are named as their cards are on the round's page.
+    assert!(
+        c.body.contains(&format!(
+            "#1 (plan {}) and #2 (plan {})",
+            plans[0], plans[1]
+        )),
+        "{}",
+        c.body
+    );
 
     // Nothing picked yet: the download says so.
     let d = srv.get(&format!("/sessions/{id}/chosen.json"));
@@ -402,6 +429,10 @@ fn bad_input_gives_a_clear_message_and_never_costs_the_session() {
     // Bad numbers and references.
     say(RED, "offline");
     let pending = srv.get(&format!("/sessions/{id}"));
+    // A language model that is set up is offered, and is the default.
+    assert!(pending
+        .body
+        .contains(r#"<option value="llm" selected>language model</option>"#));
     let u = pending
         .body
         .split(r#"class="pending" data-utterance=""#)
