@@ -173,7 +173,7 @@ pub(crate) fn run(args: &DemoArgs) -> Result<ExitCode> {
     let plan = round.shown[rep].plan;
     session.pick(last, plan).map_err(session_error)?;
     outln!(
-        "\nPicked: schedule {} of round {last} (plan {plan}, makespan {}).",
+        "\nPicked: schedule {} of round {last} (makespan {}).",
         rep + 1,
         session.rounds()[last].shown[rep].makespan
     );
@@ -383,7 +383,7 @@ fn report(
             f.seconds
         );
     }
-    h.push_str("</table>\n<p><small>Coverage of a latent preference = the share of its range over all plans found that the shown plans span. The representative is the shown plan that best balances the preferences in force (P1 = the first said, …; the arithmetic is under each round's details).</small></p>\n");
+    h.push_str("</table>\n<p><small>Coverage of a latent preference = the share of its range over all plans found that the shown plans span (each round's own range, so a round's coverage is not comparable with another's). A preference met at 100 % is at its best within the bound, at 0 % as with no preferences, below 0 % worse than that. The representative is the shown plan that best balances the preferences in force (P1 = the first said, …; the arithmetic is under each round's details).</small></p>\n");
     let scales = latent_scales(session, latent);
     for (r, f) in session.rounds().iter().zip(facts) {
         round_section(&mut h, session, r, f, latent, &scales, &key);
@@ -391,8 +391,12 @@ fn report(
     if let (Some(c), Some(schedule)) = (session.chosen(), session.chosen_schedule()) {
         let _ = writeln!(
             h,
-            "<h2>The picked schedule</h2><p>Plan {} of round {} (makespan {}).</p><div class=\"charts\">{}</div>",
-            c.plan,
+            "<h2>The picked schedule</h2><p>Schedule #{} of round {} (makespan {}).</p><div class=\"charts\">{}</div>",
+            session
+                .rounds()
+                .get(c.round)
+                .and_then(|r| r.shown.iter().position(|s| s.plan == c.plan))
+                .map_or(0, |k| k + 1),
             c.round,
             schedule.makespan,
             svg_gantt(
@@ -608,7 +612,11 @@ fn round_section(
                 ))
                 .collect::<String>(),
             s.cluster_size,
-            esc(&s.description)
+            esc(&if s.kept {
+                format!("(kept: {}) {}", r.carried_words(), s.description)
+            } else {
+                s.description.clone()
+            })
         );
     }
     h.push_str("</table>\n");

@@ -24,20 +24,20 @@ pub(crate) struct DiverseArgs {
     #[arg(long, default_value_t = 10)]
     k: usize,
     /// Makespan bound factor: plans keep t ≤ ⌊α·t_opt⌋.
-    #[arg(long, default_value_t = 1.2)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1.2)]
     alpha: f64,
     /// Weight A of the makespan in each round's objective.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1)]
     a: i64,
     /// Weight B of the diversity (L1 to the plans chosen so far).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1)]
     b: i64,
     /// Wall seconds per round.
-    #[arg(long, value_name = "S", value_parser = parse_seconds, conflicts_with = "round_dtime")]
+    #[arg(long, allow_negative_numbers = true, value_name = "S", value_parser = parse_seconds, conflicts_with = "round_dtime")]
     round_time: Option<f64>,
     /// Deterministic time per round (reproducible: same seed, same plans); the makespan solve
     /// then gets 10× as much.
-    #[arg(long, value_name = "D", value_parser = parse_seconds)]
+    #[arg(long, allow_negative_numbers = true, value_name = "D", value_parser = parse_seconds)]
     round_dtime: Option<f64>,
     /// How each round's search starts: far-hint (default), hint-last, or paper (no hint).
     #[arg(long, default_value = "far-hint")]

@@ -75,7 +75,7 @@ pub(crate) struct SolverArgs {
     #[arg(long, default_value = "auto", value_parser = parse_backend)]
     pub(crate) backend: BackendChoice,
     /// Time limit in seconds (Ctrl-C also stops and keeps the best schedule so far).
-    #[arg(long, value_name = "S", value_parser = parse_seconds)]
+    #[arg(long, allow_negative_numbers = true, value_name = "S", value_parser = parse_seconds)]
     pub(crate) time_limit: Option<f64>,
     /// Parallel workers (CP-SAT only; Pumpkin is single-threaded). Default 1, except `solve`:
     /// every core (the portfolio of `--backend auto` races CP-SAT and Pumpkin on them).
@@ -127,7 +127,7 @@ enum Command {
         #[command(flatten)]
         prefs: prefs_cmd::PrefArgs,
         /// With preferences: keep the makespan within ⌊α·t_opt⌋.
-        #[arg(long, default_value_t = 1.2)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 1.2)]
         alpha: f64,
     },
     /// Algorithm 1: the optimal makespan, then k rounds of diverse plans within ⌊α·t_opt⌋.
@@ -151,10 +151,10 @@ enum Command {
         /// The run's makespan bound ⌊α·t_opt⌋ (the horizon of "as late as possible"), e.g. the
         /// `bound` of a `diverse --json` file. Default: the schedule file's `bound`, else
         /// solved (optimal makespan, then ⌊α·t_opt⌋).
-        #[arg(long, value_name = "T")]
+        #[arg(long, allow_negative_numbers = true, value_name = "T")]
         bound: Option<i64>,
         /// When the bound is solved: keep the makespan within ⌊α·t_opt⌋.
-        #[arg(long, default_value_t = 1.2)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 1.2)]
         alpha: f64,
         #[command(flatten)]
         solver: SolverArgs,

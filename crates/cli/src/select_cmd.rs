@@ -37,7 +37,7 @@ pub(crate) struct SelectArgs {
     #[arg(long, default_value_t = 42)]
     seed: u64,
     /// Weight A of the makespan in the cost (top-k, and the best plan `cluster` starts from).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1)]
     a: i64,
     // Preferences in force: their weighted penalties join the cost.
     #[command(flatten)]

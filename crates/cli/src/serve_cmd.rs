@@ -31,7 +31,7 @@ pub(crate) struct ServeArgs {
     #[arg(long)]
     k: Option<usize>,
     /// Deterministic time per diverse round of new sessions (the seed solve gets 5×).
-    #[arg(long, value_name = "D", value_parser = parse_seconds)]
+    #[arg(long, allow_negative_numbers = true, value_name = "D", value_parser = parse_seconds)]
     round_dtime: Option<f64>,
     /// Plans shown per round of new sessions.
     #[arg(long)]

@@ -274,8 +274,12 @@ fn the_prompt_counts_from_one_and_survives_a_line_that_is_not_text() {
     assert!(out.status.success(), "{}", text(&out.stderr));
     let (stdout, stderr) = (text(&out.stdout), text(&out.stderr));
     let both = format!("{stdout}{stderr}");
-    assert!(both.contains("no preference 5 in force"), "{both}");
-    assert!(both.contains("no preference 2 in force"), "{both}");
+    // The error says which numbers the commands take.
+    assert!(
+        both.contains("no preference [5] in force: the numbers in brackets are [1]"),
+        "{both}"
+    );
+    assert!(both.contains("no preference [2] in force"), "{both}");
     assert!(stderr.contains("not UTF-8"), "{stderr}");
     // A command word with no number is its usage, not a sentence to translate.
     assert_eq!(stdout.matches("usage: pick N").count(), 2, "{stdout}");

@@ -11,9 +11,26 @@ pub fn count(n: usize, noun: &str) -> String {
     format!("{n} {}", if n == 1 { one } else { many })
 }
 
+/// The text with its first letter in capitals, to open a sentence ("your pick …" → "Your
+/// pick …").
+pub fn sentence_case(text: &str) -> String {
+    let mut chars = text.chars();
+    match chars.next() {
+        Some(c) => c.to_uppercase().chain(chars).collect(),
+        None => String::new(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
-    use super::count;
+    use super::{count, sentence_case};
+
+    #[test]
+    fn a_sentence_opens_with_a_capital() {
+        assert_eq!(sentence_case("your pick"), "Your pick");
+        assert_eq!(sentence_case("élan"), "Élan");
+        assert_eq!(sentence_case(""), "");
+    }
 
     #[test]
     fn one_is_singular_every_other_number_plural() {

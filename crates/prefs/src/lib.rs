@@ -204,6 +204,29 @@ impl Preferences {
         self
     }
 
+    /// The same preferences with each scale's best lowered to the least value any of `plans`
+    /// reaches (then [`ScaleSource::Plans`]): a probe is a short solve, and a plan found after
+    /// it can beat it; 100 % stays the best known, so that no plan reads above 100 %.
+    pub fn settled(&self, plans: &[Vec<i64>]) -> Preferences {
+        let values: Vec<Vec<i64>> = plans.iter().map(|s| self.values(s)).collect();
+        let scales = self
+            .scales
+            .iter()
+            .enumerate()
+            .map(|(k, scale)| {
+                scale.map(|mut sc| {
+                    if let Some(least) = values.iter().map(|v| v[k]).min().filter(|&v| v < sc.best)
+                    {
+                        sc.best = least;
+                        sc.source = ScaleSource::Plans;
+                    }
+                    sc
+                })
+            })
+            .collect();
+        self.clone().with_scales(scales)
+    }
+
     /// Each preference's penalty λ on start times.
     pub fn values(&self, starts: &[i64]) -> Vec<i64> {
         self.items

@@ -167,9 +167,24 @@ pub fn on_the_chart(problem: &Problem, p: &Preference, starts: &[i64]) -> Option
     let first = |t: &[(i64, i64)]| t.iter().map(|&(s, _)| s).min().unwrap_or(0);
     let last = |t: &[(i64, i64)]| t.iter().map(|&(_, e)| e).max().unwrap_or(0);
     Some(match &p.template {
-        Template::Early(s) | Template::Deadline { tasks: s, .. } => {
+        Template::Early(s) => {
             let (name, t) = set(s)?;
             format!("{name}: the last ends at {}", last(&t))
+        }
+        // The rule-like kinds say whether they are met: 100 % of a deadline that cannot be
+        // kept is its least lateness, still a miss.
+        Template::Deadline { tasks: s, time } => {
+            let (name, t) = set(s)?;
+            let late = t.iter().filter(|&&(_, e)| e > *time).count();
+            if late == 0 {
+                format!("{name}: all end by {time} (the last at {})", last(&t))
+            } else {
+                format!(
+                    "{name}: {late} of {} end after {time}, the last at {}",
+                    t.len(),
+                    last(&t)
+                )
+            }
         }
         Template::Late(s) => {
             let (name, t) = set(s)?;
@@ -183,21 +198,50 @@ pub fn on_the_chart(problem: &Problem, p: &Preference, starts: &[i64]) -> Option
                 )
             }
         }
-        Template::Release { tasks: s, .. } => {
+        Template::Release { tasks: s, time } => {
             let (name, t) = set(s)?;
-            format!("{name}: the first starts at {}", first(&t))
+            let early = t.iter().filter(|&&(s, _)| s < *time).count();
+            if early == 0 {
+                format!(
+                    "{name}: none starts before {time} (the first at {})",
+                    first(&t)
+                )
+            } else {
+                format!(
+                    "{name}: {early} of {} start before {time}, the first at {}",
+                    t.len(),
+                    first(&t)
+                )
+            }
         }
         Template::Group(s) => {
             let (name, t) = set(s)?;
             format!("{name}: from {} to {}", first(&t), last(&t))
         }
+        // The penalty counts the pairs (one task of each set, not the same) out of order.
         Template::Precede { before, after } => {
+            let (bi, ai) = (before.resolve(problem).ok()?, after.resolve(problem).ok()?);
             let ((b, tb), (a, ta)) = (set(before)?, set(after)?);
-            format!(
-                "{b}: the last ends at {}; {a}: the first starts at {}",
-                last(&tb),
-                first(&ta)
-            )
+            let mut pairs = 0usize;
+            let mut wrong = 0usize;
+            for (&i, &(_, e)) in bi.iter().zip(&tb) {
+                for (&j, &(s, _)) in ai.iter().zip(&ta) {
+                    if i != j {
+                        pairs += 1;
+                        wrong += usize::from(e > s);
+                    }
+                }
+            }
+            if wrong == 0 {
+                format!("{b} all end before {a} start")
+            } else {
+                format!(
+                    "{b} before {a}: {wrong} of {pairs} pairs out of order ({b}: the last ends \
+                     at {}; {a}: the first starts at {})",
+                    last(&tb),
+                    first(&ta)
+                )
+            }
         }
         Template::Avoid { tasks, from, to } => {
             let (name, t) = set(tasks)?;
@@ -278,7 +322,45 @@ mod tests {
                 after: sel("red")
             })
             .as_deref(),
-            Some("tasks with c = blue: the last ends at 4; tasks with c = red: the first starts at 4")
+            Some("tasks with c = blue all end before tasks with c = red start")
+        );
+        // c starts at 0, before either red task ends: both pairs are out of order.
+        assert_eq!(
+            say(Template::Precede {
+                before: sel("red"),
+                after: sel("blue")
+            })
+            .as_deref(),
+            Some(
+                "tasks with c = red before tasks with c = blue: 2 of 2 pairs out of order \
+                 (tasks with c = red: the last ends at 25; tasks with c = blue: the first starts \
+                 at 0)"
+            )
+        );
+        // A rule-like kind says whether it is met.
+        let due = |time| Template::Deadline {
+            tasks: sel("red"),
+            time,
+        };
+        assert_eq!(
+            say(due(25)).as_deref(),
+            Some("tasks with c = red: all end by 25 (the last at 25)")
+        );
+        assert_eq!(
+            say(due(20)).as_deref(),
+            Some("tasks with c = red: 1 of 2 end after 20, the last at 25")
+        );
+        let release = |time| Template::Release {
+            tasks: sel("red"),
+            time,
+        };
+        assert_eq!(
+            say(release(4)).as_deref(),
+            Some("tasks with c = red: none starts before 4 (the first at 4)")
+        );
+        assert_eq!(
+            say(release(10)).as_deref(),
+            Some("tasks with c = red: 1 of 2 start before 10, the first at 4")
         );
         // a runs over [4, 14) and b over [20, 25): 6 + 2 units inside [8, 22).
         assert_eq!(

@@ -104,6 +104,15 @@ impl FromStr for SessionId {
     }
 }
 
+/// A load error as a session reports it: "invalid instance: …", unless the error says so
+/// itself ("f.json: invalid instance: …", not twice).
+fn instance_message(e: &prefsched_model::LoadError) -> String {
+    match e {
+        prefsched_model::LoadError::Invalid { .. } => e.to_string(),
+        _ => format!("invalid instance: {e}"),
+    }
+}
+
 /// Everything that can go wrong with a session.
 #[derive(Debug, thiserror::Error)]
 pub enum SessionError {
@@ -111,7 +120,7 @@ pub enum SessionError {
     #[error("no session {0} in this database")]
     UnknownSession(SessionId),
     /// The instance is not valid (malformed JSON, bad content).
-    #[error("invalid instance: {0}")]
+    #[error("{}", instance_message(.0))]
     BadInstance(#[from] prefsched_model::LoadError),
     /// A setting out of range.
     #[error("bad setting: {0}")]

@@ -5,7 +5,7 @@ use std::collections::BTreeSet;
 
 use prefsched_cp::{Backend, StopToken};
 use prefsched_model::{Problem, Schedule};
-use prefsched_prefs::{echo, meaning_of, Preference, Translator, MAX_WEIGHT};
+use prefsched_prefs::{echo, meaning_of, Preference, Preferences, Translator, MAX_WEIGHT};
 use serde_json::{json, Value};
 
 use crate::records::{Event, Pending, PreferenceEntry, Stated, Utterance, Verdict};
@@ -133,6 +133,40 @@ impl Session {
     pub fn chosen_schedule(&self) -> Option<Schedule> {
         let c = self.chosen?;
         self.rounds.get(c.round)?.schedule(&self.problem, c.plan)
+    }
+
+    /// The hard preferences in force now that the picked plan breaks (said or made hard after
+    /// it was picked), each as its echo with what it is on the plan's chart ("tasks with
+    /// assembly = orange (5 tasks): every task ends by 150, hard — tasks with assembly =
+    /// orange: 3 of 5 end after 150, the last at 248"); empty when it keeps them all.
+    pub fn pick_breaks(&self) -> Vec<String> {
+        let Some(c) = self.chosen else {
+            return Vec::new();
+        };
+        let Some((round, starts)) = self
+            .rounds
+            .get(c.round)
+            .and_then(|r| Some((r, r.plans.get(c.plan)?)))
+        else {
+            return Vec::new();
+        };
+        self.active()
+            .filter(|p| p.preference.enforced())
+            .filter(|p| {
+                Preferences::compile(
+                    &self.problem,
+                    std::slice::from_ref(&p.preference),
+                    round.bound,
+                )
+                .is_ok_and(|c| c.values(starts).first().is_some_and(|&v| v > 0))
+            })
+            .map(|p| {
+                match prefsched_prefs::report::on_the_chart(&self.problem, &p.preference, starts) {
+                    Some(w) => format!("{} — {w}", p.echo),
+                    None => p.echo.clone(),
+                }
+            })
+            .collect()
     }
     /// The history of changes.
     pub fn history(&self) -> &[Event] {
@@ -647,12 +681,13 @@ impl Session {
                 ..Carry::default()
             };
         };
-        let pick = match self.chosen {
-            Some(c) if c.round == last.index => Some(c.plan),
-            _ => last.representative().map(|k| last.shown[k].plan),
+        let (pick, picked) = match self.chosen {
+            Some(c) if c.round == last.index => (Some(c.plan), true),
+            _ => (last.representative().map(|k| last.shown[k].plan), false),
         };
         Carry {
             pick: pick.and_then(|p| last.plans.get(p).cloned()),
+            picked,
             shown: last
                 .shown
                 .iter()

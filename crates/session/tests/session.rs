@@ -650,6 +650,11 @@ fn speaking_never_makes_the_shown_plans_worse() {
     let kept = r2.kept().expect("the pick is carried and shown");
     assert_eq!(r2.plans[r2.shown[kept].plan], picked);
     assert_eq!(r2.carry.pick.as_ref(), Some(&picked));
+    assert!(r2.carry.picked && r2.carried_words() == "your pick of the last round");
+    assert_eq!(
+        r2.carried_left_out(&problem, &|k| format!("P{}", k + 1)),
+        None
+    );
     // Under the new objective the best shown plan is at least as good as every plan shown
     // before.
     let before: Vec<Vec<i64>> = r1.shown.iter().map(|x| r1.plans[x.plan].clone()).collect();
@@ -664,6 +669,7 @@ fn speaking_never_makes_the_shown_plans_worse() {
     let r3 = s.run_round(b.as_ref(), None, &mut quiet()).unwrap().clone();
     let rep2 = &r2.plans[r2.shown[r2.representative().unwrap()].plan];
     assert_eq!(r3.carry.pick.as_ref(), Some(rep2));
+    assert!(!r3.carry.picked && r3.carried_words() == "the last round's best balance");
     let k3 = r3.kept().expect("the representative is carried and shown");
     assert_eq!(&r3.plans[r3.shown[k3].plan], rep2);
     let before: Vec<Vec<i64>> = r2.shown.iter().map(|x| r2.plans[x.plan].clone()).collect();
@@ -766,4 +772,60 @@ fn notes_tell_of_repeats_and_opposite_pulls() {
     // Unrelated: nothing to say.
     let (_, notes) = say(&mut s, "Do all my inspections in one go");
     assert!(notes.is_empty(), "{notes:?}");
+}
+
+#[test]
+fn a_rule_said_after_the_pick_that_rules_it_out_is_said_not_silent() {
+    let problem = case_study();
+    let store = Store::in_memory().unwrap();
+    let settings = Settings {
+        k: 2,
+        round_limit: Limit::Deterministic(0.1),
+        seed_limit: Limit::Deterministic(1.0),
+        shown: 6,
+        ..Settings::default()
+    };
+    let mut s = store.create(&problem, settings, "rule after pick").unwrap();
+    let b = backend(BackendChoice::CpSat);
+    let r0 = s.run_round(b.as_ref(), None, &mut quiet()).unwrap().clone();
+    // Pick the shown plan that finishes red the latest, then make red due earlier, hard.
+    let red: Vec<usize> = (0..problem.tasks.len())
+        .filter(|&i| problem.tasks[i].features["assembly"].to_string() == "red")
+        .collect();
+    let red_end = |starts: &[i64]| {
+        red.iter()
+            .map(|&i| starts[i] + problem.tasks[i].duration)
+            .max()
+            .unwrap()
+    };
+    let late = (0..r0.shown.len())
+        .max_by_key(|&k| red_end(&r0.plans[r0.shown[k].plan]))
+        .unwrap();
+    let plan = r0.shown[late].plan;
+    let end = red_end(&r0.plans[plan]);
+    assert!(end > 100, "red ends at {end} at the latest shown");
+    s.pick(0, plan).unwrap();
+    assert!(s.pick_breaks().is_empty());
+    let due = end - 1;
+    state(
+        &mut s,
+        &format!("The red assembly must be finished by {due}"),
+    );
+    let breaks = s.pick_breaks();
+    assert_eq!(breaks.len(), 1, "{breaks:?}");
+    assert!(
+        breaks[0].contains(&format!("every task ends by {due}, hard"))
+            && breaks[0].contains(&format!("end after {due}, the last at {end}")),
+        "{breaks:?}"
+    );
+    let r1 = s.run_round(b.as_ref(), None, &mut quiet()).unwrap().clone();
+    assert_eq!(r1.kept(), None, "the pick breaks the rule: not shown");
+    let why = r1
+        .carried_left_out(&problem, &|k| format!("P{}", k + 1))
+        .expect("said why");
+    assert!(
+        why.starts_with("your pick of the last round is not shown: it breaks P1 (tasks with")
+            && why.contains(&format!("the last at {end})")),
+        "{why}"
+    );
 }

@@ -192,10 +192,21 @@ pub(crate) fn scatter(
     }
     scatter_svg(
         "Plans of this round",
-        &x.label(prefs),
-        &y.label(prefs),
+        &fit(&x.label(prefs), 90),
+        &fit(&y.label(prefs), 60),
         &series,
     )
+}
+
+/// A label cut to `max` characters ("…" at the end) so that it fits along its axis; the
+/// whole of it is in the axis choice above the chart.
+fn fit(label: &str, max: usize) -> String {
+    if label.chars().count() <= max {
+        return label.to_string();
+    }
+    let mut cut: String = label.chars().take(max.saturating_sub(1)).collect();
+    cut.push('…');
+    cut
 }
 
 #[cfg(test)]
@@ -205,6 +216,15 @@ mod tests {
 
     fn problem() -> Problem {
         parse_problem(prefsched_session::CASE_STUDY_JSON, "case-study.json").unwrap()
+    }
+
+    #[test]
+    fn long_axis_labels_are_cut_to_fit() {
+        assert_eq!(fit("makespan", 60), "makespan");
+        let long = format!("P1 met (%): {}", "x".repeat(100));
+        let cut = fit(&long, 60);
+        assert_eq!(cut.chars().count(), 60);
+        assert!(cut.starts_with("P1 met (%): ") && cut.ends_with('…'));
     }
 
     #[test]

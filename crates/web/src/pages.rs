@@ -52,10 +52,8 @@ pub(crate) fn index(sessions: &[SessionInfo], notice: Option<&Notice>) -> String
                 esc(&s.name),
                 s.rounds,
                 s.active_preferences,
-                s.chosen.map_or_else(String::new, |c| format!(
-                    "round {}, plan {}",
-                    c.round, c.plan
-                )),
+                s.chosen
+                    .map_or_else(String::new, |c| format!("in round {}", c.round)),
                 id = s.id
             );
         }
@@ -98,11 +96,11 @@ fn all_satisfaction(problem: &Problem, round: &Round) -> Vec<Vec<Option<f64>>> {
     }
 }
 
-/// How the person knows a plan: "#2 (plan 64)" when it is shown (its card's number), else
-/// "plan 64".
+/// How the person knows a plan: "#2" when it is shown (its card's number), else "plan 64"
+/// (its number among all the round's plans, as in the session's JSON).
 fn plan_name(round: &Round, plan: usize) -> String {
     match round.shown.iter().position(|s| s.plan == plan) {
-        Some(k) => format!("#{} (plan {plan})", k + 1),
+        Some(k) => format!("#{}", k + 1),
         None => format!("plan {plan}"),
     }
 }
@@ -140,7 +138,7 @@ fn plan_card(
     let mut s = String::new();
     let _ = write!(
         s,
-        r#"<div class="plan{}" data-plan="{plan}"><div class="head"><h3>{} <span class="muted">(plan {plan})</span></h3><span>makespan <b>{makespan}</b>{}</span></div>"#,
+        r#"<div class="plan{}" data-plan="{plan}"><div class="head"><h3 title="plan {plan} of round {r}: its number in the session's JSON">{}</h3><span>makespan <b>{makespan}</b>{}</span></div>"#,
         if chosen { " chosen" } else { "" },
         esc(heading),
         shown.map_or_else(String::new, |sh| format!(
@@ -148,10 +146,14 @@ fn plan_card(
             sh.cluster_size,
             if sh.cluster_size == 1 { "" } else { "s" }
         )),
+        r = round.index,
     );
-    if let Some(sh) = shown.filter(|sh| sh.kept) {
-        let _ = sh;
-        s.push_str(r#"<div class="kept">kept from the last round (your pick, or its best)</div>"#);
+    if shown.is_some_and(|sh| sh.kept) {
+        let _ = write!(
+            s,
+            r#"<div class="kept">kept: {}</div>"#,
+            round.carried_words()
+        );
     }
     if let Some(sh) = shown.filter(|sh| !sh.description.is_empty()) {
         let _ = write!(
@@ -511,9 +513,22 @@ pub(crate) fn session_page(
                 .ok()
                 .flatten()
                 .unwrap_or_default();
+            // A rule said since the pick can rule it out: say so beside it.
+            let breaks: String = session
+                .pick_breaks()
+                .iter()
+                .map(|b| format!("<li>{}</li>", esc(b)))
+                .collect();
+            let warning = if breaks.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    r#"<div class="notice error" id="pick-breaks">This pick breaks a rule said since it was picked; run a round and pick again:<ul>{breaks}</ul></div>"#
+                )
+            };
             let _ = write!(
                 body,
-                r#"<div class="panel" id="chosen"><h2>Your pick: {} of round {}</h2>
+                r#"<div class="panel" id="chosen"><h2>Your pick: {} of round {}</h2>{warning}
 <p><a href="/sessions/{id}/chosen.json" id="download-json" download>Download JSON</a> · <a href="/sessions/{id}/chosen.svg" id="download-svg" download>Download SVG</a></p>{}</div>"#,
                 esc(&plan_name(r, c.plan)),
                 c.round,
@@ -584,6 +599,16 @@ pub(crate) fn session_page(
         }
     }
     body.push_str("</p>");
+    // The plan carried from the last round is not on show when a rule said since rules it out.
+    if let Some(why) =
+        current.carried_left_out(problem, &|k| pref_label(k, &current.preferences[k].echo))
+    {
+        let _ = write!(
+            body,
+            r#"<div class="notice" id="carried-left-out">{}</div>"#,
+            esc(&prefsched_model::words::sentence_case(&why))
+        );
+    }
     let prefs: Vec<PrefName> = current
         .preferences
         .iter()
@@ -649,7 +674,7 @@ pub(crate) fn session_page(
         .map(|(k, s)| {
             (
                 s.plan.to_string(),
-                format!("#{} (plan {}, makespan {})", k + 1, s.plan, s.makespan),
+                format!("#{} (makespan {})", k + 1, s.makespan),
             )
         })
         .collect();
@@ -731,7 +756,13 @@ pub(crate) fn session_page(
                 .collect::<String>()
         );
     }
-    body.push_str(r#"<h2>Shown plans</h2><div class="plans">"#);
+    body.push_str(r#"<h2>Shown plans</h2>"#);
+    if !current.preferences.is_empty() {
+        body.push_str(
+            r#"<p class="muted" id="percent-legend">Each bar: how well the plan meets a preference. 100 % = the best any plan within the limit can do for it alone, 0 % = as with no preferences at all, below 0 % = worse than that (the plan gives it up for the others).</p>"#,
+        );
+    }
+    body.push_str(r#"<div class="plans">"#);
     for (k, sh) in current.shown.iter().enumerate() {
         let pen = penalties.get(sh.plan).map_or(&[][..], Vec::as_slice);
         body.push_str(&plan_card(
@@ -768,10 +799,15 @@ pub(crate) fn compare_page(
     let moved: Vec<usize> = (0..problem.tasks.len())
         .filter(|&i| sa[i] != sb[i])
         .collect();
-    let l1: i64 = sa.iter().zip(sb).map(|(x, y)| (x - y).abs()).sum();
+    let most: i64 = sa
+        .iter()
+        .zip(sb)
+        .map(|(x, y)| (x - y).abs())
+        .max()
+        .unwrap_or(0);
     let mut body = format!(
         r#"<h1>Round {r}: {} and {} <span class="muted">· session #{id}</span></h1>
-<p><a href="/sessions/{id}?round={r}">back to the round</a> · {} of {} tasks start at different times, by {l1} time units in all</p>
+<p><a href="/sessions/{id}?round={r}">back to the round</a> · {} of {} tasks start at different times, by up to {most}</p>
 <div class="compare">{}{}</div>"#,
         esc(&plan_name(round, a)),
         esc(&plan_name(round, b)),
@@ -833,10 +869,10 @@ pub(crate) fn chosen_svg(session: &Session, color: Option<&str>) -> Option<Strin
         starts,
         &color_key(problem, color),
         &format!(
-            "{}: round {}, plan {}, makespan {}",
+            "{}: {} of round {}, makespan {}",
             session.name(),
+            plan_name(round, c.plan),
             c.round,
-            c.plan,
             prefsched_plan::makespan(problem, starts)
         ),
         0,

@@ -421,13 +421,23 @@ async fn say(State(st): State<AppState>, Path(id): Path<String>, form: FormBody)
     let config = st.config.llm.clone();
     change_by_form(&st, &id, form, Some("sentence"), move |s, f| {
         let text = f.get("sentence").cloned().unwrap_or_default();
-        if f.get("translator").is_some_and(|t| t == "llm") {
-            let config = config
-                .map_err(|e| Failure::Bad(format!("the language model is not available: {e}")))?;
-            let t = LlmTranslator::new(config);
-            s.say(&text, &t, &t.config().name())?;
-        } else {
-            s.say(&text, &OfflineTranslator, "offline")?;
+        match f.get("translator").map(String::as_str) {
+            Some("llm") => {
+                let config = config.map_err(|e| {
+                    Failure::Bad(format!("the language model is not available: {e}"))
+                })?;
+                let t = LlmTranslator::new(config);
+                s.say(&text, &t, &t.config().name())?;
+            }
+            None | Some("offline") => {
+                s.say(&text, &OfflineTranslator, "offline")?;
+            }
+            Some(other) => {
+                return Err(Failure::Bad(format!(
+                    "translator: {:?} is not one; choose offline or llm",
+                    other.chars().take(40).collect::<String>()
+                )))
+            }
         }
         Ok(None)
     })

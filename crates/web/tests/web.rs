@@ -161,14 +161,7 @@ fn a_session_runs_rounds_with_a_confirmed_preference_and_ends_with_a_pick() {
     assert_eq!(count(&c.body, r#"<div class="plan" data-plan="#), 2);
     assert!(c.body.contains("start at different times"));
     // The two are named as their cards are on the round's page.
-    assert!(
-        c.body.contains(&format!(
-            "#1 (plan {}) and #2 (plan {})",
-            plans[0], plans[1]
-        )),
-        "{}",
-        c.body
-    );
+    assert!(c.body.contains("Round 1: #1 and #2 "), "{}", c.body);
 
     // Nothing picked yet: the download says so.
     let d = srv.get(&format!("/sessions/{id}/chosen.json"));
@@ -195,7 +188,7 @@ fn a_session_runs_rounds_with_a_confirmed_preference_and_ends_with_a_pick() {
     assert_eq!(doc["penalties"].as_object().unwrap().len(), 1);
     let svg = srv.get(&format!("/sessions/{id}/chosen.svg"));
     assert_eq!(svg.content_type, "image/svg+xml");
-    assert!(svg.body.starts_with("<svg") && svg.body.contains("round 1, plan"));
+    assert!(svg.body.starts_with("<svg") && svg.body.contains(": #2 of round 1, makespan"));
 
     // The export has everything.
     let export = srv.get(&format!("/sessions/{id}/export.json")).json();
@@ -204,7 +197,7 @@ fn a_session_runs_rounds_with_a_confirmed_preference_and_ends_with_a_pick() {
     // The start page lists the session with its pick.
     let index = srv.get("/");
     assert!(index.body.contains(&format!("/sessions/{id}\"")));
-    assert!(index.body.contains(&format!("round 1, plan {plan}")));
+    assert!(index.body.contains("<td>in round 1</td>"));
 }
 
 /// With two preferences said, the round page shows for each one the shown plan that keeps it
@@ -248,7 +241,7 @@ fn the_trade_offs_on_show_name_a_shown_plan_and_match_its_bars() {
     assert!(lines.len() == 2 || all_kept, "{panel}");
     // A card's bars: preference index -> its percent text.
     let card = |n: usize| -> Vec<String> {
-        let head = format!("<h3>#{n} <span");
+        let head = format!("\">#{n}</h3>");
         let c = page.split(&head).nth(1).expect("the named plan is shown");
         let c = c.split(r#"<div class="plan"#).next().unwrap();
         (0..2)
@@ -361,6 +354,7 @@ fn bad_input_gives_a_clear_message_and_never_costs_the_session() {
         "{}",
         r.body
     );
+    assert_eq!(r.body.matches("invalid instance").count(), 1, "said once");
     let r = srv.upload("empty.json", "");
     assert_eq!(r.status, 422);
     assert!(r.body.contains("choose an instance file"));
@@ -420,6 +414,9 @@ fn bad_input_gives_a_clear_message_and_never_costs_the_session() {
     let r = say("   ", "offline");
     assert_eq!(r.status, 422);
     assert!(r.body.contains("empty"));
+    let r = say(RED, "bogus");
+    assert_eq!(r.status, 422);
+    assert!(r.body.contains("choose offline or llm"), "{}", r.body);
     let t = Instant::now();
     let r = say(RED, "llm");
     assert_eq!(r.status, 422);

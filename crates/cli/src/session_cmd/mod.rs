@@ -32,13 +32,13 @@ pub(crate) struct RoundArgs {
     pub(crate) k: Option<usize>,
     /// Deterministic time per diverse round, so that replays give the same plans (the seed
     /// solve gets 5×) [default: 1; demo: 0.05].
-    #[arg(long, value_name = "D", value_parser = parse_seconds)]
+    #[arg(long, allow_negative_numbers = true, value_name = "D", value_parser = parse_seconds)]
     pub(crate) round_dtime: Option<f64>,
     /// Plans shown per round [default: 20].
     #[arg(long)]
     pub(crate) shown: Option<usize>,
     /// Makespan bound factor α: plans keep t ≤ ⌊α·t_opt⌋ [default: 1.2].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub(crate) alpha: Option<f64>,
     /// Features of interest for choosing the plans shown, comma-separated [default: all].
     #[arg(long, value_delimiter = ',')]
@@ -55,7 +55,7 @@ pub(crate) struct RoundArgs {
     #[arg(long, value_name = "N")]
     pub(crate) aim: Option<usize>,
     /// Deterministic time of each aimed solve [default: 0.05].
-    #[arg(long, value_name = "D", value_parser = parse_seconds)]
+    #[arg(long, allow_negative_numbers = true, value_name = "D", value_parser = parse_seconds)]
     pub(crate) aim_dtime: Option<f64>,
 }
 
@@ -348,7 +348,27 @@ fn in_force(session: &Session, n: usize) -> Result<usize> {
         .checked_sub(1)
         .context("preferences are numbered from 1")?;
     if !session.preferences().get(i).is_some_and(|p| p.active) {
-        anyhow::bail!("no preference {n} in force (type list to see them)");
+        // The round table's P numbers count the preferences of that round; commands take the
+        // numbers in brackets, which stay put after a removal: say which is which.
+        let active: Vec<String> = session
+            .active()
+            .map(|p| format!("[{}]", p.index + 1))
+            .collect();
+        let p_n = session
+            .rounds()
+            .last()
+            .and_then(|r| r.preferences.get(i))
+            .filter(|p| p.entry != usize::MAX && p.entry != i)
+            .map(|p| format!("; P{n} of the last round is [{}]", p.entry + 1))
+            .unwrap_or_default();
+        if active.is_empty() {
+            anyhow::bail!("no preference {n} in force: none is");
+        }
+        anyhow::bail!(
+            "no preference [{n}] in force: the numbers in brackets are {}{p_n} (type list to \
+             see them)",
+            active.join(", ")
+        );
     }
     Ok(i)
 }
@@ -506,6 +526,10 @@ impl Ui {
                         let entry = &session.preferences()[e];
                         writeln!(out, "Added [{}] {}", e + 1, entry.echo)?;
                     }
+                    // A rule said after the pick can rule it out: say so now.
+                    for broken in session.pick_breaks() {
+                        writeln!(out, "Note: your pick breaks the rule {broken}.")?;
+                    }
                     writeln!(out, "Type run for the next round, or say more.")?;
                     return Ok(false);
                 }
@@ -601,9 +625,18 @@ impl Ui {
                 self.details = !self.details;
                 writeln!(
                     out,
-                    "The solver's arithmetic is {} (schedules shows it).",
-                    if self.details { "shown" } else { "hidden" }
+                    "The solver's arithmetic is {}{}",
+                    if self.details { "shown" } else { "hidden" },
+                    if session.rounds().is_empty() {
+                        " from the first round on."
+                    } else {
+                        ":"
+                    }
                 )?;
+                // Shown at once on the last round's schedules, not only at the next command.
+                if let Some(r) = session.rounds().last() {
+                    self.print_round(session, r, out)?;
+                }
             }
             Cmd::Schedules => {
                 let r = self.last_round(session)?;

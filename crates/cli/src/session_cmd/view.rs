@@ -110,6 +110,15 @@ impl super::Ui {
             r.shown.len(),
             if r.stopped { " (stopped early)" } else { "" }
         )?;
+        let names = r.names();
+        let label = |k: usize| {
+            names
+                .get(k)
+                .map_or_else(|| format!("P{}", k + 1), |n| format!("P{} “{n}”", k + 1))
+        };
+        if let Some(why) = r.carried_left_out(session.problem(), &label) {
+            writeln!(out, "  {}.", prefsched_model::words::sentence_case(&why))?;
+        }
         let best = r.representative();
         let np = r.preferences.len();
         let details = self.details;
@@ -146,9 +155,9 @@ impl super::Ui {
                 s.cluster_size,
                 if s.cluster_size == 1 { " " } else { "s" },
                 if s.kept {
-                    "(kept from last round) "
+                    format!("(kept: {}) ", r.carried_words())
                 } else {
-                    ""
+                    String::new()
                 },
                 s.description
             ));
@@ -196,7 +205,7 @@ impl super::Ui {
         if np > 0 {
             writeln!(
                 out,
-                "  P = how well each preference is met (100 % = its best within the bound); * = the best balance shown"
+                "  P = how well each preference is met (100 % = its best within the bound, 0 % = as with no preferences, below 0 % = worse than that); * = the best balance shown"
             )?;
             if details {
                 writeln!(

@@ -296,6 +296,59 @@ impl Round {
         self.shown.iter().position(|s| s.kept)
     }
 
+    /// What the carried plan is, in words: "your pick of the last round" or "the last round's
+    /// best balance".
+    pub fn carried_words(&self) -> &'static str {
+        if self.carry.picked {
+            "your pick of the last round"
+        } else {
+            "the last round's best balance"
+        }
+    }
+
+    /// Why the plan carried from the previous round is not shown, in words (each broken rule
+    /// named by `label`, with what it is on that plan's chart), or `None` when it is shown or
+    /// none was carried. A plan is carried only while it keeps the bound and every hard
+    /// preference: a rule said since can rule it out, and the person should hear so.
+    pub fn carried_left_out(
+        &self,
+        problem: &Problem,
+        label: &dyn Fn(usize) -> String,
+    ) -> Option<String> {
+        let pick = self.carry.pick.as_ref()?;
+        if self.kept().is_some() || pick.len() != problem.tasks.len() {
+            return None;
+        }
+        let lead = format!("{} is not shown", self.carried_words());
+        let span = makespan(problem, pick);
+        if span > self.bound {
+            return Some(format!(
+                "{lead}: it ends at {span}, after this round's limit of {}",
+                self.bound
+            ));
+        }
+        let compiled = self.compiled(problem).ok()?;
+        let broken: Vec<String> = self
+            .preferences
+            .iter()
+            .zip(compiled.values(pick))
+            .enumerate()
+            .filter(|(_, (p, v))| p.preference.enforced() && *v > 0)
+            .map(|(k, (p, _))| {
+                match prefsched_prefs::report::on_the_chart(problem, &p.preference, pick) {
+                    Some(w) => format!("{} ({w})", label(k)),
+                    None => label(k),
+                }
+            })
+            .collect();
+        if broken.is_empty() {
+            // A script's own hard constraints are not one preference's penalty.
+            return (!compiled.violations(problem, pick).is_empty())
+                .then(|| format!("{lead}: it breaks a rule of a script in force"));
+        }
+        Some(format!("{lead}: it breaks {}", broken.join(" and ")))
+    }
+
     /// `values[k][plan]`: preference k of `prefs` (compiled with this round's bound) on every
     /// plan, e.g. for latent preferences the system never saw.
     pub fn values(
@@ -353,6 +406,8 @@ pub struct Carry {
     /// start, a candidate, and always shown when it still meets the bound and the hard
     /// preferences.
     pub pick: Option<Vec<i64>>,
+    /// Whether `pick` is the person's pick (else the previous round's representative).
+    pub picked: bool,
     /// The previous round's other shown plans: candidates, so that the best shown plan under
     /// the new objective is never worse than the best of them.
     pub shown: Vec<Vec<i64>>,
@@ -502,6 +557,10 @@ pub fn compute_round(
         }
     }
     let aimed = aim::stored(&found, &at);
+    // 100 % is the best known: a plan of the round that beats a stated preference's probe
+    // lowers its best (else it would read above 100 %), before the costs are computed.
+    let settled = compiled.settled(&plans);
+    let compiled = &settled;
     let aim_seconds = aim_started.elapsed().as_secs_f64();
     let solve_seconds = started.elapsed().as_secs_f64();
     let stopped = out.stopped || stop.is_some_and(StopToken::is_stopped);

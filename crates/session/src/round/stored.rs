@@ -41,6 +41,7 @@ impl Round {
             "coverage": self.coverage,
             "carry": {
                 "pick": self.carry.pick,
+                "picked": self.carry.picked,
                 "shown": self.carry.shown,
                 "probed": self.carry.probed.iter().map(|p| json!({
                     "key": p.key, "bound": p.bound, "best": p.best, "source": p.source.as_str(),
@@ -274,6 +275,7 @@ fn stored_carry(v: Option<&Value>, n: usize) -> Carry {
     };
     Carry {
         pick: v.get("pick").and_then(plan),
+        picked: v.get("picked").and_then(Value::as_bool).unwrap_or(false),
         shown: v
             .get("shown")
             .and_then(Value::as_array)
