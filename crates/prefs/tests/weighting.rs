@@ -216,3 +216,39 @@ fn a_release_that_needs_a_longer_makespan_gets_the_smallest_alpha() {
         .describe(std::slice::from_ref(&late_red), &[], 260)
         .contains(&format!("{alpha:.2}")));
 }
+
+#[test]
+fn a_plan_that_beats_a_probe_settles_the_best_so_that_none_reads_above_100() {
+    let p = case_study();
+    let b = baseline();
+    let prefs = [red_early(1), inspections_grouped(1)];
+    let (terms, plan) = solve(&prefs, false, &b);
+    let values = terms.values(&plan);
+    // A best that a plan beats (as a short probe's can be): lowered to that plan's value,
+    // counted as found over the plans, and the coefficients follow the new range.
+    let mut scales = terms.scales.clone();
+    let mut high = scales[1].unwrap();
+    high.best = values[1] + 10;
+    scales[1] = Some(high);
+    let loose = Preferences::compile(&p, &prefs, 260)
+        .unwrap()
+        .with_scales(scales);
+    assert!(loose.satisfaction(&plan)[1].unwrap() > 1.0);
+    let settled = loose.settled(&[b.starts.clone(), plan.clone()]);
+    let s = settled.scales[1].unwrap();
+    assert_eq!((s.best, s.source), (values[1], ScaleSource::Plans));
+    assert_eq!(settled.satisfaction(&plan)[1], Some(1.0));
+    assert_eq!(
+        settled.scales[0], loose.scales[0],
+        "red's best was not beaten"
+    );
+    assert_eq!(
+        settled.coefficients,
+        loose
+            .clone()
+            .with_scales(settled.scales.clone())
+            .coefficients
+    );
+    // Nothing to settle: the same scales.
+    assert_eq!(settled.settled(&[plan]).scales, settled.scales);
+}
