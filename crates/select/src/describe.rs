@@ -226,21 +226,7 @@ pub fn distinguish(
     features: &[String],
     max_facts: usize,
 ) -> Result<Vec<Vec<Fact>>, SelectError> {
-    for &p in shown {
-        let plan = plans.get(p).ok_or_else(|| {
-            SelectError::BadSetting(format!("shown plan {p} of {} plans", plans.len()))
-        })?;
-        if plan.len() != problem.tasks.len() {
-            return Err(SelectError::BadPlan {
-                index: p,
-                reason: format!(
-                    "{} start times for {} tasks",
-                    plan.len(),
-                    problem.tasks.len()
-                ),
-            });
-        }
-    }
+    check_plans(problem, plans, shown)?;
     let groups = feature_groups(problem, features)?;
     let starts: Vec<&[i64]> = shown.iter().map(|&p| &plans[p][..]).collect();
     let table = Table::new(problem, &groups, &starts);
@@ -276,6 +262,54 @@ pub fn describe_plans(
         .iter()
         .map(|facts| describe_line(facts))
         .collect())
+}
+
+/// Each plan's group statistics (module docs: its makespan, then every group's finish, first
+/// start and blocks), each with what it measures: the numbers its description is made of. Two
+/// plans with the same profile cannot be told apart by any group statistic. Plans with the
+/// wrong number of start times are an error, like an unknown feature.
+pub fn profiles(
+    problem: &Problem,
+    plans: &[Vec<i64>],
+    features: &[String],
+) -> Result<Vec<Vec<(Stat, i64)>>, SelectError> {
+    let all: Vec<usize> = (0..plans.len()).collect();
+    check_plans(problem, plans, &all)?;
+    let groups = feature_groups(problem, features)?;
+    let starts: Vec<&[i64]> = plans.iter().map(Vec::as_slice).collect();
+    if starts.is_empty() {
+        return Ok(Vec::new());
+    }
+    let table = Table::new(problem, &groups, &starts);
+    Ok((0..starts.len())
+        .map(|a| {
+            table
+                .columns
+                .iter()
+                .map(|c| (c.stat, c.values[a]))
+                .collect()
+        })
+        .collect())
+}
+
+/// Every index of `shown` names a plan of `plans` with one start time per task.
+fn check_plans(problem: &Problem, plans: &[Vec<i64>], shown: &[usize]) -> Result<(), SelectError> {
+    for &p in shown {
+        let plan = plans.get(p).ok_or_else(|| {
+            SelectError::BadSetting(format!("shown plan {p} of {} plans", plans.len()))
+        })?;
+        if plan.len() != problem.tasks.len() {
+            return Err(SelectError::BadPlan {
+                index: p,
+                reason: format!(
+                    "{} start times for {} tasks",
+                    plan.len(),
+                    problem.tasks.len()
+                ),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// One statistic over the shown plans.
@@ -673,6 +707,28 @@ fn group_name(feature: &str, value: &FeatureValue) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn profiles_give_each_plan_its_statistics() {
+        let problem = prefsched_model::parse_problem(
+            r#"{"agents": [{"id": "h", "kind": "human"}], "tasks": [
+                {"id": "a", "agent": "h", "duration": 10, "features": {"c": "red"}},
+                {"id": "b", "agent": "h", "duration": 5, "features": {"c": "blue"}}]}"#,
+            "t.json",
+        )
+        .unwrap();
+        let plans = vec![vec![0, 10], vec![5, 20]];
+        let p = profiles(&problem, &plans, &[]).unwrap();
+        assert_eq!(p.len(), 2);
+        // Makespan first, then per group (blue, red) its finish, first start and blocks.
+        assert_eq!(p[0][0], (Stat::Makespan, 15));
+        assert_eq!(p[1][0], (Stat::Makespan, 25));
+        assert!(p[1].contains(&(Stat::FirstStart, 20)) && p[1].contains(&(Stat::Finish, 15)));
+        assert!(
+            profiles(&problem, &[vec![0]], &[]).is_err(),
+            "one start for two tasks"
+        );
+    }
 
     #[test]
     fn ordinals() {

@@ -8,7 +8,7 @@ use prefsched_cp::{Backend, StopToken};
 use prefsched_model::{Problem, Schedule};
 use prefsched_plan::{diverse, makespan, penalty_scale, ObjectiveTerms, PlanError, Progress};
 use prefsched_prefs::{probe_key, Preference, Preferences, Probed, Scale, Uncompiled};
-use prefsched_select::{coverage, end_sum, feature_order, members, select, Cost};
+use prefsched_select::{coverage, end_sum, feature_order, members, select, Cost, Stat};
 use serde_json::{json, Value};
 
 use crate::aim::{self, AimContext, Aimed};
@@ -436,6 +436,64 @@ fn ensure_shown(
     Some(slot)
 }
 
+/// Shown plans that a person cannot tell apart waste a slot: *alike* are two plans with the
+/// same makespan, the same penalty for every preference in force, the same block counts and
+/// every group's finish and first start within ⌈bound/100⌉ of each other
+/// ([`prefsched_select::profiles`]; "red started at 37" beside "at 38" is no choice). Each
+/// repeat gives its place to the lowest-cost plan of its own cluster that is alike no shown
+/// plan, when its cluster has one. Of two alike, the one in `keep` (the best, the carried pick,
+/// an aimed capture) or else the earlier shown stays.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the plans, what they are measured by, and the selection to mend"
+)]
+fn tell_apart(
+    problem: &Problem,
+    plans: &[Vec<i64>],
+    compiled: &Preferences,
+    costs: &[Cost],
+    features: &[String],
+    bound: i64,
+    selection: &mut prefsched_select::Selection,
+    keep: &[usize],
+) -> Result<(), SessionError> {
+    let Some(assignment) = selection.assignment.as_deref() else {
+        return Ok(());
+    };
+    let profile = prefsched_select::profiles(problem, plans, features)?;
+    let penalties: Vec<Vec<i64>> = plans.iter().map(|s| compiled.values(s)).collect();
+    let near = (bound + 99) / 100;
+    let alike = |p: usize, q: usize| {
+        penalties[p] == penalties[q]
+            && profile[p]
+                .iter()
+                .zip(&profile[q])
+                .all(|(&(stat, a), &(_, b))| match stat {
+                    Stat::Finish | Stat::FirstStart => (a - b).abs() <= near,
+                    _ => a == b,
+                })
+    };
+    let chosen = &mut selection.chosen;
+    for k in 0..chosen.len() {
+        let plan = chosen[k].plan;
+        let repeat = !keep.contains(&plan)
+            && (0..chosen.len()).any(|j| {
+                j != k && alike(chosen[j].plan, plan) && (j < k || keep.contains(&chosen[j].plan))
+            });
+        if !repeat {
+            continue;
+        }
+        let other = (0..plans.len())
+            .filter(|&p| assignment.get(p) == Some(&k))
+            .filter(|&p| chosen.iter().all(|c| !alike(c.plan, p)))
+            .min_by_key(|&p| (costs[p], p));
+        if let Some(p) = other {
+            chosen[k].plan = p;
+        }
+    }
+    Ok(())
+}
+
 /// Run round `index`: Algorithm 1 under `settings` with the preferences `in_force` (weighed
 /// as `settings.weighting` says, reusing `carry`'s probes), then the selection of
 /// `settings.shown` plans; the carried pick and the lowest-cost plan are always shown. A stop request ends the current solve and the run,
@@ -623,6 +681,16 @@ pub fn compute_round(
             }
         }
     }
+    tell_apart(
+        problem,
+        &plans,
+        compiled,
+        &costs,
+        &settings.features,
+        out.bound,
+        &mut selection,
+        &keep,
+    )?;
     let groups = selection.assignment.as_deref().map(members);
     let values: Vec<Vec<i64>> = plans.iter().map(|s| compiled.values(s)).collect();
     // What sets each shown plan apart from the other shown ones, in checkable numbers.
@@ -702,4 +770,58 @@ pub fn compute_round(
         seconds: started.elapsed().as_secs_f64(),
     });
     Ok(round)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tell_apart;
+    use prefsched_prefs::Preferences;
+    use prefsched_select::{Chosen, Cost, Selection, StageTimes};
+
+    #[test]
+    fn a_shown_plan_alike_another_gives_its_place_to_one_of_its_cluster() {
+        let problem = prefsched_testkit::tiny();
+        let n = problem.tasks.len();
+        // Starts far apart, so that a small shift keeps every lane's order.
+        let a: Vec<i64> = (0..n as i64).map(|i| i * 100).collect();
+        // The same makespan (the first task does not end last); b alike a (its statistics
+        // within ⌈100/100⌉ = 1), c not (its groups start 50 later).
+        let mut b = a.clone();
+        b[0] += 1;
+        let mut c = a.clone();
+        c[0] += 50;
+        let plans = vec![a, b, c];
+        let compiled = Preferences::compile(&problem, &[], 100).unwrap();
+        let costs = vec![Cost { cost: 0, tie: 0 }; 3];
+        let selection = |shown: [usize; 2]| Selection {
+            chosen: shown
+                .iter()
+                .enumerate()
+                .map(|(k, &plan)| Chosen {
+                    plan,
+                    cluster: Some(k),
+                    cluster_size: 1,
+                })
+                .collect(),
+            // Plan 2 is in the cluster of the second shown plan.
+            assignment: Some(vec![0, 1, 1]),
+            times: StageTimes::default(),
+        };
+        let shown = |s: &Selection| s.chosen.iter().map(|c| c.plan).collect::<Vec<_>>();
+        let mend = |s: &mut Selection, keep: &[usize]| {
+            tell_apart(&problem, &plans, &compiled, &costs, &[], 100, s, keep).unwrap()
+        };
+        // The later of two alike gives way to its cluster's other plan.
+        let mut s = selection([0, 1]);
+        mend(&mut s, &[]);
+        assert_eq!(shown(&s), [0, 2]);
+        // One that must stay shown stays; the other has nobody in its cluster to give way to.
+        let mut s = selection([0, 1]);
+        mend(&mut s, &[1]);
+        assert_eq!(shown(&s), [0, 1]);
+        // Plans told apart stay as they are.
+        let mut s = selection([0, 2]);
+        mend(&mut s, &[]);
+        assert_eq!(shown(&s), [0, 2]);
+    }
 }
