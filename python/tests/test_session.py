@@ -119,7 +119,9 @@ def test_progress_events_are_dicts_of_numbers(problem):
     }
     # Aimed solves report as each finishes: 1, 2, ... of all of them.
     aimed = [(e["done"], e["of"]) for e in events if e["event"] == "Aimed"]
+    assert aimed, "the round aims at the preferences not said yet"
     assert aimed == [(d, aimed[0][1]) for d in range(1, len(aimed) + 1)]
+    assert aimed[-1][0] == aimed[-1][1], "every aimed solve is reported"
 
 
 def test_a_session_used_while_another_thread_runs_a_round_says_it_is_busy():

@@ -383,20 +383,24 @@ fn report(
             f.seconds
         );
     }
-    h.push_str("</table>\n<p><small>Coverage of a latent preference = the share of its range over all plans found that the shown plans span (each round's own range, so a round's coverage is not comparable with another's). A preference met at 100 % is at its best within the bound, at 0 % as with no preferences, below 0 % worse than that. The representative is the shown plan that best balances the preferences in force (P1 = the first said, …; the arithmetic is under each round's details).</small></p>\n");
-    let scales = latent_scales(session, latent);
+    let _ = writeln!(
+        h,
+        "</table>\n<p><small>Coverage of a latent preference = the share of its range over all plans found that the shown plans span (each round's own range, so a round's coverage is not comparable with another's). Percent met: {}. The representative is the shown plan that best balances the preferences in force (P1 = the first said, …; the arithmetic is under each round's details).</small></p>",
+        esc(prefsched_prefs::report::PERCENT_MEANS)
+    );
     for (r, f) in session.rounds().iter().zip(facts) {
+        let scales = latent_scales(session, latent, r.bound);
         round_section(&mut h, session, r, f, latent, &scales, &key);
     }
     if let (Some(c), Some(schedule)) = (session.chosen(), session.chosen_schedule()) {
         let _ = writeln!(
             h,
-            "<h2>The picked schedule</h2><p>Schedule #{} of round {} (makespan {}).</p><div class=\"charts\">{}</div>",
+            "<h2>The picked schedule</h2><p>Schedule {} of round {} (makespan {}).</p><div class=\"charts\">{}</div>",
             session
                 .rounds()
                 .get(c.round)
-                .and_then(|r| r.shown.iter().position(|s| s.plan == c.plan))
-                .map_or(0, |k| k + 1),
+                .and_then(|r| r.shown_position(c.plan))
+                .map_or_else(|| format!("plan {}", c.plan), |k| format!("#{}", k + 1)),
             c.round,
             schedule.makespan,
             svg_gantt(
@@ -438,23 +442,29 @@ fn representative_words(r: &Round, i: usize) -> String {
     }
 }
 
-/// Each latent preference's scale (100 % = its best within the bound, 0 % = as with no
-/// preference), from the latest round that states it (the story states all three by its last
-/// round; matched by what it asks of which tasks, [`probe_key`]); `None` where no round does,
-/// e.g. on an instance whose sentences read otherwise; its plots then show the penalty λ.
-fn latent_scales(session: &Session, latent: &[Preference]) -> Vec<Option<Scale>> {
+/// Each latent preference's scale within `bound` (100 % = its best within it, 0 % = as with
+/// no preference), from the latest round with that bound that states it (the story states all
+/// three by its last round; matched by what it asks of which tasks, [`probe_key`]); `None`
+/// where no round does, e.g. on an instance whose sentences read otherwise; its plots then
+/// show the penalty λ.
+fn latent_scales(session: &Session, latent: &[Preference], bound: i64) -> Vec<Option<Scale>> {
     let problem = session.problem();
     latent
         .iter()
         .map(|p| {
             let key = probe_key(problem, p);
-            session.rounds().iter().rev().find_map(|r| {
-                r.preferences
-                    .iter()
-                    .zip(&r.scales)
-                    .find(|(q, _)| probe_key(problem, &q.preference) == key)
-                    .and_then(|(_, s)| *s)
-            })
+            session
+                .rounds()
+                .iter()
+                .rev()
+                .filter(|r| r.bound == bound)
+                .find_map(|r| {
+                    r.preferences
+                        .iter()
+                        .zip(&r.scales)
+                        .find(|(q, _)| probe_key(problem, &q.preference) == key)
+                        .and_then(|(_, s)| *s)
+                })
         })
         .collect()
 }
@@ -650,5 +660,5 @@ fn round_section(
             s.cost,
         );
     }
-    h.push_str("</table><p><small>λ = a latent preference's penalty (lower is better; the scatter plots show it in percent of its achievable improvement within the bound, 100 % = its best alone, 0 % = as with no preference); cost = makespan + W·Σ w·λ/range of the preferences in force, which the representative minimises.</small></p></details>\n");
+    h.push_str("</table><p><small>λ = a latent preference's penalty (lower is better; the scatter plots show it in percent met: 100 % = its best alone within the bound, 0 % = as with no preferences); cost = makespan + W·Σ w·λ/range of the preferences in force, which the representative minimises.</small></p></details>\n");
 }

@@ -227,6 +227,21 @@ impl Preferences {
         self.clone().with_scales(scales)
     }
 
+    /// The preferences that start times break: a rule (enforced) with a penalty above 0, or
+    /// one whose script's own hard constraints are missed. Indices into `items`, in order.
+    pub fn broken(&self, starts: &[i64]) -> Vec<usize> {
+        self.items
+            .iter()
+            .zip(self.values(starts))
+            .enumerate()
+            .filter(|(_, (c, v))| {
+                (*v > 0 && c.preference.enforced())
+                    || c.hard.iter().any(|h| h.excess(&self.durations, starts) > 0)
+            })
+            .map(|(k, _)| k)
+            .collect()
+    }
+
     /// Each preference's penalty λ on start times.
     pub fn values(&self, starts: &[i64]) -> Vec<i64> {
         self.items

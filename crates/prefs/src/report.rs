@@ -145,6 +145,10 @@ pub fn reuse_scales(
     (compiled.with_scales(scales), reused)
 }
 
+/// What a satisfaction in percent means, in the words every view uses.
+pub const PERCENT_MEANS: &str = "100 % = its best within the bound (the latest end every plan \
+     keeps), 0 % = as with no preferences, below 0 % = worse than that";
+
 /// What a preference measures on a plan, in numbers the person finds on its Gantt chart:
 /// "tasks with assembly = red: the last ends at 79", "tasks with low_stock = true: the first
 /// starts at 150, on average at 188", "tasks with inspection = true: from 40 to 190". The

@@ -81,8 +81,9 @@ pub enum ScaleSource {
     Probe,
     /// No probe plan: estimated (module docs).
     Estimated,
-    /// Measured over a set of plans without a solver (`prefsched select`): the best value
-    /// among them, the baseline on the shortest of them ([`over_plans`]).
+    /// The best value among a set of plans: measured without a solver (`prefsched select`,
+    /// the baseline on the shortest of them, [`over_plans`]), or a round's plan that beat
+    /// the probe ([`crate::Preferences::settled`]).
     Plans,
     /// The best of a round's short aimed solve (and the plans of its round) for a preference
     /// not said yet: an upper bound on its best. When the person says it, a probe still runs

@@ -242,12 +242,20 @@ fn a_plan_that_beats_a_probe_settles_the_best_so_that_none_reads_above_100() {
         settled.scales[0], loose.scales[0],
         "red's best was not beaten"
     );
-    assert_eq!(
-        settled.coefficients,
-        loose
-            .clone()
-            .with_scales(settled.scales.clone())
-            .coefficients
+    // The weights follow the new range: c_red/c_group = R_group/R_red, with R_group wider by
+    // the 10 the best came down.
+    let (cr, cg) = (
+        settled.coefficients[0] as f64,
+        settled.coefficients[1] as f64,
+    );
+    let (rr, rg) = (
+        settled.scales[0].unwrap().span() as f64,
+        settled.scales[1].unwrap().span() as f64,
+    );
+    assert_eq!(rg, loose.scales[1].unwrap().span() as f64 + 10.0);
+    assert!(
+        (cr / cg - rg / rr).abs() / (rg / rr) < 0.01,
+        "{cr}/{cg} vs {rg}/{rr}"
     );
     // Nothing to settle: the same scales.
     assert_eq!(settled.settled(&[plan]).scales, settled.scales);

@@ -558,6 +558,15 @@ pub fn scatter_svg(title: &str, x_label: &str, y_label: &str, series: &[ScatterS
         }
         let mut labelled: Vec<(u64, u64)> = Vec::new();
         for (n, &(x, y)) in series.points.iter().enumerate() {
+            if k == 0 {
+                let _ = write!(
+                    s,
+                    r#"<circle cx="{:.1}" cy="{:.1}" r="{r}" fill="{color}"/>"#,
+                    px(x),
+                    py(y)
+                );
+                continue;
+            }
             let label = series.labels.get(n).map_or("", String::as_str);
             let place = (x.to_bits(), y.to_bits());
             let shared = at_place
@@ -573,14 +582,7 @@ pub fn scatter_svg(title: &str, x_label: &str, y_label: &str, series: &[ScatterS
                     format!("{label}: {at}")
                 })
             };
-            if k == 0 {
-                let _ = write!(
-                    s,
-                    r#"<circle cx="{:.1}" cy="{:.1}" r="{r}" fill="{color}"/>"#,
-                    px(x),
-                    py(y)
-                );
-            } else {
+            {
                 // A different shape per series, so overlapping marks stay apart in print.
                 let (cx, cy) = (px(x), py(y));
                 let _ = match k % 3 {

@@ -150,17 +150,16 @@ impl Session {
         else {
             return Vec::new();
         };
-        self.active()
-            .filter(|p| p.preference.enforced())
-            .filter(|p| {
-                Preferences::compile(
-                    &self.problem,
-                    std::slice::from_ref(&p.preference),
-                    round.bound,
-                )
-                .is_ok_and(|c| c.values(starts).first().is_some_and(|&v| v > 0))
-            })
-            .map(|p| {
+        let active: Vec<&PreferenceEntry> = self.active().collect();
+        let prefs: Vec<Preference> = active.iter().map(|p| p.preference.clone()).collect();
+        let Ok(compiled) = Preferences::compile(&self.problem, &prefs, round.bound) else {
+            return Vec::new();
+        };
+        compiled
+            .broken(starts)
+            .into_iter()
+            .map(|k| {
+                let p = active[k];
                 match prefsched_prefs::report::on_the_chart(&self.problem, &p.preference, starts) {
                     Some(w) => format!("{} — {w}", p.echo),
                     None => p.echo.clone(),

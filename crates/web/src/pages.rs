@@ -86,23 +86,26 @@ fn all_penalties(problem: &Problem, round: &Round) -> Vec<Vec<i64>> {
     }
 }
 
-/// Each plan's satisfaction of each preference in force (`None` without a scale).
-fn all_satisfaction(problem: &Problem, round: &Round) -> Vec<Vec<Option<f64>>> {
-    match round.compiled(problem) {
-        Ok(c) if !round.preferences.is_empty() => {
-            round.plans.iter().map(|s| c.satisfaction(s)).collect()
-        }
-        _ => vec![Vec::new(); round.plans.len()],
-    }
+/// Each plan's satisfaction of each preference in force from its penalties (`None` without
+/// a scale).
+fn all_satisfaction(round: &Round, penalties: &[Vec<i64>]) -> Vec<Vec<Option<f64>>> {
+    penalties
+        .iter()
+        .map(|p| {
+            p.iter()
+                .zip(round.scales.iter().chain(std::iter::repeat(&None)))
+                .map(|(&v, s)| s.map(|s| s.satisfaction(v)))
+                .collect()
+        })
+        .collect()
 }
 
 /// How the person knows a plan: "#2" when it is shown (its card's number), else "plan 64"
 /// (its number among all the round's plans, as in the session's JSON).
 fn plan_name(round: &Round, plan: usize) -> String {
-    match round.shown.iter().position(|s| s.plan == plan) {
-        Some(k) => format!("#{}", k + 1),
-        None => format!("plan {plan}"),
-    }
+    round
+        .shown_position(plan)
+        .map_or_else(|| format!("plan {plan}"), |k| format!("#{}", k + 1))
 }
 
 /// How a plan's card is labelled.
@@ -573,7 +576,7 @@ pub(crate) fn session_page(
         current.index,
         count(current.plans.len(), "plan"),
         current.shown.len(),
-        if current.t_opt_status == "optimal" {
+        if current.t_opt_status == prefsched_cp::Status::Optimal.as_str() {
             "shortest possible makespan"
         } else {
             "shortest makespan found"
@@ -655,7 +658,7 @@ pub(crate) fn session_page(
     );
     // The scatter of every plan against the shown ones.
     let penalties = all_penalties(problem, current);
-    let satisfaction = all_satisfaction(problem, current);
+    let satisfaction = all_satisfaction(current, &penalties);
     let point = |plan: usize| {
         Some(Point {
             starts: current.plans.get(plan)?,
@@ -741,11 +744,7 @@ pub(crate) fn session_page(
         let _ = write!(body, r#"<p class="tension" id="tension">{}</p>"#, esc(&t));
     }
     if let Some(w) = notes.why.as_ref().filter(|w| w.round == current.index) {
-        let which = current
-            .shown
-            .iter()
-            .position(|s| s.plan == w.plan)
-            .map_or_else(|| format!("plan {}", w.plan), |k| format!("#{}", k + 1));
+        let which = plan_name(current, w.plan);
         let _ = write!(
             body,
             r#"<div class="panel" id="why"><h2>What each preference costs {}</h2><ul>{}</ul><p class="muted">Each line: the best plan found without that preference (same bound, a few seconds each).</p></div>"#,
@@ -758,8 +757,10 @@ pub(crate) fn session_page(
     }
     body.push_str(r#"<h2>Shown plans</h2>"#);
     if !current.preferences.is_empty() {
-        body.push_str(
-            r#"<p class="muted" id="percent-legend">Each bar: how well the plan meets a preference. 100 % = the best any plan within the limit can do for it alone, 0 % = as with no preferences at all, below 0 % = worse than that (the plan gives it up for the others).</p>"#,
+        let _ = write!(
+            body,
+            r#"<p class="muted" id="percent-legend">Each bar: how well the plan meets a preference ({}).</p>"#,
+            esc(prefsched_prefs::report::PERCENT_MEANS)
         );
     }
     body.push_str(r#"<div class="plans">"#);

@@ -342,6 +342,14 @@ struct Ui {
     details: bool,
 }
 
+/// A rule said (or made hard) after the pick can rule it out: say so at once.
+fn tell_pick_breaks(session: &Session, out: &mut dyn Write) -> Result<()> {
+    for broken in session.pick_breaks() {
+        writeln!(out, "Note: your pick breaks the rule {broken}.")?;
+    }
+    Ok(())
+}
+
 /// The index of preference `n` as the person numbers them (from 1), when it is in force.
 fn in_force(session: &Session, n: usize) -> Result<usize> {
     let i = n
@@ -358,11 +366,12 @@ fn in_force(session: &Session, n: usize) -> Result<usize> {
             .rounds()
             .last()
             .and_then(|r| r.preferences.get(i))
-            .filter(|p| p.entry != usize::MAX && p.entry != i)
+            .filter(|p| p.entry != i)
+            .filter(|p| session.preferences().get(p.entry).is_some_and(|e| e.active))
             .map(|p| format!("; P{n} of the last round is [{}]", p.entry + 1))
             .unwrap_or_default();
         if active.is_empty() {
-            anyhow::bail!("no preference {n} in force: none is");
+            anyhow::bail!("no preference [{n}] in force: none is in force");
         }
         anyhow::bail!(
             "no preference [{n}] in force: the numbers in brackets are {}{p_n} (type list to \
@@ -526,10 +535,7 @@ impl Ui {
                         let entry = &session.preferences()[e];
                         writeln!(out, "Added [{}] {}", e + 1, entry.echo)?;
                     }
-                    // A rule said after the pick can rule it out: say so now.
-                    for broken in session.pick_breaks() {
-                        writeln!(out, "Note: your pick breaks the rule {broken}.")?;
-                    }
+                    tell_pick_breaks(session, out)?;
                     writeln!(out, "Type run for the next round, or say more.")?;
                     return Ok(false);
                 }
@@ -680,6 +686,7 @@ impl Ui {
                 let i = in_force(session, n)?;
                 session.edit_preference(i, Some(w), hard)?;
                 writeln!(out, "[{n}] {}", session.preferences()[i].echo)?;
+                tell_pick_breaks(session, out)?;
             }
             Cmd::Export(path) => {
                 let doc = session.export_json();

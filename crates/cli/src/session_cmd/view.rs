@@ -205,7 +205,8 @@ impl super::Ui {
         if np > 0 {
             writeln!(
                 out,
-                "  P = how well each preference is met (100 % = its best within the bound, 0 % = as with no preferences, below 0 % = worse than that); * = the best balance shown"
+                "  P = how well each preference is met ({}); * = the best balance shown",
+                prefsched_prefs::report::PERCENT_MEANS
             )?;
             if details {
                 writeln!(

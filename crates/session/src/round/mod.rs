@@ -307,8 +307,9 @@ impl Round {
     }
 
     /// Why the plan carried from the previous round is not shown, in words (each broken rule
-    /// named by `label`, with what it is on that plan's chart), or `None` when it is shown or
-    /// none was carried. A plan is carried only while it keeps the bound and every hard
+    /// named by `label`, with what it is on that plan's chart), or `None` when it is shown,
+    /// none was carried, or it keeps every rule (then only a full set of shown plans that must
+    /// stay left it out). A plan is carried only while it keeps the bound and every hard
     /// preference: a rule said since can rule it out, and the person should hear so.
     pub fn carried_left_out(
         &self,
@@ -323,30 +324,30 @@ impl Round {
         let span = makespan(problem, pick);
         if span > self.bound {
             return Some(format!(
-                "{lead}: it ends at {span}, after this round's limit of {}",
+                "{lead}: it ends at {span}, after every plan of this round ends ({})",
                 self.bound
             ));
         }
-        let compiled = self.compiled(problem).ok()?;
         let broken: Vec<String> = self
-            .preferences
-            .iter()
-            .zip(compiled.values(pick))
-            .enumerate()
-            .filter(|(_, (p, v))| p.preference.enforced() && *v > 0)
-            .map(|(k, (p, _))| {
-                match prefsched_prefs::report::on_the_chart(problem, &p.preference, pick) {
+            .compiled(problem)
+            .ok()?
+            .broken(pick)
+            .into_iter()
+            .map(|k| {
+                let p = &self.preferences[k].preference;
+                match prefsched_prefs::report::on_the_chart(problem, p, pick) {
                     Some(w) => format!("{} ({w})", label(k)),
                     None => label(k),
                 }
             })
             .collect();
-        if broken.is_empty() {
-            // A script's own hard constraints are not one preference's penalty.
-            return (!compiled.violations(problem, pick).is_empty())
-                .then(|| format!("{lead}: it breaks a rule of a script in force"));
-        }
-        Some(format!("{lead}: it breaks {}", broken.join(" and ")))
+        (!broken.is_empty()).then(|| format!("{lead}: it breaks {}", broken.join(" and ")))
+    }
+
+    /// The position among the shown plans of plan `plan` (index into [`Round::plans`]), if
+    /// it is shown: its number for people is this plus one.
+    pub fn shown_position(&self, plan: usize) -> Option<usize> {
+        self.shown.iter().position(|s| s.plan == plan)
     }
 
     /// `values[k][plan]`: preference k of `prefs` (compiled with this round's bound) on every
@@ -406,7 +407,8 @@ pub struct Carry {
     /// start, a candidate, and always shown when it still meets the bound and the hard
     /// preferences.
     pub pick: Option<Vec<i64>>,
-    /// Whether `pick` is the person's pick (else the previous round's representative).
+    /// Whether `pick` is the person's pick (else the previous round's representative; rounds
+    /// stored before this was kept read false).
     pub picked: bool,
     /// The previous round's other shown plans: candidates, so that the best shown plan under
     /// the new objective is never worse than the best of them.
@@ -615,11 +617,11 @@ pub fn compute_round(
         }
     }
     let aimed = aim::stored(&found, &at);
+    let aim_seconds = aim_started.elapsed().as_secs_f64();
     // 100 % is the best known: a plan of the round that beats a stated preference's probe
     // lowers its best (else it would read above 100 %), before the costs are computed.
     let settled = compiled.settled(&plans);
     let compiled = &settled;
-    let aim_seconds = aim_started.elapsed().as_secs_f64();
     let solve_seconds = started.elapsed().as_secs_f64();
     let stopped = out.stopped || stop.is_some_and(StopToken::is_stopped);
     progress(RoundEvent::Selecting { plans: plans.len() });
