@@ -204,11 +204,11 @@ impl Preferences {
         self
     }
 
-    /// The same preferences with each scale's best lowered to the least value any of `plans`
+    /// The same preferences with each scale's best lowered to the least value a set of plans
     /// reaches (then [`ScaleSource::Plans`]): a probe is a short solve, and a plan found after
-    /// it can beat it; 100 % stays the best known, so that no plan reads above 100 %.
-    pub fn settled(&self, plans: &[Vec<i64>]) -> Preferences {
-        let values: Vec<Vec<i64>> = plans.iter().map(|s| self.values(s)).collect();
+    /// it can beat it; 100 % stays the best known, so that no plan reads above 100 %. `values`
+    /// holds each plan's [`Preferences::values`].
+    pub fn settled(&self, values: &[Vec<i64>]) -> Preferences {
         let scales = self
             .scales
             .iter()

@@ -234,7 +234,7 @@ fn a_plan_that_beats_a_probe_settles_the_best_so_that_none_reads_above_100() {
         .unwrap()
         .with_scales(scales);
     assert!(loose.satisfaction(&plan)[1].unwrap() > 1.0);
-    let settled = loose.settled(&[b.starts.clone(), plan.clone()]);
+    let settled = loose.settled(&[loose.values(&b.starts), loose.values(&plan)]);
     let s = settled.scales[1].unwrap();
     assert_eq!((s.best, s.source), (values[1], ScaleSource::Plans));
     assert_eq!(settled.satisfaction(&plan)[1], Some(1.0));
@@ -258,5 +258,8 @@ fn a_plan_that_beats_a_probe_settles_the_best_so_that_none_reads_above_100() {
         "{cr}/{cg} vs {rg}/{rr}"
     );
     // Nothing to settle: the same scales.
-    assert_eq!(settled.settled(&[plan]).scales, settled.scales);
+    assert_eq!(
+        settled.settled(&[settled.values(&plan)]).scales,
+        settled.scales
+    );
 }

@@ -452,7 +452,7 @@ fn ensure_shown(
 fn tell_apart(
     problem: &Problem,
     plans: &[Vec<i64>],
-    compiled: &Preferences,
+    penalties: &[Vec<i64>],
     costs: &[Cost],
     features: &[String],
     bound: i64,
@@ -463,7 +463,6 @@ fn tell_apart(
         return Ok(());
     };
     let profile = prefsched_select::profiles(problem, plans, features)?;
-    let penalties: Vec<Vec<i64>> = plans.iter().map(|s| compiled.values(s)).collect();
     let near = (bound + 99) / 100;
     let alike = |p: usize, q: usize| {
         penalties[p] == penalties[q]
@@ -620,7 +619,9 @@ pub fn compute_round(
     let aim_seconds = aim_started.elapsed().as_secs_f64();
     // 100 % is the best known: a plan of the round that beats a stated preference's probe
     // lowers its best (else it would read above 100 %), before the costs are computed.
-    let settled = compiled.settled(&plans);
+    // Each plan's penalties, once: the plans are final here.
+    let values: Vec<Vec<i64>> = plans.iter().map(|s| compiled.values(s)).collect();
+    let settled = compiled.settled(&values);
     let compiled = &settled;
     let solve_seconds = started.elapsed().as_secs_f64();
     let stopped = out.stopped || stop.is_some_and(StopToken::is_stopped);
@@ -686,7 +687,7 @@ pub fn compute_round(
     tell_apart(
         problem,
         &plans,
-        compiled,
+        &values,
         &costs,
         &settings.features,
         out.bound,
@@ -694,7 +695,6 @@ pub fn compute_round(
         &keep,
     )?;
     let groups = selection.assignment.as_deref().map(members);
-    let values: Vec<Vec<i64>> = plans.iter().map(|s| compiled.values(s)).collect();
     // What sets each shown plan apart from the other shown ones, in checkable numbers.
     let shown_plans: Vec<usize> = selection.chosen.iter().map(|c| c.plan).collect();
     let words = prefsched_select::describe_plans(
@@ -777,7 +777,6 @@ pub fn compute_round(
 #[cfg(test)]
 mod tests {
     use super::tell_apart;
-    use prefsched_prefs::Preferences;
     use prefsched_select::{Chosen, Cost, Selection, StageTimes};
 
     #[test]
@@ -793,7 +792,7 @@ mod tests {
         let mut c = a.clone();
         c[0] += 50;
         let plans = vec![a, b, c];
-        let compiled = Preferences::compile(&problem, &[], 100).unwrap();
+        let penalties = vec![Vec::new(); 3];
         let costs = vec![Cost { cost: 0, tie: 0 }; 3];
         let selection = |shown: [usize; 2]| Selection {
             chosen: shown
@@ -811,7 +810,7 @@ mod tests {
         };
         let shown = |s: &Selection| s.chosen.iter().map(|c| c.plan).collect::<Vec<_>>();
         let mend = |s: &mut Selection, keep: &[usize]| {
-            tell_apart(&problem, &plans, &compiled, &costs, &[], 100, s, keep).unwrap()
+            tell_apart(&problem, &plans, &penalties, &costs, &[], 100, s, keep).unwrap()
         };
         // The later of two alike gives way to its cluster's other plan.
         let mut s = selection([0, 1]);
