@@ -189,3 +189,23 @@ def test_preferences_can_be_taken_back_edited_and_explained(problem):
     assert len(lines) == 1 and lines[0].startswith("without “Leave the low-stock parts"), lines
     with pytest.raises(prefsched.BadInput, match="no shown plan"):
         s.why(99)
+
+
+def test_a_rule_said_after_the_pick_is_said_and_the_next_round_says_why(problem):
+    s = prefsched.Session(":memory:", problem, settings=SETTINGS)
+    shown = s.run_round()
+
+    def red_end(plan) -> int:
+        return max(t["end"] for t in plan.to_dict()["tasks"] if t["id"].startswith("red"))
+
+    late = max(range(len(shown)), key=lambda k: red_end(shown[k]))
+    end = red_end(shown[late])
+    assert end > 100
+    s.pick(late)
+    assert s.pick_breaks() == [] and s.carried_left_out() is None
+    s.say(f"The red assembly must be finished by {end - 1}")
+    breaks = s.pick_breaks()
+    assert len(breaks) == 1 and f"the last at {end}" in breaks[0], breaks
+    s.run_round()
+    why = s.carried_left_out()
+    assert why is not None and why.startswith("your pick of the last round is not shown"), why

@@ -419,6 +419,28 @@ impl PySession {
         Ok(picked.swap_remove(i))
     }
 
+    /// The rules in force that the picked schedule breaks (said or made hard after it was
+    /// picked), each as its echo with what it is on the schedule ("… — tasks with assembly =
+    /// red: 3 of 11 end after 150, the last at 180"); empty when it keeps them all or nothing
+    /// is picked. The terminal says these at once.
+    fn pick_breaks(&self) -> PyResult<Vec<String>> {
+        Ok(self.lock()?.pick_breaks())
+    }
+
+    /// Why the last round does not show the plan it carried from the round before (the pick,
+    /// or that round's best balance), in words, or None when it shows it or none was carried.
+    fn carried_left_out(&self) -> PyResult<Option<String>> {
+        let s = self.lock()?;
+        Ok(s.rounds().last().and_then(|r| {
+            let names = r.names();
+            r.carried_left_out(s.problem(), &|k| {
+                names
+                    .get(k)
+                    .map_or_else(|| format!("P{}", k + 1), |n| format!("P{} “{n}”", k + 1))
+            })
+        }))
+    }
+
     /// The whole session as a dict (the terminal's `export FILE` document): instance,
     /// settings, utterances, preferences, rounds, the chosen schedule and the history.
     fn export<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
