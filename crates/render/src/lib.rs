@@ -556,7 +556,6 @@ pub fn scatter_svg(title: &str, x_label: &str, y_label: &str, series: &[ScatterS
                 None => at_place.push(((x.to_bits(), y.to_bits()), l.clone())),
             }
         }
-        let mut labelled: Vec<(u64, u64)> = Vec::new();
         for (n, &(x, y)) in series.points.iter().enumerate() {
             if k == 0 {
                 let _ = write!(
@@ -573,7 +572,12 @@ pub fn scatter_svg(title: &str, x_label: &str, y_label: &str, series: &[ScatterS
                 .iter()
                 .find(|(p, _)| *p == place)
                 .map(|(_, l)| l.as_str())
-                .filter(|_| !labelled.contains(&place));
+                // Drawn once, at the first mark of its place.
+                .filter(|_| {
+                    !series.points[..n]
+                        .iter()
+                        .any(|&(a, b)| (a.to_bits(), b.to_bits()) == place)
+                });
             let tip = {
                 let at = format!("{}, {}", coordinate(x), coordinate(y));
                 xml_escape(&if label.is_empty() {
@@ -582,42 +586,39 @@ pub fn scatter_svg(title: &str, x_label: &str, y_label: &str, series: &[ScatterS
                     format!("{label}: {at}")
                 })
             };
-            {
-                // A different shape per series, so overlapping marks stay apart in print.
-                let (cx, cy) = (px(x), py(y));
-                let _ = match k % 3 {
-                    1 => write!(
-                        s,
-                        r#"<circle cx="{cx:.1}" cy="{cy:.1}" r="{r}" fill="none" stroke="{color}" stroke-width="1.8"><title>{tip}</title></circle>"#
-                    ),
-                    2 => write!(
-                        s,
-                        r#"<rect x="{:.1}" y="{:.1}" width="{}" height="{}" fill="none" stroke="{color}" stroke-width="1.8"><title>{tip}</title></rect>"#,
-                        cx - r,
-                        cy - r,
-                        2.0 * r,
-                        2.0 * r
-                    ),
-                    _ => write!(
-                        s,
-                        r#"<path d="M{cx:.1} {:.1} L{:.1} {:.1} L{:.1} {:.1} Z" fill="none" stroke="{color}" stroke-width="1.8"><title>{tip}</title></path>"#,
-                        cy - r,
-                        cx + r,
-                        cy + r,
-                        cx - r,
-                        cy + r
-                    ),
-                };
-                if let Some(all) = shared {
-                    labelled.push(place);
-                    let _ = write!(
-                        s,
-                        r#"<text class="mark-label" x="{:.1}" y="{:.1}" font-size="10" fill="{color}">{}</text>"#,
-                        cx + r + 2.0,
-                        cy - r,
-                        xml_escape(all)
-                    );
-                }
+            // A different shape per series, so overlapping marks stay apart in print.
+            let (cx, cy) = (px(x), py(y));
+            let _ = match k % 3 {
+                1 => write!(
+                    s,
+                    r#"<circle cx="{cx:.1}" cy="{cy:.1}" r="{r}" fill="none" stroke="{color}" stroke-width="1.8"><title>{tip}</title></circle>"#
+                ),
+                2 => write!(
+                    s,
+                    r#"<rect x="{:.1}" y="{:.1}" width="{}" height="{}" fill="none" stroke="{color}" stroke-width="1.8"><title>{tip}</title></rect>"#,
+                    cx - r,
+                    cy - r,
+                    2.0 * r,
+                    2.0 * r
+                ),
+                _ => write!(
+                    s,
+                    r#"<path d="M{cx:.1} {:.1} L{:.1} {:.1} L{:.1} {:.1} Z" fill="none" stroke="{color}" stroke-width="1.8"><title>{tip}</title></path>"#,
+                    cy - r,
+                    cx + r,
+                    cy + r,
+                    cx - r,
+                    cy + r
+                ),
+            };
+            if let Some(all) = shared {
+                let _ = write!(
+                    s,
+                    r#"<text class="mark-label" x="{:.1}" y="{:.1}" font-size="10" fill="{color}">{}</text>"#,
+                    cx + r + 2.0,
+                    cy - r,
+                    xml_escape(all)
+                );
             }
         }
         s.push_str("</g>\n");
