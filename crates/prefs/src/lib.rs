@@ -34,7 +34,7 @@ pub use expr::Expr;
 #[cfg(feature = "llm")]
 pub use nl::llm::{LlmConfig, LlmError, LlmTranslator};
 pub use nl::{
-    canonical_selector, echo, ignored_note, meaning_of, preference_from_meaning,
+    canonical_selector, echo, echo_what, ignored_note, meaning_of, preference_from_meaning,
     selector_from_json, selector_to_json, OfflineTranslator, TranslateError, Translation,
     Translator,
 };

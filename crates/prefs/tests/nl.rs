@@ -707,7 +707,7 @@ fn echo_names_the_set_its_size_and_the_strength() {
     };
     assert_eq!(
         echo(&p, &pref(avoid, 1, true)).unwrap(),
-        "tasks with agent = human (12 tasks): no task overlaps [100, 120), hard"
+        "tasks with agent = human (12 tasks): none runs between 100 and 120, hard"
     );
     let red2 = all(vec![s("assembly", "red"), agent("robot2")]);
     let n = red2.resolve(&p).unwrap().len();

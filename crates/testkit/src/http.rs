@@ -162,3 +162,16 @@ pub fn session_of(location: &str) -> i64 {
 pub fn count(hay: &str, needle: &str) -> usize {
     hay.matches(needle).count()
 }
+
+/// The part of `hay` from the first `start` to the next `end` after it (both included); empty
+/// when `start` is not there. For asserting on one part of a page.
+pub fn section<'a>(hay: &'a str, start: &str, end: &str) -> &'a str {
+    let Some(from) = hay.find(start) else {
+        return "";
+    };
+    let rest = &hay[from..];
+    let to = rest
+        .find(end)
+        .map_or(rest.len(), |i| (i + end.len()).min(rest.len()));
+    &rest[..to]
+}

@@ -82,7 +82,8 @@ try {
   await page.click(".pending button.confirm");
   await page.waitForSelector("#prefs li");
   const prefs = await page.textContent("#prefs");
-  check(/assembly = red/.test(prefs) && /weight 3/.test(prefs), "preference active with weight 3");
+  const shownWeight = await page.inputValue("#prefs li input[name=weight]");
+  check(/assembly = red/.test(prefs) && shownWeight === "3", `preference active with weight 3 (${shownWeight})`);
 
   // The next round; wait for its charts.
   await page.click("#next-round");

@@ -339,6 +339,7 @@ fn preference_box(
     conflict: Option<&str>,
 ) -> String {
     let id = session.id();
+    let problem = session.problem();
     let mut s = String::new();
     let _ = write!(
         s,
@@ -426,18 +427,19 @@ fn preference_box(
             let can_be_hard = e.preference.template.can_be_hard();
             let _ = write!(
                 s,
-                r#"<li data-pref="{n}"><span class="tag{}">{}</span> {} <span class="muted">— “{}”</span>
+                r#"<li data-pref="{n}">{}{} <span class="muted">— “{}”</span>
 <form method="post" action="/sessions/{id}/prefs/{n}" class="inline">
 <label>weight <input type="number" name="weight" min="1" max="{max}" value="{}"></label>{}
 <button type="submit" name="action" value="save" class="secondary">Save</button>
 <button type="submit" name="action" value="remove" class="danger">Remove</button></form></li>"#,
-                if e.preference.hard { " hard" } else { "" },
+                // The weight is in its field, so the tag and the echo say only a rule's "hard".
                 if e.preference.hard {
-                    "hard".to_string()
+                    r#"<span class="tag hard">hard</span> "#
                 } else {
-                    format!("weight {}", e.preference.weight)
+                    ""
                 },
-                esc(&e.echo),
+                esc(&prefsched_prefs::echo_what(problem, &e.preference)
+                    .unwrap_or_else(|_| e.echo.clone())),
                 esc(&e.preference.origin),
                 e.preference.weight,
                 if can_be_hard {

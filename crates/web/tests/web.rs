@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 
 use prefsched_plan::Limit;
 use prefsched_prefs::LlmConfig;
-use support::{count, quick_settings, session_of, start, start_with};
+use support::{count, quick_settings, section, session_of, start, start_with};
 
 const RED: &str = "Finish assembly red as soon as possible.";
 
@@ -66,7 +66,14 @@ fn a_session_runs_rounds_with_a_confirmed_preference_and_ends_with_a_pick() {
     assert!(page
         .body
         .contains(r#"<option value="llm" disabled title="the language model is not available: no language model in this test">"#));
-    assert!(page.body.contains(">weight 3</span>"));
+    // The weight is said once, in its field (not again in a tag and in the echo).
+    let prefs = section(&page.body, r#"<ul id="prefs">"#, "</ul>");
+    let field = format!(
+        r#"name="weight" min="1" max="{}" value="3">"#,
+        prefsched_prefs::MAX_WEIGHT
+    );
+    assert!(prefs.contains(&field), "{prefs}");
+    assert!(!prefs.contains("weight 3"), "{prefs}");
     assert!(!page.body.contains(r#"class="pending""#), "answered");
 
     // Edit the weight, then say and remove a second preference.
@@ -87,7 +94,8 @@ fn a_session_runs_rounds_with_a_confirmed_preference_and_ends_with_a_pick() {
     let r = srv.post(&format!("/sessions/{id}/prefs/1"), &[("action", "remove")]);
     assert_eq!(r.status, 303, "{}", r.body);
     let page = srv.get(&format!("/sessions/{id}"));
-    assert!(page.body.contains(">weight 2</span>"));
+    let prefs = section(&page.body, r#"<ul id="prefs">"#, "</ul>");
+    assert!(prefs.contains(r#"value="2">"#), "{prefs}");
     assert_eq!(srv.status(id)["preferences"], 1);
 
     // The next round: the preference is in every breakdown, the plans moved.

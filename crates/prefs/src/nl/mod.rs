@@ -266,9 +266,25 @@ pub fn ignored_note(ignored: &[String]) -> Option<String> {
 }
 
 /// Plain-words echo of one preference, e.g. "tasks with low_stock = true (4 tasks): start as
-/// late as possible, weight 1" or "tasks with agent = human (12 tasks): no task overlaps
-/// [100, 120), hard". Fails when a selector does not fit the problem.
+/// late as possible, weight 1" or "tasks with agent = human (12 tasks): none runs between
+/// 100 and 120, hard" (a task may end at 100 or start at 120). Fails when a selector does not
+/// fit the problem.
 pub fn echo(problem: &Problem, p: &Preference) -> Result<String, PrefError> {
+    let what = echo_what(problem, p)?;
+    if !crate::weight_ok(p.weight) {
+        return Err(PrefError::BadWeight(p.weight));
+    }
+    let strength = if p.enforced() {
+        "hard".to_string()
+    } else {
+        format!("weight {}", p.weight)
+    };
+    Ok(format!("{what}, {strength}"))
+}
+
+/// [`echo`] without its strength ("weight 1" or "hard"): for views that show the weight
+/// beside it in a field of its own (the web's list of preferences in force).
+pub fn echo_what(problem: &Problem, p: &Preference) -> Result<String, PrefError> {
     let set = |s: &Selector| -> Result<String, PrefError> {
         let n = s.resolve(problem)?.len();
         Ok(format!(
@@ -284,7 +300,7 @@ pub fn echo(problem: &Problem, p: &Preference) -> Result<String, PrefError> {
             format!("{} end before {} start", set(before)?, set(after)?)
         }
         Template::Avoid { tasks, from, to } => {
-            format!("{}: no task overlaps [{from}, {to})", set(tasks)?)
+            format!("{}: none runs between {from} and {to}", set(tasks)?)
         }
         Template::Deadline { tasks, time } => {
             format!("{}: every task ends by {time}", set(tasks)?)
@@ -318,15 +334,7 @@ pub fn echo(problem: &Problem, p: &Preference) -> Result<String, PrefError> {
             )
         }
     };
-    if !crate::weight_ok(p.weight) {
-        return Err(PrefError::BadWeight(p.weight));
-    }
-    let strength = if p.enforced() {
-        "hard".to_string()
-    } else {
-        format!("weight {}", p.weight)
-    };
-    Ok(format!("{what}, {strength}"))
+    Ok(what)
 }
 
 /// `text` fit for a terminal line: control characters (escape sequences, newlines) become

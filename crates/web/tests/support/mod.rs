@@ -7,7 +7,7 @@ use std::time::Duration;
 use prefsched_plan::Limit;
 use prefsched_session::Settings;
 #[allow(unused_imports, reason = "each test binary uses a part of the helpers")]
-pub(crate) use prefsched_testkit::http::{count, session_of, Client, Reply};
+pub(crate) use prefsched_testkit::http::{count, section, session_of, Client, Reply};
 use prefsched_web::{Server, WebConfig};
 
 /// Small deterministic settings: a round of the case study takes well under a second.
