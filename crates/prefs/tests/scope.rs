@@ -661,3 +661,64 @@ fn degrees_of_importance_and_necessity() {
         precede(colour("red"), colour("blue"))
     );
 }
+
+#[test]
+fn saying_a_wish_is_no_rule_keeps_it_soft_and_keeps_its_meaning() {
+    // "not a hard rule" says how strongly, not what: neither a rule nor a negation of the
+    // order or the time (read once as the reverse order, hard, and a deadline as a release).
+    let p = case_study();
+    let red_blue = || precede(colour("red"), colour("blue"));
+    let red_by_100 = || Template::Deadline {
+        tasks: colour("red"),
+        time: 100,
+    };
+    check(
+        &p,
+        &[
+            ("Red before blue is not a hard rule", red_blue(), false),
+            ("Red before blue, not a hard rule", red_blue(), false),
+            ("Red before blue but not strictly", red_blue(), false),
+            ("Red before blue, it isn't a strict rule", red_blue(), false),
+            (
+                "Red before blue, this is no hard constraint",
+                red_blue(),
+                false,
+            ),
+            ("Red by 100 is not a hard rule", red_by_100(), false),
+            ("Finish red by 100, not strictly", red_by_100(), false),
+        ],
+    );
+    // A must-word and "not a rule" in one sentence contradict each other; "not a must" and
+    // "not mandatory" lift a wish (which one, is for the person to say): refused.
+    refuse(
+        &p,
+        &[
+            ("Red must be done by 100, but it is not a hard rule", "must"),
+            ("Red before blue, not a must", "lifts a wish"),
+            ("Finish red by 100, not mandatory", "lifts a wish"),
+        ],
+    );
+}
+
+#[test]
+fn words_that_say_it_hardly_matters_give_the_least_weight() {
+    let p = case_study();
+    let w = |sentence: &str| {
+        let got = prefs(&p, sentence);
+        assert_eq!(got.len(), 1, "{sentence}: {got:?}");
+        got[0].weight
+    };
+    let least = w("Red first, not important");
+    for sentence in [
+        "Red first, it barely matters",
+        "Red first, it hardly matters",
+        "Red first, it scarcely matters",
+        "Red first, the least important thing",
+        "Red first, not very important",
+        "Red first, it doesn't matter much",
+        "Red first, unimportant",
+    ] {
+        assert_eq!(w(sentence), least, "{sentence}");
+    }
+    assert!(w("Red first, it really matters") > least);
+}
