@@ -34,6 +34,41 @@ fn numeric(arg: &str) -> bool {
     arg.starts_with(|c: char| c.is_ascii_digit() || matches!(c, '-' | '+' | '#'))
 }
 
+/// Whether the words after `export`/`save` name a file: one word, or words that end in a
+/// file name with an extension ("my session.json"), hold a path ("out/plan one"), or are
+/// quoted. Otherwise the line is a sentence ("Export the packing tasks late", "Save the
+/// fragile tasks for the end of the day": was a file named "the packing tasks late").
+fn names_file(arg: &str) -> bool {
+    let arg = arg.trim();
+    if !arg.contains(char::is_whitespace) {
+        return true;
+    }
+    let quoted = arg.len() >= 2
+        && ((arg.starts_with('"') && arg.ends_with('"'))
+            || (arg.starts_with('\'') && arg.ends_with('\'')));
+    let last = arg.split_whitespace().last().unwrap_or("");
+    let extension = last
+        .rsplit_once('.')
+        .is_some_and(|(stem, ext)| {
+            !stem.is_empty()
+                && ext.len() <= 5
+                && ext.starts_with(|c: char| c.is_ascii_alphabetic())
+                && ext.chars().all(|c| c.is_ascii_alphanumeric())
+        });
+    quoted || extension || arg.contains(['/', '\\'])
+}
+
+/// A file argument without the quotes that may surround it.
+fn unquoted(arg: &str) -> PathBuf {
+    let arg = arg.trim();
+    let inner = arg
+        .strip_prefix('"')
+        .and_then(|a| a.strip_suffix('"'))
+        .or_else(|| arg.strip_prefix('\'').and_then(|a| a.strip_suffix('\'')))
+        .unwrap_or(arg);
+    PathBuf::from(inner)
+}
+
 impl Cmd {
     /// The command a line is, if it is one (a leading `:` is allowed).
     pub(super) fn parse(line: &str) -> Option<Cmd> {
@@ -42,11 +77,11 @@ impl Cmd {
         let lower: Vec<String> = words.iter().map(|w| w.to_lowercase()).collect();
         let num = |i: usize| -> Option<usize> { words.get(i)?.parse().ok() };
         let w: Vec<&str> = lower.iter().map(String::as_str).collect();
-        // A file name is the rest of the line (it may hold spaces).
-        let rest = || {
+        // A file name is the rest of the line (it may hold spaces: see `names_file`).
+        let rest = {
             let after = line.trim_start();
             let cut = after.find(char::is_whitespace).unwrap_or(after.len());
-            PathBuf::from(after[cut..].trim())
+            after[cut..].trim()
         };
         const SHOW: &str = "show [N]: N is the number of a shown schedule, from 1";
         const PICK: &str = "pick N: N is the number of a shown schedule, from 1";
@@ -85,8 +120,8 @@ impl Cmd {
             ["edit", a, ..] if numeric(a) => Cmd::Usage(EDIT),
             ["export"] => Cmd::Usage("export FILE: write the whole session as JSON to FILE"),
             ["save"] => Cmd::Usage("save FILE: write the picked schedule as JSON to FILE"),
-            ["export", ..] => Cmd::Export(rest()),
-            ["save", ..] => Cmd::Save(rest()),
+            ["export", ..] if names_file(rest) => Cmd::Export(unquoted(rest)),
+            ["save", ..] if names_file(rest) => Cmd::Save(unquoted(rest)),
             ["quit"] | ["exit"] | ["q"] => Cmd::Quit,
             _ => return None,
         })
@@ -106,7 +141,8 @@ Say what you want in plain words (\"Finish the red assembly as early as possible
   remove N         remove preference N
   edit N W [hard|soft]  give preference N weight W (and make it hard or soft)
   save FILE        write the picked schedule as JSON
-  export FILE      write the whole session as JSON
+  export FILE      write the whole session as JSON (quote a name of several words
+                   without an extension: export \"my session\")
   quit             end (everything is saved; continue later with --resume)";
 
 /// One line of input, `None` at its end. A line that is not UTF-8 does not end the session:
@@ -186,5 +222,21 @@ mod tests {
             Cmd::parse(":save  plan one.json "),
             Some(Cmd::Save("plan one.json".into()))
         );
+        assert_eq!(
+            Cmd::parse("export \"my session\""),
+            Some(Cmd::Export("my session".into()))
+        );
+        assert_eq!(
+            Cmd::parse("save out/plan one"),
+            Some(Cmd::Save("out/plan one".into()))
+        );
+        assert_eq!(Cmd::parse("export final"), Some(Cmd::Export("final".into())));
+        // several words that name no file: a sentence
+        assert_eq!(Cmd::parse("Export the packing tasks late"), None);
+        assert_eq!(
+            Cmd::parse("Save the fragile tasks for the end of the day"),
+            None
+        );
+        assert_eq!(Cmd::parse("save the inspections for last."), None);
     }
 }
