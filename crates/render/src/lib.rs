@@ -10,6 +10,7 @@ use std::collections::BTreeSet;
 use std::fmt::Write as _;
 
 use prefsched_model::{FeatureValue, Problem, Schedule};
+use unicode_width::{UnicodeWidthChar as _, UnicodeWidthStr as _};
 
 /// Fill colours (SVG) for feature values, in order; they repeat past the end.
 const PALETTE: [&str; 10] = [
@@ -129,13 +130,15 @@ pub fn text_gantt(
     let width = opts.width.max(10);
     let span = schedule.makespan.max(1) as f64;
     let col = |t: i64| ((t.max(0) as f64 / span) * width as f64).round() as usize;
+    // Columns on a terminal, not bytes: "机器人1" takes 7 columns and is 10 bytes long.
     let name_w = problem
         .agents
         .iter()
-        .map(|a| a.id.len())
+        .map(|a| a.id.width())
         .max()
         .unwrap_or(5)
         .max(5);
+    let pad = |name: &str| " ".repeat(name_w.saturating_sub(name.width()));
     let mut out = String::new();
     for agent in &problem.agents {
         // (milestone, first column, last column exclusive, label, colour entry); milestones
@@ -160,14 +163,14 @@ pub fn text_gantt(
             let text: Vec<char> = if *milestone {
                 vec![MILESTONE]
             } else if opts.color {
-                let mut s: Vec<char> = label.chars().take(w).collect();
+                let mut s = fit_label(label, w);
                 s.resize(w, ' ');
                 s
             } else if w == 1 {
                 vec!['|']
             } else {
                 let mut s = vec!['['];
-                s.extend(label.chars().take(w - 2));
+                s.extend(fit_label(label, w - 2));
                 s.resize(w - 1, '-');
                 s.push(']');
                 s
@@ -176,7 +179,7 @@ pub fn text_gantt(
                 cells[a + k] = (ch, Some(*e));
             }
         }
-        let _ = write!(out, "{:>name_w$} ", agent.id);
+        let _ = write!(out, "{}{} ", pad(&agent.id), agent.id);
         let mut current: Option<usize> = None;
         for (ch, e) in cells {
             if opts.color && e != current {
@@ -195,9 +198,11 @@ pub fn text_gantt(
         }
         out.push('\n');
     }
-    // Time axis: a tick every ~10 columns.
-    let step = nice_step(schedule.makespan.max(1), width / 10);
-    let mut axis: Vec<char> = vec![' '; width + 8];
+    // Time axis: a tick every ~10 columns, or wider apart where the numbers are long.
+    let label_len = schedule.makespan.max(0).to_string().len();
+    let step = nice_step(schedule.makespan.max(1), width / (label_len + 2).max(10));
+    // Room after the last column for the last tick's whole number.
+    let mut axis: Vec<char> = vec![' '; width + 1 + schedule.makespan.max(0).to_string().len()];
     let mut t = 0;
     while t <= schedule.makespan {
         let c = col(t);
@@ -225,6 +230,27 @@ pub fn text_gantt(
         }
         out.push('\n');
     }
+    out
+}
+
+/// A task's label in at most `room` cells, each a character of one column: whole when it fits,
+/// else cut with "…" (a cut "t19" must not read "t1", another task's id), nothing when not
+/// even that fits. A label with characters of other widths (wide CJK, combining marks) is
+/// "…": the chart counts one column per character.
+fn fit_label(label: &str, room: usize) -> Vec<char> {
+    let chars: Vec<char> = label.chars().collect();
+    let simple = chars.iter().all(|c| c.width() == Some(1));
+    if simple && chars.len() <= room {
+        return chars;
+    }
+    if room == 0 {
+        return Vec::new();
+    }
+    if !simple {
+        return vec!['…'];
+    }
+    let mut out: Vec<char> = chars.into_iter().take(room - 1).collect();
+    out.push('…');
     out
 }
 

@@ -47,14 +47,12 @@ fn names_file(arg: &str) -> bool {
         && ((arg.starts_with('"') && arg.ends_with('"'))
             || (arg.starts_with('\'') && arg.ends_with('\'')));
     let last = arg.split_whitespace().last().unwrap_or("");
-    let extension = last
-        .rsplit_once('.')
-        .is_some_and(|(stem, ext)| {
-            !stem.is_empty()
-                && ext.len() <= 5
-                && ext.starts_with(|c: char| c.is_ascii_alphabetic())
-                && ext.chars().all(|c| c.is_ascii_alphanumeric())
-        });
+    let extension = last.rsplit_once('.').is_some_and(|(stem, ext)| {
+        !stem.is_empty()
+            && ext.len() <= 5
+            && ext.starts_with(|c: char| c.is_ascii_alphabetic())
+            && ext.chars().all(|c| c.is_ascii_alphanumeric())
+    });
     quoted || extension || arg.contains(['/', '\\'])
 }
 
@@ -230,7 +228,10 @@ mod tests {
             Cmd::parse("save out/plan one"),
             Some(Cmd::Save("out/plan one".into()))
         );
-        assert_eq!(Cmd::parse("export final"), Some(Cmd::Export("final".into())));
+        assert_eq!(
+            Cmd::parse("export final"),
+            Some(Cmd::Export("final".into()))
+        );
         // several words that name no file: a sentence
         assert_eq!(Cmd::parse("Export the packing tasks late"), None);
         assert_eq!(
