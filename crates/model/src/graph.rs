@@ -151,6 +151,10 @@ pub fn transitive_reduction(
     node_count: usize,
     edges: &[(usize, usize)],
 ) -> Result<Vec<(usize, usize)>, Vec<usize>> {
+    if edges.is_empty() {
+        // Nothing to reduce (and no n² bits of reachability to build for it).
+        return Ok(Vec::new());
+    }
     let graph = Digraph::new(node_count, edges);
     let order = graph.sort()?;
     let desc = graph.descendants(&order);
@@ -182,6 +186,10 @@ pub fn transitive_closure(
     node_count: usize,
     edges: &[(usize, usize)],
 ) -> Result<Vec<(usize, usize)>, Vec<usize>> {
+    if edges.is_empty() {
+        // Nothing to reduce (and no n² bits of reachability to build for it).
+        return Ok(Vec::new());
+    }
     let graph = Digraph::new(node_count, edges);
     let order = graph.sort()?;
     let desc = graph.descendants(&order);

@@ -22,7 +22,7 @@ pub use htn::htn_precedences;
 pub use io::{
     feature_to_json, load_plans, load_problem, parse_jobshop, parse_plans, parse_problem,
     parse_schedule, problem_to_json, Diagnostic, JobShop, JobShopFormat, LoadError, PlanSet,
-    MAX_DURATION,
+    MAX_DURATION, MAX_TASKS,
 };
 pub use problem::{Agent, AgentKind, FeatureValue, HtnNode, Problem, Task};
 pub use schedule::{Schedule, ScheduledTask};

@@ -48,11 +48,14 @@ impl AgentKind {
     }
 
     /// The kind for a name in the instance format (`"human"`, `"robot"`, anything else).
+    /// Case and surrounding spaces do not matter for the two known kinds: "Human" is a
+    /// person (it was silently another kind, so "my tasks" found no human).
     pub fn from_name(name: &str) -> AgentKind {
-        match name {
+        let known = name.trim().to_lowercase();
+        match known.as_str() {
             "human" => AgentKind::Human,
             "robot" => AgentKind::Robot,
-            other => AgentKind::Other(other.to_string()),
+            _ => AgentKind::Other(name.to_string()),
         }
     }
 }

@@ -341,11 +341,14 @@ pub fn check_alpha(alpha: f64) -> Result<(), String> {
     }
 }
 
-/// `⌊α·t⌋`, computed in exact decimal steps so that 1.2·217 = 260 (not 260.4 → 260 by luck).
+/// `⌊α·t⌋`, computed in exact decimal steps so that 1.2·217 = 260 (not 260.4 → 260 by luck),
+/// and at most [`prefsched_model::MAX_TIME`], the latest end a checked plan may have (an
+/// instance's durations sum to no more, so `t` itself is within it).
 pub fn makespan_bound(alpha: f64, t: i64) -> i64 {
     // α is given with at most a few decimals; round it to 1e-6 to avoid 1.2 = 1.19999…
     let micro = (alpha * 1e6).round() as i128;
-    ((micro * t as i128).div_euclid(1_000_000)) as i64
+    let bound = (micro * t as i128).div_euclid(1_000_000);
+    bound.min(i128::from(prefsched_model::MAX_TIME).max(i128::from(t))) as i64
 }
 
 /// W: one unit of weighted penalty outweighs any difference of makespans inside `bound`

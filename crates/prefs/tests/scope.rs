@@ -722,3 +722,20 @@ fn words_that_say_it_hardly_matters_give_the_least_weight() {
     }
     assert!(w("Red first, it really matters") > least);
 }
+
+#[test]
+fn a_time_beyond_what_a_stored_meaning_holds_is_refused_when_said() {
+    // A session stores what was said and reads it back as a meaning; a time the reading
+    // accepted but the meaning refuses made the session impossible to open again.
+    let p = case_study();
+    refuse(
+        &p,
+        &[
+            ("Finish red by 2000000000000", "must be a time from 0 to"),
+            (
+                "Don't start blue before 9223372036854775807",
+                "must be a time",
+            ),
+        ],
+    );
+}

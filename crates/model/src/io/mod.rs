@@ -18,7 +18,7 @@ use crate::problem::{FeatureValue, HtnNode, Problem};
 use crate::schedule::{Schedule, ScheduledTask};
 
 pub use jobshop::{parse_jobshop, JobShop, JobShopFormat};
-pub use validate::MAX_DURATION;
+pub use validate::{MAX_DURATION, MAX_TASKS};
 
 /// One problem found while validating an instance.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]

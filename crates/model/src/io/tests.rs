@@ -316,6 +316,12 @@ fn duration_must_be_a_non_negative_integer() {
         v["tasks"][0].as_object_mut().unwrap().remove("duration");
     });
     assert_single(&v, "tasks[0].duration", "required field is missing");
+    let v = with(|v| v["tasks"][0]["duration"] = json!(u64::MAX));
+    assert_single(
+        &v,
+        "tasks[0].duration",
+        "duration 18446744073709551615 is too large (at most 1000000000000)",
+    );
     let v = with(|v| v["tasks"][0]["duration"] = json!(MAX_DURATION + 1));
     assert_single(
         &v,
@@ -341,6 +347,13 @@ fn feature_values_must_be_string_bool_or_integer() {
             ),
         );
     }
+    let v = with(|v| v["tasks"][1]["features"] = json!({"agent": "welder"}));
+    assert_single(
+        &v,
+        "tasks[1].features.agent",
+        "a feature may not be named \"agent\": that name selects a task's agent (rename the \
+         feature, e.g. \"station\")",
+    );
     let v = with(|v| v["tasks"][1]["features"] = json!({"odd key": null}));
     assert_eq!(single(&v).0, "tasks[1].features[\"odd key\"]");
     let v = with(|v| v["tasks"][1]["features"] = json!(["a"]));
@@ -656,4 +669,35 @@ proptest! {
     fn arbitrary_json_never_panics(v in any_json()) {
         let _ = parse(&v);
     }
+}
+
+#[test]
+fn the_known_agent_kinds_are_read_whatever_their_case() {
+    for (written, kind) in [
+        ("Human", AgentKind::Human),
+        (" HUMAN ", AgentKind::Human),
+        ("Robot", AgentKind::Robot),
+        ("cobot", AgentKind::Other("cobot".into())),
+    ] {
+        assert_eq!(AgentKind::from_name(written), kind, "{written:?}");
+    }
+}
+
+#[test]
+fn too_many_tasks_or_too_much_work_is_refused() {
+    let many: Vec<Value> = (0..=validate::MAX_TASKS)
+        .map(|i| json!({"id": format!("t{i}"), "agent": "a", "duration": 1}))
+        .collect();
+    let v = json!({"agents": [{"id": "a"}], "tasks": many});
+    assert_single(&v, "tasks", "10001 tasks are too many (at most 10000)");
+    let long: Vec<Value> = (0..1001)
+        .map(|i| json!({"id": format!("t{i}"), "agent": "a", "duration": MAX_DURATION}))
+        .collect();
+    let v = json!({"agents": [{"id": "a"}], "tasks": long});
+    assert_single(
+        &v,
+        "tasks",
+        "the durations sum to 1001000000000000, more than the latest time a plan may end \
+         (1000000000000000)",
+    );
 }

@@ -15,6 +15,12 @@ mod vocabulary;
 /// The largest accepted task duration, so that sums over millions of tasks fit in an `i64`.
 pub const MAX_DURATION: i64 = 1_000_000_000_000;
 
+/// The most tasks an instance may have. Far above what the solvers schedule in a session's
+/// time (the largest standard job shops have 2,000 operations), and low enough that what grows
+/// with the square of the task count (the precedence closure, n² bits: 12.5 MB here) stays
+/// small: a 4 MB file of 100,000 tasks took 1.3 GB to read.
+pub const MAX_TASKS: usize = 10_000;
+
 /// Validates an instance, returning every diagnostic (in document order) if it is invalid.
 pub(super) fn problem_from_value(
     value: &Value,
@@ -185,6 +191,19 @@ impl Validator {
         if !self.diagnostics.is_empty() {
             return None;
         }
+        // Every plan's end is checked against MAX_TIME; the tasks one after another end by
+        // the sum of their durations, so within it the shortest plan always fits.
+        let total: i128 = tasks.iter().map(|t| i128::from(t.duration)).sum();
+        if total > i128::from(crate::MAX_TIME) {
+            self.error(
+                "tasks",
+                format!(
+                    "the durations sum to {total}, more than the latest time a plan may end ({})",
+                    crate::MAX_TIME
+                ),
+            );
+            return None;
+        }
 
         explicit.sort_unstable();
         explicit.dedup();
@@ -272,6 +291,13 @@ impl Validator {
         // Nothing to schedule: every view would show one empty plan.
         if list.is_empty() {
             self.error("tasks", "must contain at least one task");
+        }
+        if list.len() > MAX_TASKS {
+            self.error(
+                "tasks",
+                format!("{} tasks are too many (at most {MAX_TASKS})", list.len()),
+            );
+            return (Vec::new(), ids);
         }
         let mut agent_index: HashMap<&str, usize> = HashMap::new();
         for (i, agent) in agents.iter().enumerate() {
@@ -376,6 +402,15 @@ impl Validator {
                 );
                 None
             }
+            // A whole number beyond i64 (e.g. 18446744073709551615) is too large, not of the
+            // wrong kind.
+            None if value.is_u64() => {
+                self.error(
+                    path,
+                    format!("duration {value} is too large (at most {MAX_DURATION})"),
+                );
+                None
+            }
             _ => {
                 self.expected(&path, "a non-negative integer duration", value);
                 None
@@ -389,6 +424,17 @@ impl Validator {
         };
         let mut features = BTreeMap::new();
         for (key, value) in object {
+            // A task set names its agent with the key "agent" (preferences, sessions, the
+            // JSON of a meaning), so a feature of that name could not be told from it.
+            if key == "agent" {
+                self.error(
+                    field(path, key),
+                    "a feature may not be named \"agent\": that name selects a task's agent \
+                     (rename the feature, e.g. \"station\")"
+                        .to_string(),
+                );
+                continue;
+            }
             let feature = match value {
                 Value::String(s) => Some(FeatureValue::Str(s.clone())),
                 Value::Bool(b) => Some(FeatureValue::Bool(*b)),

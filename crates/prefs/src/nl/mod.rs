@@ -230,6 +230,16 @@ impl Translator for OfflineTranslator {
                 sentence: sentence.to_string(),
             });
         }
+        // What a stored meaning must be when it is read back (a session reopened): a time
+        // the grammar read but JSON would refuse ("by 2000000000000") is refused now, not
+        // when the session is opened again.
+        for p in &preferences {
+            check_meaning(&p.template).map_err(|reason| TranslateError::NotUnderstood {
+                sentence: sentence.to_string(),
+                reason,
+                recognised: Vec::new(),
+            })?;
+        }
         let mut t = Translation {
             preferences,
             echo: Vec::new(),
