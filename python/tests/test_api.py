@@ -481,3 +481,9 @@ def test_diverse_names_conflicting_hard_preferences():
     with pytest.raises(prefsched.Error, match="cannot all hold together") as e:
         tiny.diverse(k=2, round_dtime=0.05, prefer=[a, b])
     assert a in str(e.value) and b in str(e.value)
+
+
+def test_select_refuses_plans_of_another_problem(plans):
+    tiny = prefsched.Problem.load(DATA / "tiny.json")
+    with pytest.raises(prefsched.BadInput, match="another problem"):
+        tiny.select(plans, n=2)

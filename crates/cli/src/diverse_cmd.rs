@@ -55,12 +55,13 @@ pub(crate) struct DiverseArgs {
 pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
     let p = load(&args.instance)?;
     crate::check_alpha(args.alpha)?;
-    // A weighs the makespan (at least 1: with 0 the makespan solve would prove nothing);
-    // both at most a million, so that the weighted objective stays far inside 64 bits.
-    if !(1..=1_000_000).contains(&args.a) || !(0..=1_000_000).contains(&args.b) {
+    prefsched_plan::check_makespan_weights(args.a, args.b)
+        .map_err(|e| bad(format!("--a and --b: {e}")))?;
+    if args.k > prefsched_plan::MAX_K {
         return Err(bad(format!(
-            "--a must be in [1, 1000000] and --b in [0, 1000000], got {} and {}",
-            args.a, args.b
+            "--k must be at most {}, got {}",
+            prefsched_plan::MAX_K,
+            args.k
         )));
     }
     if let Some(path) = &args.json {

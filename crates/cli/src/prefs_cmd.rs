@@ -148,7 +148,23 @@ pub(crate) fn gather(problem: &Problem, args: &PrefArgs) -> Result<Gathered> {
         let items = match &doc {
             serde_json::Value::Array(items) => items.clone(),
             serde_json::Value::Object(o) if o.contains_key("preferences") => {
-                o["preferences"].as_array().cloned().unwrap_or_default()
+                match &o["preferences"] {
+                    serde_json::Value::Array(items) => items.clone(),
+                    other => {
+                        return Err(bad(format!(
+                            "{}: \"preferences\" must be an array of preferences, got {}",
+                            path.display(),
+                            match other {
+                                serde_json::Value::Object(_) => "an object",
+                                serde_json::Value::String(_) => "a string",
+                                serde_json::Value::Number(_) => "a number",
+                                serde_json::Value::Bool(_) => "a boolean",
+                                serde_json::Value::Null => "null",
+                                serde_json::Value::Array(_) => "an array",
+                            }
+                        )))
+                    }
+                }
             }
             other => vec![other.clone()],
         };

@@ -74,6 +74,16 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
     if args.n == 0 {
         return Err(bad("--n must be at least 1".to_string()));
     }
+    prefsched_plan::check_makespan_weights(args.a, 0).map_err(|e| bad(format!("--a: {e}")))?;
+    if let Some(b) = written_bound {
+        if !(0..=prefsched_model::MAX_TIME).contains(&b) {
+            return Err(bad(format!(
+                "{}: \"bound\" must be a time from 0 to {}, got {b}",
+                args.plans.display(),
+                prefsched_model::MAX_TIME
+            )));
+        }
+    }
     // The bound of the run the plans came from, when the file says it; else their largest
     // makespan. It is the horizon of `late` preferences and sets the penalty scale.
     let bound =

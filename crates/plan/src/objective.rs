@@ -341,6 +341,23 @@ pub fn check_alpha(alpha: f64) -> Result<(), String> {
     }
 }
 
+/// The largest weight A of the makespan (and B of the diversity term) in a round's objective:
+/// with the penalty scale and the weights at most a million each, the weighted objective stays
+/// far inside 64 bits.
+pub const MAX_MAKESPAN_WEIGHT: i64 = 1_000_000;
+
+/// Whether A and B are ones a run may use: A in [1, [`MAX_MAKESPAN_WEIGHT`]] (with 0 the
+/// makespan solve of a round without preferences proves nothing), B in [0, the same]. The
+/// one owner of the rule: the CLI's commands and the sessions check it.
+pub fn check_makespan_weights(a: i64, b: i64) -> Result<(), String> {
+    if (1..=MAX_MAKESPAN_WEIGHT).contains(&a) && (0..=MAX_MAKESPAN_WEIGHT).contains(&b) {
+        return Ok(());
+    }
+    Err(format!(
+        "A must be in [1, {MAX_MAKESPAN_WEIGHT}] and B in [0, {MAX_MAKESPAN_WEIGHT}], got {a} and {b}"
+    ))
+}
+
 /// `⌊α·t⌋`, computed in exact decimal steps so that 1.2·217 = 260 (not 260.4 → 260 by luck),
 /// and at most [`prefsched_model::MAX_TIME`], the latest end a checked plan may have (an
 /// instance's durations sum to no more, so `t` itself is within it).

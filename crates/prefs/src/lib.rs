@@ -74,7 +74,24 @@ pub enum PrefError {
     /// A preference script failed (syntax, a sandbox limit, a primitive's error).
     #[error("script error: {0}")]
     Script(#[from] ScriptError),
+    /// A grouping or an ordering over so many tasks that its pairs of tasks (its penalty's
+    /// terms) pass [`MAX_PAIRS`].
+    #[error(
+        "{kind} over these tasks compares {pairs} pairs of tasks, more than the {MAX_PAIRS} a \
+         preference may: name fewer tasks"
+    )]
+    TooManyPairs {
+        /// "grouping" or "ordering".
+        kind: &'static str,
+        /// Pairs it would compare.
+        pairs: u64,
+    },
 }
+
+/// The most pairs of tasks a grouping or an ordering may compare (each a term of its penalty
+/// and of the solver's model): a group of 500 tasks. Without a limit one sentence on a large
+/// instance built gigabytes (10,000 tasks grouped: about 20 GB).
+pub const MAX_PAIRS: u64 = 250_000;
 
 /// The largest weight a preference may have: weights are importance ratios (scale-free
 /// weighting), and the objective's coefficients must stay far from 64-bit overflow. The one

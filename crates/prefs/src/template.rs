@@ -174,6 +174,7 @@ impl Template {
             Template::Script { .. } => unreachable!("Template::compile runs scripts"),
             Template::Precede { before, after } => {
                 let (a, b) = (before.resolve(problem)?, after.resolve(problem)?);
+                pairs_ok("an ordering", a.len() as u64 * b.len() as u64)?;
                 let mut terms = Vec::new();
                 for &i in &a {
                     for &j in b.iter().filter(|&&j| j != i) {
@@ -193,6 +194,8 @@ impl Template {
             ),
             Template::Group(s) => {
                 let set = s.resolve(problem)?;
+                let n = set.len() as u64;
+                pairs_ok("a grouping", n * n.saturating_sub(1))?;
                 let mut terms = Vec::new();
                 for &i in &set {
                     for &j in set.iter().filter(|&&j| j != i) {
@@ -233,4 +236,13 @@ impl Template {
             ),
         })
     }
+}
+
+/// [`PrefError::TooManyPairs`] when a grouping or an ordering compares more than
+/// [`crate::MAX_PAIRS`] pairs of tasks.
+fn pairs_ok(kind: &'static str, pairs: u64) -> Result<(), PrefError> {
+    if pairs > crate::MAX_PAIRS {
+        return Err(PrefError::TooManyPairs { kind, pairs });
+    }
+    Ok(())
 }

@@ -151,6 +151,18 @@ impl PyProblem {
         let facts = |doc: &Value| json!({"status": doc.get("status"), "round": doc.get("round")});
         if let Ok(set) = plans.extract::<PyRef<'_, PyPlanSet>>() {
             let py = plans.py();
+            // Start times are in the order of their own problem's tasks: another problem's
+            // plans would index past this one's tasks, or mean other tasks.
+            let foreign = set.all.iter().any(|s| {
+                let p = &s.bind(py).get().problem;
+                !std::sync::Arc::ptr_eq(p, &self.problem) && **p != *self.problem
+            });
+            if foreign {
+                return Err(crate::errors::bad(
+                    "these plans are of another problem: select plans of this problem \
+                     (Problem.diverse on it, or schedules loaded for it)",
+                ));
+            }
             let starts = set
                 .all
                 .iter()

@@ -123,18 +123,18 @@ impl Settings {
     /// list becomes every feature of the problem.
     pub fn validate(mut self, problem: &Problem) -> Result<Settings, SessionError> {
         let bad = |m: String| Err(SessionError::BadSettings(m));
-        if self.k > 1000 {
-            return bad(format!("k must be at most 1000, got {}", self.k));
+        if self.k > prefsched_plan::MAX_K {
+            return bad(format!(
+                "k must be at most {}, got {}",
+                prefsched_plan::MAX_K,
+                self.k
+            ));
         }
         if let Err(e) = prefsched_plan::check_alpha(self.alpha) {
             return bad(format!("alpha {e}"));
         }
-        // A ≥ 1: with 0 the makespan solve of a round without preferences proves nothing.
-        if !(1..=1_000_000).contains(&self.a) || !(0..=1_000_000).contains(&self.b) {
-            return bad(format!(
-                "A must be in [1, 1000000] and B in [0, 1000000], got {} and {}",
-                self.a, self.b
-            ));
+        if let Err(e) = prefsched_plan::check_makespan_weights(self.a, self.b) {
+            return bad(e);
         }
         if self.aim > 10_000 {
             return bad(format!(

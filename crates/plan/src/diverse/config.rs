@@ -94,6 +94,10 @@ pub enum TieBreak {
     MaxMin,
 }
 
+/// The most diverse rounds (k) a run may ask for: far beyond what a person waits for (a
+/// round is a solve), and far from counters that wrap.
+pub const MAX_K: usize = 1000;
+
 /// Parameters of Algorithm 1 (defaults: the paper's).
 #[derive(Clone, Debug)]
 pub struct DiverseConfig {

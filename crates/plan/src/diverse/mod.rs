@@ -30,7 +30,7 @@ use std::collections::HashSet;
 use prefsched_cp::{Backend, LinearExpr};
 use prefsched_model::Problem;
 
-pub use config::{DiverseConfig, Limit, RoundStart, TieBreak};
+pub use config::{DiverseConfig, Limit, RoundStart, TieBreak, MAX_K};
 pub use hint::{justify, SplitMix64};
 pub use outcome::{DiverseOutcome, Plan, Progress, RoundReport};
 

@@ -186,7 +186,7 @@ pub(super) fn check_numbers(item: &Map<String, Value>) -> Result<(), String> {
     for f in ["start", "end", "time"] {
         if let Some(t) = item.get(f) {
             match t.as_i64() {
-                Some(t) if t.abs() <= MAX_TIME => {}
+                Some(t) if t.unsigned_abs() <= MAX_TIME.unsigned_abs() => {}
                 _ => {
                     return Err(format!(
                         "\"{f}\" must be an integer within ±{MAX_TIME}, got {t}"

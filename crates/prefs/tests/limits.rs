@@ -1,0 +1,76 @@
+//! A grouping or an ordering over too many tasks is refused with a clear error, not built
+//! (its pairs grow with the square of the tasks).
+
+use prefsched_model::{parse_problem, FeatureValue};
+use prefsched_prefs::{PrefError, Selector, Template, MAX_PAIRS};
+
+#[test]
+fn a_grouping_of_too_many_tasks_is_refused_and_one_within_the_limit_is_built() {
+    let tasks = |n: usize| -> String {
+        (0..n)
+            .map(|i| {
+                format!(
+                    r#"{{"id": "t{i}", "agent": "a", "duration": 1, "features": {{"big": {}}}}}"#,
+                    i % 2 == 0 || n < 600
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    let set = Selector::Feature {
+        name: "big".into(),
+        value: FeatureValue::Bool(true),
+    };
+    // 501 tasks grouped: 501·500 pairs, over the limit.
+    let p = parse_problem(
+        &format!(
+            r#"{{"agents": [{{"id": "a"}}], "tasks": [{}]}}"#,
+            tasks(501)
+        ),
+        "big.json",
+    )
+    .unwrap();
+    match Template::Group(set.clone()).compile(&p, 1000) {
+        Err(PrefError::TooManyPairs { pairs, .. }) => {
+            assert_eq!(pairs, 501 * 500);
+            assert!(pairs > MAX_PAIRS);
+        }
+        other => panic!("expected too many pairs, got {other:?}"),
+    }
+    let msg = Template::Group(set.clone())
+        .compile(&p, 1000)
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("name fewer tasks"), "{msg}");
+    // 500 tasks: within it.
+    let p = parse_problem(
+        &format!(
+            r#"{{"agents": [{{"id": "a"}}], "tasks": [{}]}}"#,
+            tasks(500)
+        ),
+        "ok.json",
+    )
+    .unwrap();
+    assert!(Template::Group(set.clone()).compile(&p, 1000).is_ok());
+    // An ordering counts before × after.
+    let p = parse_problem(
+        &format!(
+            r#"{{"agents": [{{"id": "a"}}], "tasks": [{}]}}"#,
+            tasks(1200)
+        ),
+        "order.json",
+    )
+    .unwrap();
+    let other = Selector::Feature {
+        name: "big".into(),
+        value: FeatureValue::Bool(false),
+    };
+    assert!(matches!(
+        Template::Precede {
+            before: set,
+            after: other
+        }
+        .compile(&p, 1000),
+        Err(PrefError::TooManyPairs { pairs: 360_000, .. })
+    ));
+}
