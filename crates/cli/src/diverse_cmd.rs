@@ -161,6 +161,7 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
                 best.makespan
             );
             for line in crate::prefs_cmd::satisfaction_lines(
+                &p,
                 &echoes,
                 &out.terms,
                 &best.starts,

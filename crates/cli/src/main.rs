@@ -422,7 +422,8 @@ fn solve(
             outln!(
                 "satisfaction (100 % = its best within the bound, 0 % = as without preferences):"
             );
-            for line in prefs_cmd::satisfaction_lines(&echoes, &r.terms, &starts, prefs.details) {
+            for line in prefs_cmd::satisfaction_lines(&p, &echoes, &r.terms, &starts, prefs.details)
+            {
                 outln!("  {line}");
             }
             let names = prefsched_prefs::whatif::names(&preferences, &echoes);
@@ -653,7 +654,7 @@ fn explain(
         );
     }
     outln!("satisfaction (100 % = its best within the bound, 0 % = as without preferences):");
-    for line in prefs_cmd::satisfaction_lines(&echoes, &compiled, &starts, prefs.details) {
+    for line in prefs_cmd::satisfaction_lines(&p, &echoes, &compiled, &starts, prefs.details) {
         outln!("  {line}");
     }
     let spinner = output::spinner("re-solving without each preference");

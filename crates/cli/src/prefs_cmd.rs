@@ -76,6 +76,7 @@ fn parse_weighting(s: &str) -> Result<Weighting, String> {
 /// Each preference's line in the person's terms: its satisfaction first ("82 %  finish …"),
 /// the solver's arithmetic only with `details`.
 pub(crate) fn satisfaction_lines(
+    problem: &Problem,
     echoes: &[String],
     compiled: &Preferences,
     starts: &[i64],
@@ -83,7 +84,7 @@ pub(crate) fn satisfaction_lines(
 ) -> Vec<String> {
     rows(echoes, compiled, starts)
         .into_iter()
-        .map(|r| {
+        .flat_map(|r| {
             let v = r.value;
             let head = match r.scale {
                 _ if r.preference.enforced() => {
@@ -111,8 +112,15 @@ pub(crate) fn satisfaction_lines(
                 line.push_str(&format!("; coefficient {}]", r.coefficient));
             } else if r.scale.is_some_and(|s| s.source == ScaleSource::Estimated) {
                 line.push_str("  (scale estimated: its probe found no plan in time)");
+            } else if r.scale.is_some_and(|s| s.span() == 0) && !r.preference.enforced() {
+                // 100 % that asking did not buy: say so, or it reads as a preference served.
+                line.push_str("  (no plan within the bound does better or worse)");
             }
-            line
+            // What it is on the chart, which the reader can check: "3 of 5 end after 80" under
+            // a deadline at 100 % says the deadline is missed, as well as it can be.
+            let chart = prefsched_prefs::report::on_the_chart(problem, r.preference, starts)
+                .map(|c| format!("{:>6}  on the chart: {c}", ""));
+            std::iter::once(line).chain(chart)
         })
         .collect()
 }

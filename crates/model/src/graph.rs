@@ -211,6 +211,18 @@ pub fn topological_order(problem: &Problem) -> Vec<usize> {
     Digraph::new(problem.tasks.len(), &problem.precedences).kahn()
 }
 
+/// The earliest each task can end in any plan: its longest chain of predecessors (with their
+/// durations) and its own duration. A deadline before it cannot be kept.
+pub fn earliest_finishes(problem: &Problem) -> Vec<i64> {
+    let graph = Digraph::new(problem.tasks.len(), &problem.precedences);
+    let mut finish = vec![0_i64; problem.tasks.len()];
+    for v in graph.kahn() {
+        let ready = graph.pred[v].iter().map(|&p| finish[p]).max().unwrap_or(0);
+        finish[v] = ready + problem.tasks[v].duration;
+    }
+    finish
+}
+
 /// A lower bound on the makespan: max(critical path length over precedences incl. durations,
 /// largest total duration of one agent).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -230,12 +242,7 @@ impl LowerBound {
 
 /// Computes the [`LowerBound`] of a problem.
 pub fn lower_bound(problem: &Problem) -> LowerBound {
-    let graph = Digraph::new(problem.tasks.len(), &problem.precedences);
-    let mut finish = vec![0_i64; problem.tasks.len()];
-    for v in graph.kahn() {
-        let ready = graph.pred[v].iter().map(|&p| finish[p]).max().unwrap_or(0);
-        finish[v] = ready + problem.tasks[v].duration;
-    }
+    let finish = earliest_finishes(problem);
     let mut load = vec![0_i64; problem.agents.len()];
     for task in &problem.tasks {
         load[task.agent] += task.duration;

@@ -17,7 +17,7 @@ mod vocabulary;
 pub mod words;
 
 pub use check::{check, Violation, MAX_TIME};
-pub use graph::{lower_bound, topological_order, LowerBound};
+pub use graph::{earliest_finishes, lower_bound, topological_order, LowerBound};
 pub use htn::htn_precedences;
 pub use io::{
     feature_to_json, load_plans, load_problem, parse_jobshop, parse_plans, parse_problem,

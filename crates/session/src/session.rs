@@ -5,7 +5,9 @@ use std::collections::BTreeSet;
 
 use prefsched_cp::{Backend, StopToken};
 use prefsched_model::{Problem, Schedule};
-use prefsched_prefs::{echo, meaning_of, Preference, Preferences, Translator, MAX_WEIGHT};
+use prefsched_prefs::{
+    echo, meaning_of, Preference, Preferences, Template, Translator, MAX_WEIGHT,
+};
 use serde_json::{json, Value};
 
 use crate::records::{Event, Pending, PreferenceEntry, Stated, Utterance, Verdict};
@@ -204,7 +206,11 @@ impl Session {
         use prefsched_prefs::relation::{relation, Relation};
         let problem = &self.problem;
         let mut out = Vec::new();
+        let finishes = prefsched_model::earliest_finishes(problem);
         for (k, it) in pending.items.iter().enumerate() {
+            if let Some(n) = unkeepable_deadline(problem, &it.preference, &finishes) {
+                out.push(n);
+            }
             for e in self.active() {
                 match relation(problem, &it.preference, &e.preference) {
                     Some(Relation::Same) => out.push(format!(
@@ -761,6 +767,32 @@ impl Session {
             |s, _| s.chosen = Some(choice),
         )
     }
+}
+
+/// A deadline that no plan can keep, in words: the task of its set that cannot end by then
+/// (`finishes`: [`prefsched_model::earliest_finishes`]) and what follows. `None` when it can.
+fn unkeepable_deadline(problem: &Problem, p: &Preference, finishes: &[i64]) -> Option<String> {
+    let Template::Deadline { tasks, time } = &p.template else {
+        return None;
+    };
+    // The task that ends latest at the earliest (the first such in the instance's order).
+    let latest = tasks
+        .resolve(problem)
+        .ok()?
+        .into_iter()
+        .filter(|&i| finishes[i] > *time)
+        .max_by_key(|&i| (finishes[i], std::cmp::Reverse(i)))?;
+    let (late, earliest) = (&problem.tasks[latest].id, finishes[latest]);
+    let consequence = if p.enforced() {
+        "as a rule no plan can meet it and the next round will fail: give a later time, or \
+         make it weighed"
+    } else {
+        "every plan misses it; they keep it as well as they can"
+    };
+    Some(format!(
+        "Note: no plan can end every one of these tasks by {time}: {late} cannot end before \
+         {earliest} (with the tasks it waits for); {consequence}."
+    ))
 }
 
 /// What follows from two preferences that pull opposite ways: two rules cannot both hold (no

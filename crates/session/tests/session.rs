@@ -772,6 +772,33 @@ fn notes_tell_of_repeats_and_opposite_pulls() {
     // Unrelated: nothing to say.
     let (_, notes) = say(&mut s, "Do all my inspections in one go");
     assert!(notes.is_empty(), "{notes:?}");
+    // A deadline before a task of its set can end, whatever the plan: said, with that task's
+    // earliest end; as a rule the round will fail, weighed it is missed as little as can be.
+    let finishes = prefsched_model::earliest_finishes(&problem);
+    let red_earliest = (0..problem.tasks.len())
+        .filter(|&i| problem.tasks[i].features["assembly"].to_string() == "red")
+        .map(|i| finishes[i])
+        .max()
+        .unwrap();
+    let too_early = red_earliest - 1;
+    let (_, notes) = say(
+        &mut s,
+        &format!("The red assembly must be done by {too_early}"),
+    );
+    assert!(
+        notes
+            .iter()
+            .any(|n| n.contains(&format!("cannot end before {red_earliest}"))
+                && n.contains("the next round will fail")),
+        "{notes:?}"
+    );
+    let (_, notes) = say(&mut s, &format!("Red done by {too_early} if possible"));
+    assert!(
+        notes.iter().any(|n| n.contains("every plan misses it")),
+        "{notes:?}"
+    );
+    let (_, notes) = say(&mut s, &format!("Red done by {red_earliest} if possible"));
+    assert!(notes.is_empty(), "{notes:?}");
 }
 
 #[test]
