@@ -48,6 +48,13 @@ pub(crate) fn run(kind: &ImportKind) -> Result<ExitCode> {
     if let Some(path) = &args.out {
         output::check_writable(path, "--out")?;
     }
+    if args.name.as_deref().is_some_and(|n| n.trim().is_empty()) {
+        return Err(bad(
+            "--name must not be empty (leave it out to name the instance \
+                        after the file)"
+                .to_string(),
+        ));
+    }
     let label = args.file.display().to_string();
     let text = std::fs::read_to_string(&args.file)
         .map_err(|e| bad(format!("could not read {label}: {e}")))?;

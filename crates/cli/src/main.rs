@@ -118,7 +118,7 @@ enum Command {
         /// Write an SVG Gantt chart here.
         #[arg(long, value_name = "OUT")]
         svg: Option<PathBuf>,
-        /// Colour tasks by this feature (default: the first feature).
+        /// Colour tasks by this feature (default: the first feature in name order).
         #[arg(long, value_name = "FEATURE")]
         color_by: Option<String>,
         /// Never use colours in the terminal chart.

@@ -96,7 +96,7 @@ fn bad_job_shop_files_are_bad_input_and_nothing_is_written() {
             "--out",
             out.to_str().unwrap(),
         ],
-        &["bad.txt:3:", "expected 8 numbers"],
+        &["bad.txt:3:", "job 2 has 3 numbers, expected 4"],
     );
     assert!(!out.exists());
     assert_bad_input(
@@ -107,4 +107,19 @@ fn bad_job_shop_files_are_bad_input_and_nothing_is_written() {
         &["import", "jsp", bad.to_str().unwrap(), "--format", "excel"],
         &["excel"],
     );
+    let good = dir.path().join("good.txt");
+    std::fs::write(&good, "2 2\n0 3 1 4\n1 2 0 5\n").unwrap();
+    assert_bad_input(
+        &[
+            "import",
+            "jsp",
+            good.to_str().unwrap(),
+            "--name",
+            " ",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &["--name must not be empty"],
+    );
+    assert!(!out.exists());
 }

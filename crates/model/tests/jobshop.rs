@@ -100,13 +100,31 @@ fn bad_files_are_refused_with_their_line() {
     use JobShopFormat::{Auto, OrLibrary, Taillard};
     refused("", Auto, 1, &["jobs machines"]);
     refused("# only a comment\n", OrLibrary, 1, &["jobs machines"]);
+    // A job line with too few or too many numbers is named, whichever job it is.
     refused(
         "2 2\n0 3 1 4\n1 2 0\n",
         OrLibrary,
         3,
-        &["expected 8 numbers", "found 7"],
+        &["job 2 has 3 numbers, expected 4"],
     );
-    refused("2 2\n0 3 1 4\n1 2 0 5 9\n", OrLibrary, 3, &["more numbers"]);
+    refused(
+        "2 2\n0 3 1\n1 2 0 4\n",
+        OrLibrary,
+        2,
+        &["job 1 has 3 numbers, expected 4"],
+    );
+    refused(
+        "2 2\n0 3 1 4\n1 2 0 5 9\n",
+        OrLibrary,
+        3,
+        &["job 2 has 5 numbers"],
+    );
+    refused(
+        "2 2\n0 3 1 4\n1 2 0 5\n9\n",
+        OrLibrary,
+        4,
+        &["more numbers"],
+    );
     refused(
         "2 2\n0 3 2 4\n1 2 0 5\n",
         OrLibrary,

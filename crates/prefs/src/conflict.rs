@@ -90,8 +90,13 @@ impl Conflict {
                 " No makespan bound would allow {them}: drop or soften {one_of}."
             )),
             (Some(t), Some(a), _) => s.push_str(&format!(
-                " {} a makespan of {t}: α = {a:.2} or more would allow it; or drop or soften {one_of}.",
-                if one { "It needs" } else { "Together they need" }
+                " {} a makespan of {t}: α = {a:.2} or more would allow it (--alpha {a:.2}; a \
+                 session keeps the α it was started with); or drop or soften {one_of}.",
+                if one {
+                    "It needs"
+                } else {
+                    "Together they need"
+                }
             )),
             _ => s.push_str(&format!(" Drop or soften {one_of}.")),
         }

@@ -166,7 +166,7 @@ impl PySchedule {
     }
 
     /// A Gantt chart as SVG text: a lane per agent, tasks coloured by `color_by` (a feature
-    /// name; default the first feature).
+    /// name; default the first feature in name order).
     #[pyo3(signature = (color_by=None))]
     fn gantt_svg(&self, color_by: Option<String>) -> PyResult<String> {
         let p = &self.problem;

@@ -17,7 +17,7 @@ use crate::jobs::{RoundProgress, WhyAnswer};
 pub(crate) struct ViewQuery {
     /// Round index (default: the latest).
     pub(crate) round: Option<usize>,
-    /// Colour feature (`none`: one colour; default: the first feature).
+    /// Colour feature (`none`: one colour; default: the first feature in name order).
     pub(crate) color: Option<String>,
     /// Scatter x axis ([`Axis::key`]).
     pub(crate) x: Option<String>,

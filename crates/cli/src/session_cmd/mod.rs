@@ -130,7 +130,7 @@ pub(crate) struct SessionArgs {
     /// Who reads the sentences.
     #[arg(long, value_enum, default_value_t = TranslatorChoice::Offline)]
     translator: TranslatorChoice,
-    /// Colour tasks by this feature in the charts (default: the first feature).
+    /// Colour tasks by this feature in the charts (default: the first feature in name order).
     #[arg(long, value_name = "FEATURE")]
     color_by: Option<String>,
     /// Never use colours in the charts.

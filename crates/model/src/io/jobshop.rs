@@ -201,6 +201,34 @@ fn parse_orlib(text: &str, file: &str) -> Result<JobShop, LoadError> {
         ));
     };
     let (jobs, machines) = sizes(file, *j, *m)?;
+    // One line per job is the format: when the count is off, name the first job line whose
+    // own count is (the total alone would point at the file's end).
+    if rest.len() != 2 * jobs * machines {
+        let mut lines: Vec<(usize, usize)> = Vec::new(); // (line, numbers on it)
+        for &(_, line) in rest {
+            match lines.last_mut() {
+                Some((l, n)) if *l == line => *n += 1,
+                _ => lines.push((line, 1)),
+            }
+        }
+        if let Some((k, &(line, n))) = lines
+            .iter()
+            .enumerate()
+            .take(jobs)
+            .find(|(_, &(_, n))| n != 2 * machines)
+        {
+            return Err(err(
+                file,
+                line,
+                format!(
+                    "job {} has {n} numbers, expected {} (a machine and a duration for each of \
+                     its {machines} operations)",
+                    k + 1,
+                    2 * machines
+                ),
+            ));
+        }
+    }
     let pairs = take(
         file,
         rest,
