@@ -538,13 +538,30 @@ fn explain(
     let doc = prefs_cmd::read_json(schedule_path)?;
     let written_bound = doc.get("bound").and_then(serde_json::Value::as_i64);
     let written_scales = doc.get("preferences").cloned();
+    let written_instance = doc
+        .get("instance")
+        .and_then(serde_json::Value::as_str)
+        .map(str::to_string);
     let schedule = prefsched_model::parse_schedule(doc)
         .map_err(|e| bad(format!("{}: not a schedule: {e}", schedule_path.display())))?;
     let violations = prefsched_model::check(&p, &schedule, None);
     if !violations.is_empty() {
-        let list: Vec<String> = violations.iter().map(|v| format!("  {v}")).collect();
+        // A schedule of another instance: say that first, not one line per foreign task.
+        let other = written_instance
+            .filter(|name| *name != p.name)
+            .map(|name| format!(" (it is a schedule of instance \"{name}\")"))
+            .unwrap_or_default();
+        const SHOWN: usize = 10;
+        let mut list: Vec<String> = violations
+            .iter()
+            .take(SHOWN)
+            .map(|v| format!("  {v}"))
+            .collect();
+        if violations.len() > SHOWN {
+            list.push(format!("  … and {} more", violations.len() - SHOWN));
+        }
         return Err(bad(format!(
-            "{} is not a valid schedule of {}:\n{}",
+            "{} is not a valid schedule of {}{other}:\n{}",
             schedule_path.display(),
             p.name,
             list.join("\n")

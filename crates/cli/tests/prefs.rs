@@ -165,6 +165,23 @@ fn explain_reports_the_penalties_of_a_written_schedule() {
         ],
         &["not a valid schedule"],
     );
+    // A schedule of another instance says so first, and lists a few of its tasks, not all.
+    let tiny = dir.path().join("tiny.json");
+    let out = run(&[
+        "solve",
+        prefsched_testkit::data("tiny.json").to_str().unwrap(),
+        "--json",
+        tiny.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert_bad_input(
+        &[
+            "explain",
+            case_study().to_str().unwrap(),
+            tiny.to_str().unwrap(),
+        ],
+        &["(it is a schedule of instance \"tiny\")", "… and"],
+    );
 }
 
 #[test]
