@@ -385,8 +385,9 @@ fn report(
     }
     let _ = writeln!(
         h,
-        "</table>\n<p><small>Coverage of a latent preference = the share of its range over all plans found that the shown plans span (each round's own range, so a round's coverage is not comparable with another's). Percent met: {}. The representative is the shown plan that best balances the preferences in force (P1 = the first said, …; the arithmetic is under each round's details).</small></p>",
-        esc(prefsched_prefs::report::PERCENT_MEANS)
+        "</table>\n<p><small>Coverage of a latent preference = the share of its range over all plans found that the shown plans span (each round's own range, so a round's coverage is not comparable with another's). Percent met: {}. The representative is the shown plan that best balances the preferences in force (P1 = the first said, …; the arithmetic is under each round's details). In the tables: {}.</small></p>",
+        esc(prefsched_prefs::report::PERCENT_MEANS),
+        esc(prefsched_select::DESCRIBE_MEANS)
     );
     for (r, f) in session.rounds().iter().zip(facts) {
         let scales = latent_scales(session, latent, r.bound);

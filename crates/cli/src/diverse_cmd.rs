@@ -93,6 +93,11 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
         ..DiverseConfig::default()
     };
     outln!("{}", describe(&p));
+    outln!(
+        "Round 0 finds the shortest makespan; each later round asks for a plan within the bound \
+         that differs most from the plans found so far (objective: the solver's value; spread: \
+         how far the round's best plan starts its tasks from the earlier ones, 0 to 1)."
+    );
     let bar = progress_bar(args.k as u64 + 1);
     let mut on_progress = |ev: Progress| match ev {
         Progress::RoundStarted { round, of } => {
@@ -105,7 +110,7 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
         Progress::RoundDone(r) => {
             bar.inc(1);
             let line = format!(
-                "round {:>2}: {:<8} objective {:>8}  new plans {:>4}  plans {:>5}  L1(best) {:.4}  {:.1} s{}",
+                "round {:>2}: {:<8} objective {:>8}  new plans {:>4}  plans {:>5}  spread {:.4}  {:.1} s{}",
                 r.round,
                 r.status.as_str(),
                 r.objective.map_or("-".into(), |o| o.to_string()),
@@ -198,8 +203,11 @@ fn print_summary<T>(p: &Problem, out: &DiverseOutcome<T>) {
     let (lo, hi) = out.all.iter().fold((i64::MAX, i64::MIN), |(a, b), x| {
         (a.min(x.makespan), b.max(x.makespan))
     });
+    // In words first; the paper's names (t_opt, Π_all, Π_b, normalised L1) in brackets, for
+    // those who compare with it.
     outln!(
-        "t_opt {} ({}), bound {}; {} plans in Π_all, {} in Π_b{}",
+        "shortest makespan {} ({}, t_opt), every plan ends by {}; {} plans found (Π_all), {} of \
+         them the best of their round (Π_b){}",
         out.t_opt,
         out.t_opt_status,
         out.bound,
@@ -209,7 +217,8 @@ fn print_summary<T>(p: &Problem, out: &DiverseOutcome<T>) {
     );
     if !out.all.is_empty() {
         outln!(
-            "makespan {lo}..{hi} (mean {:.1}, sd {:.1}); normalised L1: Π_all {:.4}, Π_b {:.4}; {} tasks",
+            "makespans {lo} to {hi} (mean {:.1}, sd {:.1}); spread of all plans {:.4}, of the \
+             rounds' best {:.4} (normalised L1 of Π_all and Π_b); {} tasks",
             ms.mean,
             ms.sd,
             normalised_l1(&starts(&out.all), out.t_opt).mean,

@@ -190,6 +190,7 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
         v["penalties"] = prefs_cmd::penalties_json(&terms, &plans[c.plan]);
         chosen.push(v);
     }
+    outln!("  ({})", prefsched_select::DESCRIBE_MEANS);
     let t = sel.times;
     eprintln!(
         "stages: graphs {:.3} s, WL {:.3} s, embedding {:.3} s, clustering {:.3} s, choice {:.3} s",

@@ -448,7 +448,7 @@ per_backend! {
         assert!(out.status.success(), "{}", text(&out.stderr));
         let stdout = text(&out.stdout);
         assert!(
-            stdout.contains("t_opt 217 (optimal), bound 260"),
+            stdout.contains("shortest makespan 217 (optimal, t_opt), every plan ends by 260"),
             "{stdout}"
         );
         assert!(stdout.contains("round  2:"), "a line per round: {stdout}");

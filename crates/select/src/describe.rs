@@ -59,6 +59,11 @@
 //! same name). One shown plan is described by its own numbers: its makespan, then the groups'
 //! finishes, earliest first, each instant once. No shown plan: no lists.
 
+/// What the words of a plan's description and its cluster size mean, said once beside them in
+/// every view (the terminal, the web, `select`, the demo report).
+pub const DESCRIBE_MEANS: &str = "a block = tasks of one group one after another on one agent, \
+with no other task between; stands for N plans = the plans found that are most like it";
+
 use std::collections::BTreeMap;
 
 use prefsched_model::{FeatureValue, Problem};

@@ -27,7 +27,7 @@ pub use cluster::{clusters, distance, medoids, members, spread, Linkage};
 pub use coverage::{coverage, Coverage, PrefCoverage};
 pub use describe::{
     describe_line, describe_plans, distinguish, feature_groups, profiles, Direction, Fact, Group,
-    Standing, Stat,
+    Standing, Stat, DESCRIBE_MEANS,
 };
 pub use doc2vec::{pv_dbow, pv_dbow_ids, simd_kernel, Doc2VecConfig};
 pub use graph::{node_labels, schedule_graph, ScheduleGraph, AGENT_FEATURE};

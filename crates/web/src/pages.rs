@@ -758,6 +758,13 @@ pub(crate) fn session_page(
         );
     }
     body.push_str(r#"<h2>Shown plans</h2>"#);
+    let _ = write!(
+        body,
+        r#"<p class="muted" id="describe-legend">{}.</p>"#,
+        esc(&prefsched_model::words::sentence_case(
+            prefsched_select::DESCRIBE_MEANS
+        ))
+    );
     if !current.preferences.is_empty() {
         let _ = write!(
             body,

@@ -202,6 +202,7 @@ impl super::Ui {
         if let Some(t) = r.tension(session.problem()) {
             writeln!(out, "  {t}")?;
         }
+        writeln!(out, "  {}", prefsched_select::DESCRIBE_MEANS)?;
         if np > 0 {
             writeln!(
                 out,
