@@ -155,10 +155,10 @@ impl PyProblem {
             // plans would index past this one's tasks, or mean other tasks.
             let foreign = set.all.iter().any(|s| {
                 let p = &s.bind(py).get().problem;
-                !std::sync::Arc::ptr_eq(p, &self.problem) && **p != *self.problem
+                !Arc::ptr_eq(p, &self.problem) && **p != *self.problem
             });
             if foreign {
-                return Err(crate::errors::bad(
+                return Err(bad(
                     "these plans are of another problem: select plans of this problem \
                      (Problem.diverse on it, or schedules loaded for it)",
                 ));

@@ -685,7 +685,7 @@ fn the_known_agent_kinds_are_read_whatever_their_case() {
 
 #[test]
 fn too_many_tasks_or_too_much_work_is_refused() {
-    let many: Vec<Value> = (0..=validate::MAX_TASKS)
+    let many: Vec<Value> = (0..=MAX_TASKS)
         .map(|i| json!({"id": format!("t{i}"), "agent": "a", "duration": 1}))
         .collect();
     let v = json!({"agents": [{"id": "a"}], "tasks": many});
