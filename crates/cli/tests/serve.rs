@@ -43,9 +43,10 @@ fn sessions_survive_kill_9_and_continue() {
         (Some(1), Some(1))
     );
     let page = srv.get(&format!("/sessions/{a}")).body;
+    let prefs = prefsched_testkit::http::section(&page, r#"<ul id="prefs">"#, "</ul>");
     assert!(
-        page.contains(">weight 4</span>"),
-        "the confirmed preference"
+        prefs.contains(r#"value="4">"#),
+        "the confirmed preference: {prefs}"
     );
     assert!(
         page.contains("You said: “Let me do all my inspections in one go”"),

@@ -68,16 +68,21 @@ impl Expr {
         Expr::Max(vec![e, Expr::Const(0)])
     }
 
-    /// The value on start times indexed like the problem's tasks.
+    /// The value on start times indexed like the problem's tasks. Saturating: on plans read
+    /// from a file with times near the largest allowed, a grouping's sum of gaps can pass the
+    /// 64 bits; it then reads as the largest value instead of wrapping round to a negative one
+    /// (which read as a satisfaction of −141333569271173 %). Exact wherever it fits.
     pub fn evaluate(&self, durations: &[i64], starts: &[i64]) -> i64 {
         match self {
             Expr::Const(c) => *c,
             Expr::Start(i) => starts[*i],
-            Expr::End(i) => starts[*i] + durations[*i],
-            Expr::Before(i, j) => i64::from(starts[*i] + durations[*i] <= starts[*j]),
-            Expr::Sum(es) => es.iter().map(|e| e.evaluate(durations, starts)).sum(),
-            Expr::Scale(k, e) => k * e.evaluate(durations, starts),
-            Expr::Abs(e) => e.evaluate(durations, starts).abs(),
+            Expr::End(i) => starts[*i].saturating_add(durations[*i]),
+            Expr::Before(i, j) => i64::from(starts[*i].saturating_add(durations[*i]) <= starts[*j]),
+            Expr::Sum(es) => es.iter().fold(0_i64, |acc, e| {
+                acc.saturating_add(e.evaluate(durations, starts))
+            }),
+            Expr::Scale(k, e) => k.saturating_mul(e.evaluate(durations, starts)),
+            Expr::Abs(e) => e.evaluate(durations, starts).saturating_abs(),
             Expr::Max(es) => es
                 .iter()
                 .map(|e| e.evaluate(durations, starts))

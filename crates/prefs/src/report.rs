@@ -146,8 +146,8 @@ pub fn reuse_scales(
 }
 
 /// What a satisfaction in percent means, in the words every view uses.
-pub const PERCENT_MEANS: &str = "100 % = its best within the bound (the latest end every plan \
-     keeps), 0 % = as with no preferences, below 0 % = worse than that";
+pub const PERCENT_MEANS: &str = "100 % = the best a plan can do for it while ending by the \
+     bound, 0 % = as with no preferences, below 0 % = worse than that";
 
 /// What a preference measures on a plan, in numbers the person finds on its Gantt chart:
 /// "tasks with assembly = red: the last ends at 79", "tasks with low_stock = true: the first

@@ -74,3 +74,20 @@ fn a_grouping_of_too_many_tasks_is_refused_and_one_within_the_limit_is_built() {
         Err(PrefError::TooManyPairs { pairs: 360_000, .. })
     ));
 }
+
+#[test]
+fn a_penalty_past_64_bits_saturates_instead_of_wrapping() {
+    use prefsched_prefs::Expr;
+    let big = 1_000_000_000_000_000_i64; // MAX_TIME: the latest a plan read from a file may end
+    let starts = vec![big; 12];
+    let durations = vec![0; 12];
+    // Twelve gaps of 1e15 and a scale of 1e6: 1.2e22, far past i64.
+    let e = Expr::Scale(
+        1_000_000,
+        Box::new(Expr::Sum((0..12).map(Expr::Start).collect())),
+    );
+    assert_eq!(e.evaluate(&durations, &starts), i64::MAX);
+    // Within range it is exact.
+    let small = Expr::Sum((0..12).map(Expr::Start).collect());
+    assert_eq!(small.evaluate(&durations, &vec![5; 12]), 60);
+}

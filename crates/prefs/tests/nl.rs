@@ -648,7 +648,6 @@ fn unknown_and_unsupported_sentences_are_refused_with_what_was_recognised() {
     );
 
     for (sentence, needle) in [
-        ("Do the red tasks between 100 and 120.", "stay out of it"),
         ("Finish the red and green tasks first.", "several task sets"),
         ("Finish the red blue tasks first.", "no task has both"),
         ("Finish everything early.", "every task"),

@@ -739,3 +739,76 @@ fn a_time_beyond_what_a_stored_meaning_holds_is_refused_when_said() {
         ],
     );
 }
+
+#[test]
+fn a_weight_written_with_a_colon_or_as_a_number_of_times_is_read() {
+    let p = case_study();
+    let w = |sentence: &str| {
+        let got = prefs(&p, sentence);
+        assert_eq!(got.len(), 1, "{sentence}: {got:?}");
+        got[0].weight
+    };
+    assert_eq!(w("Leave blue for late (weight: 4)"), 4);
+    assert_eq!(w("Leave blue for late, weight=4"), 4);
+    assert_eq!(w("Leave blue for late, it is 10 times as important"), 10);
+    assert_eq!(w("Leave blue for late, 4 times more important"), 4);
+    assert_eq!(
+        w("Leave blue for late, three times as important"),
+        w("Leave blue for late, 3 times as important")
+    );
+}
+
+#[test]
+fn a_window_said_without_a_negation_is_where_the_tasks_run() {
+    let p = case_study();
+    let inside = |sentence: &str, hard: bool| {
+        let got = prefs(&p, sentence);
+        let templates: Vec<&Template> = got.iter().map(|x| &x.template).collect();
+        assert_eq!(
+            templates,
+            [
+                &Template::Release {
+                    tasks: colour("red"),
+                    time: 100
+                },
+                &Template::Deadline {
+                    tasks: colour("red"),
+                    time: 200
+                }
+            ],
+            "{sentence}"
+        );
+        assert!(got.iter().all(|x| x.hard == hard), "{sentence}: {got:?}");
+    };
+    inside("Do the red tasks between 100 and 200", false);
+    inside("The red assembly must run between 100 and 200", true);
+    inside("Red from 100 to 200 if possible", false);
+    // With a negation it is still a window to stay out of.
+    let got = prefs(&p, "Not the red tasks between 100 and 200");
+    assert!(
+        matches!(
+            got[..],
+            [Preference {
+                template: Template::Avoid {
+                    from: 100,
+                    to: 200,
+                    ..
+                },
+                ..
+            }]
+        ),
+        "{got:?}"
+    );
+}
+
+#[test]
+fn should_is_a_wish_of_its_own_clause() {
+    let p = case_study();
+    let got = read(&p, "Red must be done by 100 and blue should be late");
+    assert_eq!(got.preferences.len(), 2, "{got:?}");
+    assert!(got.preferences[0].hard, "{got:?}");
+    assert!(!got.preferences[1].hard, "{got:?}");
+    // No note that a must-word cannot make "late" a rule: none was said for it.
+    assert!(got.echo[1].ends_with("weight 1"), "{:?}", got.echo);
+    assert!(!prefs(&p, "Red should come before blue")[0].hard);
+}

@@ -821,7 +821,11 @@ pub(crate) const CUES: &[(&str, Cue)] = &[
     ("agent", Np),
     // --- known words without meaning here
     ("please", Filler),
-    ("should", Filler),
+    // "should" says a wish, not a rule, and keeps a clause from taking a must-word of the
+    // clause before ("weld must be done by 20 and paint should be late": paint is weighed,
+    // without a note that "must" cannot apply to it).
+    ("should", Soft(false)),
+    ("ought to", Soft(false)),
     ("would", Filler),
     ("could", Filler),
     ("can", Filler),

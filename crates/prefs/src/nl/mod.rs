@@ -48,7 +48,8 @@
 //!    after A") gives one ordering per link; "delay X until 120" is a release time; "…
 //!    arrive at 120, so don't start … before then" reads "then" as the time said before;
 //!    "keep … free after 200" blocks the time, while a bare "free" is refused (it can mean
-//!    available).
+//!    available); a window without a negation ("do red between 100 and 120") is where the
+//!    tasks run: no red task starts before 100 and every one ends by 120 (two preferences).
 //!
 //! **Hard or soft:** "must", "have to", "has to", "required", "cannot", "never", "strictly",
 //! "make sure" make a preference hard, but only for the kinds that can be met fully (precede,
@@ -64,8 +65,7 @@
 //! **Not understood** (each an error naming what is missing): no kind ("make it nicer"); no
 //! tasks; an unknown value ("the purple assembly" lists the known ones); two kinds in one
 //! clause ("together as late as possible"); two values of one feature or sets joined by
-//! "and" (a union, which a selector cannot say); every task ("everything"); a window without
-//! a negation ("do red between 100 and 120"); a latest start (also "never start red after
+//! "and" (a union, which a selector cannot say); every task ("everything"); a latest start (also "never start red after
 //! 100", which is not "finish by 100"); a break with one time ("a break after 100": when does
 //! it end?); negated early/late/group ("red first is a bad idea"); a number that no rule
 //! uses; hours and clock times; an ambiguous word; an unknown word inside a task description

@@ -11,7 +11,7 @@ use crate::Selector;
 pub(super) fn is_link(it: &Item) -> bool {
     matches!(
         it.text.to_lowercase().as_str(),
-        "of" | "is" | "the" | "equal" | "equals" | "equal to"
+        "of" | "is" | "the" | "equal" | "equals" | "equal to" | ":" | "="
     )
 }
 
@@ -34,6 +34,23 @@ pub(super) fn attach_values(items: Vec<Item>, lexicon: &Lexicon) -> Vec<Item> {
             }
             _ => None,
         };
+        // "10 times as important", "4 times more important", "3x as important": a relative
+        // importance of that many times, as "three times as important" is (the number was
+        // left unattached and the sentence refused, or only "important" was heard).
+        if let Tag::Number(n) = it.tag {
+            let word = |k: usize| items.get(i + k).map(|x| x.text.to_lowercase());
+            let times = matches!(word(1).as_deref(), Some("times" | "x"));
+            let compare = matches!(word(2).as_deref(), Some("as" | "more"));
+            let what = matches!(word(3).as_deref(), Some("important" | "much"));
+            if times && compare && what && n >= 1 {
+                out.push(Item {
+                    tag: Tag::Cue(Cue::Times(n)),
+                    text: join(&items[i..=i + 3]),
+                });
+                i += 4;
+                continue;
+            }
+        }
         if int_feature.is_some() || it.cue() == Some(Cue::WeightWord) {
             let mut j = i + 1;
             while j < items.len() && is_link(&items[j]) {

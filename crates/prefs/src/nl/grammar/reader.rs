@@ -306,6 +306,10 @@ impl Reader<'_> {
         let mut contrasts: Vec<(Kind, String)> = Vec::new();
         let mut times: Vec<i64> = Vec::new();
         let mut window: Option<(i64, i64)> = None;
+        // A window said without a negation: the tasks run inside it ("do the paint tasks
+        // between 10 and 15"), i.e. none starts before its start and every one ends by its
+        // end: a release and a deadline.
+        let mut within: Option<(i64, i64)> = None;
         for (p, it) in clause.iter().enumerate() {
             let negated_here = negated(clause, p);
             let negative = negated_here || blocked;
@@ -334,14 +338,20 @@ impl Reader<'_> {
                     ));
                     times.push(t);
                 }
-                (&Tag::Window(a, b), _) => {
-                    if !negative {
+                (&Tag::Window(a, b), _) if !negative => {
+                    if a >= b {
                         return Err(self.fail(format!(
-                            "a time window [{a}, {b}) but no word saying the tasks should stay \
-                             out of it (say \"not between {a} and {b}\", or \"busy\", \"away\", \
-                             \"on a break\")"
+                            "the window from {a} to {b} is empty: the first time must be the \
+                             smaller"
                         )));
                     }
+                    if within.is_some_and(|w| w != (a, b)) {
+                        return Err(self.fail("two different windows in one clause"));
+                    }
+                    within = Some((a, b));
+                    kinds.push((Kind::Release, it.text.clone(), false));
+                }
+                (&Tag::Window(a, b), _) => {
                     if a >= b {
                         return Err(self.fail(format!(
                             "the window [{a}, {b}) is empty: the first time must be the smaller"
@@ -461,6 +471,16 @@ impl Reader<'_> {
             }
         };
         let templates = match template {
+            Some(Template::Release { tasks, .. }) if within.is_some() => {
+                let (from, to) = within.unwrap_or_default();
+                vec![
+                    Template::Release {
+                        tasks: tasks.clone(),
+                        time: from,
+                    },
+                    Template::Deadline { tasks, time: to },
+                ]
+            }
             Some(t) => vec![t],
             None => {
                 let mut v = Vec::new();
