@@ -812,3 +812,36 @@ fn should_is_a_wish_of_its_own_clause() {
     assert!(got.echo[1].ends_with("weight 1"), "{:?}", got.echo);
     assert!(!prefs(&p, "Red should come before blue")[0].hard);
 }
+
+#[test]
+fn values_with_accents_are_found_typed_without_them() {
+    let p = prefsched_model::parse_problem(
+        r#"{"agents": [{"id": "Zoë", "kind": "human"}, {"id": "arm"}],
+            "tasks": [
+              {"id": "a", "agent": "arm", "duration": 3, "features": {"farve": "rød"}},
+              {"id": "b", "agent": "arm", "duration": 2, "features": {"farve": "blå"}},
+              {"id": "c", "agent": "Zoë", "duration": 2, "features": {"farve": "grün"}},
+              {"id": "d", "agent": "Zoë", "duration": 2, "features": {"farve": "rød"}}
+            ]}"#,
+        "accents.json",
+    )
+    .unwrap();
+    let red = s("farve", "rød");
+    check(
+        &p,
+        &[
+            ("rod first", Template::Early(red.clone()), false),
+            ("rød first", Template::Early(red.clone()), false),
+            (
+                "grun before bla",
+                precede(s("farve", "grün"), s("farve", "blå")),
+                false,
+            ),
+            (
+                "Zoe's tasks late",
+                Template::Late(Selector::Agent("Zoë".into())),
+                false,
+            ),
+        ],
+    );
+}

@@ -226,6 +226,15 @@ fn bracket_pair(chars: &[char], mut k: usize) -> Option<(String, String, usize)>
 /// "inspections" → "inspect"; "assemblies" → "assembly"). Words with digits or other symbols
 /// are kept as they are.
 pub(crate) fn stem(word: &str) -> String {
+    if !word.is_ascii() {
+        // Accents fold ("rød" → "rod", "Zoë" → "zoe", "grün" → "grun"; deunicode), on both
+        // sides of a match, so a value typed without them is found. A word of another script
+        // (机器人) keeps its letters: its transliteration is not what a person types.
+        let folded = deunicode::deunicode(word);
+        if !folded.is_empty() && folded.chars().all(|c| c.is_ascii_alphabetic()) {
+            return stem(&folded.to_lowercase());
+        }
+    }
     if word.is_empty() || !word.chars().all(|c| c.is_ascii_alphabetic()) {
         return word.to_string();
     }
