@@ -297,7 +297,11 @@ fn paraphrases_of_deadline() {
             ),
             ("I have to leave at 200.", by(agent("human"), 200), true),
             ("I go home at 200.", by(agent("human"), 200), false),
-            ("The person goes home at 200", by(agent("human"), 200), false),
+            (
+                "The person goes home at 200",
+                by(agent("human"), 200),
+                false,
+            ),
             ("I clock out at 200", by(agent("human"), 200), false),
         ],
     );

@@ -783,6 +783,14 @@ fn a_window_said_without_a_negation_is_where_the_tasks_run() {
     inside("Do the red tasks between 100 and 200", false);
     inside("The red assembly must run between 100 and 200", true);
     inside("Red from 100 to 200 if possible", false);
+    // Beside a window to stay out of, an elided one is not guessed: refused.
+    refuse(
+        &p,
+        &[(
+            "The human is busy from 0 to 50 and the red tasks from 100 to 200",
+            "without a word of its own",
+        )],
+    );
     // With a negation it is still a window to stay out of.
     let got = prefs(&p, "Not the red tasks between 100 and 200");
     assert!(

@@ -66,6 +66,12 @@ pub(crate) fn translate(lexicon: &Lexicon, sentence: &str) -> Result<Reading, Tr
         lexicon,
         recognised: items.iter().filter_map(recognised).collect(),
         unknown: unknown_words(&items),
+        keeps_out: items.iter().any(|it| {
+            matches!(
+                it.cue(),
+                Some(Cue::Neg | Cue::HardNeg | Cue::Unavail | Cue::Pause | Cue::Free | Cue::Keep)
+            )
+        }),
     };
     let clauses = clauses(&items);
     reader.check_sentence(&items, &clauses)?;

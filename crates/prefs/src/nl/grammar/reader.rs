@@ -15,6 +15,11 @@ pub(super) struct Reader<'a> {
     pub(super) lexicon: &'a Lexicon,
     pub(super) recognised: Vec<String>,
     pub(super) unknown: Vec<String>,
+    /// Whether the sentence says anywhere that tasks stay out of a time (a negation, "busy",
+    /// "a break", "keep … free"): then a window in a clause without such a word of its own
+    /// may be that one's elided ("Alice is busy from 0 to 5 and Bob from 10 to 15"), so it
+    /// is not read as where tasks run.
+    pub(super) keeps_out: bool,
 }
 
 impl Reader<'_> {
@@ -337,6 +342,13 @@ impl Reader<'_> {
                         false,
                     ));
                     times.push(t);
+                }
+                (&Tag::Window(a, b), _) if !negative && self.keeps_out => {
+                    return Err(self.fail(format!(
+                        "a time window from {a} to {b} without a word of its own saying whether \
+                         its tasks stay out of it or run in it (say \"busy\" or \"not\" in \
+                         that part, or say each wish in a sentence of its own)"
+                    )));
                 }
                 (&Tag::Window(a, b), _) if !negative => {
                     if a >= b {
