@@ -6,30 +6,28 @@ use prefsched_prefs::{PrefError, Selector, Template, MAX_PAIRS};
 
 #[test]
 fn a_grouping_of_too_many_tasks_is_refused_and_one_within_the_limit_is_built() {
-    let tasks = |n: usize| -> String {
-        (0..n)
+    // n tasks on one agent; all "big" below 600 tasks, every other one from 600 on.
+    let problem = |n: usize| {
+        let tasks: Vec<String> = (0..n)
             .map(|i| {
                 format!(
                     r#"{{"id": "t{i}", "agent": "a", "duration": 1, "features": {{"big": {}}}}}"#,
                     i % 2 == 0 || n < 600
                 )
             })
-            .collect::<Vec<_>>()
-            .join(",")
+            .collect();
+        let text = format!(
+            r#"{{"agents": [{{"id": "a"}}], "tasks": [{}]}}"#,
+            tasks.join(",")
+        );
+        parse_problem(&text, &format!("{n}.json")).unwrap()
     };
     let set = Selector::Feature {
         name: "big".into(),
         value: FeatureValue::Bool(true),
     };
     // 501 tasks grouped: 501·500 pairs, over the limit.
-    let p = parse_problem(
-        &format!(
-            r#"{{"agents": [{{"id": "a"}}], "tasks": [{}]}}"#,
-            tasks(501)
-        ),
-        "big.json",
-    )
-    .unwrap();
+    let p = problem(501);
     match Template::Group(set.clone()).compile(&p, 1000) {
         Err(PrefError::TooManyPairs { pairs, .. }) => {
             assert_eq!(pairs, 501 * 500);
@@ -43,24 +41,10 @@ fn a_grouping_of_too_many_tasks_is_refused_and_one_within_the_limit_is_built() {
         .to_string();
     assert!(msg.contains("name fewer tasks"), "{msg}");
     // 500 tasks: within it.
-    let p = parse_problem(
-        &format!(
-            r#"{{"agents": [{{"id": "a"}}], "tasks": [{}]}}"#,
-            tasks(500)
-        ),
-        "ok.json",
-    )
-    .unwrap();
+    let p = problem(500);
     assert!(Template::Group(set.clone()).compile(&p, 1000).is_ok());
     // An ordering counts before × after.
-    let p = parse_problem(
-        &format!(
-            r#"{{"agents": [{{"id": "a"}}], "tasks": [{}]}}"#,
-            tasks(1200)
-        ),
-        "order.json",
-    )
-    .unwrap();
+    let p = problem(1200);
     let other = Selector::Feature {
         name: "big".into(),
         value: FeatureValue::Bool(false),
