@@ -573,7 +573,7 @@ pub(crate) fn session_page(
     // Round navigation and view controls.
     let _ = write!(
         body,
-        r#"<h2><span class="round-number" data-round="{}">Round {}</span> <span class="muted">· {} found, {} shown · {} {}, every plan ends by {} ({} × that){}</span></h2><p>"#,
+        r#"<h2><span class="round-number" data-round="{}">Round {}</span> <span class="muted">· {} found, {} shown · {} {}, every plan ends by {} ({} × that){}</span></h2><p class="muted" id="rounds-nav">Rounds: "#,
         current.index,
         current.index,
         count(current.plans.len(), "plan"),
