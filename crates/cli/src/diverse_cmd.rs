@@ -96,7 +96,8 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
     outln!(
         "Round 0 finds the shortest makespan; each later round asks for a plan within the bound \
          that differs most from the plans found so far (objective: the solver's value; spread: \
-         how far the round's best plan starts its tasks from the earlier ones, 0 to 1)."
+         the mean distance between the rounds' best plans so far, in start times over the \
+         shortest makespan)."
     );
     let bar = progress_bar(args.k as u64 + 1);
     let mut on_progress = |ev: Progress| match ev {
@@ -156,14 +157,20 @@ pub(crate) fn run(args: &DiverseArgs) -> Result<ExitCode> {
         if let Some(best) = out.all.iter().min_by_key(|x| {
             use prefsched_plan::ObjectiveTerms;
             (
-                scale * out.terms.evaluate(&p, &x.starts) + args.a * x.makespan,
+                prefsched_plan::weighted_cost(
+                    scale,
+                    out.terms.evaluate(&p, &x.starts),
+                    args.a,
+                    x.makespan,
+                ),
                 x.makespan,
             )
         }) {
             let echoes = crate::prefs_cmd::echo_lines(&p, &preferences);
             outln!(
-                "best balance found: makespan {}; satisfaction (100 % = its best within the bound):",
-                best.makespan
+                "best balance found: makespan {}; satisfaction ({}):",
+                best.makespan,
+                prefsched_prefs::report::PERCENT_MEANS
             );
             for line in crate::prefs_cmd::satisfaction_lines(
                 &p,

@@ -419,9 +419,7 @@ fn solve(
                 return Ok(ExitCode::from(1));
             };
             let echoes = prefs_cmd::echo_lines(&p, &preferences);
-            outln!(
-                "satisfaction (100 % = its best within the bound, 0 % = as without preferences):"
-            );
+            outln!("satisfaction ({}):", prefsched_prefs::report::PERCENT_MEANS);
             for line in prefs_cmd::satisfaction_lines(&p, &echoes, &r.terms, &starts, prefs.details)
             {
                 outln!("  {line}");
@@ -670,7 +668,7 @@ fn explain(
             schedule_path.display()
         );
     }
-    outln!("satisfaction (100 % = its best within the bound, 0 % = as without preferences):");
+    outln!("satisfaction ({}):", prefsched_prefs::report::PERCENT_MEANS);
     for line in prefs_cmd::satisfaction_lines(&p, &echoes, &compiled, &starts, prefs.details) {
         outln!("  {line}");
     }

@@ -74,7 +74,13 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
     if args.n == 0 {
         return Err(bad("--n must be at least 1".to_string()));
     }
-    prefsched_plan::check_makespan_weights(args.a, 0).map_err(|e| bad(format!("--a: {e}")))?;
+    if !(1..=prefsched_plan::MAX_MAKESPAN_WEIGHT).contains(&args.a) {
+        return Err(bad(format!(
+            "--a must be in [1, {}], got {}",
+            prefsched_plan::MAX_MAKESPAN_WEIGHT,
+            args.a
+        )));
+    }
     if let Some(b) = written_bound {
         if !(0..=prefsched_model::MAX_TIME).contains(&b) {
             return Err(bad(format!(

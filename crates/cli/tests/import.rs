@@ -96,7 +96,7 @@ fn bad_job_shop_files_are_bad_input_and_nothing_is_written() {
             "--out",
             out.to_str().unwrap(),
         ],
-        &["bad.txt:3:", "job 2 has 3 numbers, expected 4"],
+        &["bad.txt:3:", "this job line has 3 numbers, expected 4"],
     );
     assert!(!out.exists());
     assert_bad_input(

@@ -187,7 +187,7 @@ pub fn transitive_closure(
     edges: &[(usize, usize)],
 ) -> Result<Vec<(usize, usize)>, Vec<usize>> {
     if edges.is_empty() {
-        // Nothing to reduce (and no n² bits of reachability to build for it).
+        // No pairs (and no n² bits of reachability to build for them).
         return Ok(Vec::new());
     }
     let graph = Digraph::new(node_count, edges);

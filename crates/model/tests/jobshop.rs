@@ -105,19 +105,19 @@ fn bad_files_are_refused_with_their_line() {
         "2 2\n0 3 1 4\n1 2 0\n",
         OrLibrary,
         3,
-        &["job 2 has 3 numbers, expected 4"],
+        &["this job line has 3 numbers, expected 4"],
     );
     refused(
         "2 2\n0 3 1\n1 2 0 4\n",
         OrLibrary,
         2,
-        &["job 1 has 3 numbers, expected 4"],
+        &["this job line has 3 numbers, expected 4"],
     );
     refused(
         "2 2\n0 3 1 4\n1 2 0 5 9\n",
         OrLibrary,
         3,
-        &["job 2 has 5 numbers"],
+        &["this job line has 5 numbers"],
     );
     refused(
         "2 2\n0 3 1 4\n1 2 0 5\n9\n",

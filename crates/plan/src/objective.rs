@@ -80,11 +80,21 @@ pub fn start_cost(
     if t > bound || !terms.violations(problem, starts).is_empty() {
         return None;
     }
-    Some(
-        penalty_scale(problem, bound)
-            .saturating_mul(terms.evaluate(problem, starts))
-            .saturating_add(a.saturating_mul(t)),
-    )
+    Some(weighted_cost(
+        penalty_scale(problem, bound),
+        terms.evaluate(problem, starts),
+        a,
+        t,
+    ))
+}
+
+/// A plan's cost in the objective of a preference solve, `W·Σ w·λ + A·t`, saturating (a
+/// penalty of a plan read from a file may already be at the 64-bit limit): the one formula of
+/// every view that ranks plans by cost.
+pub fn weighted_cost(scale: i64, penalty: i64, a: i64, makespan: i64) -> i64 {
+    scale
+        .saturating_mul(penalty)
+        .saturating_add(a.saturating_mul(makespan))
 }
 
 /// What terms may use when they compile: the run's bound, its preference-free plan, and a

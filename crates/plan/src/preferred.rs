@@ -139,7 +139,7 @@ pub fn solve_preferred<C: CompileTerms + ?Sized>(
         verify_objective(
             backend,
             raw.objective,
-            scale * evaluated + options.a * schedule.makespan,
+            crate::weighted_cost(scale, evaluated, options.a, schedule.makespan),
         )?;
         out.penalty = Some(reported);
         out.schedule = Some(schedule);

@@ -90,8 +90,8 @@ impl Conflict {
                 " No makespan bound would allow {them}: drop or soften {one_of}."
             )),
             (Some(t), Some(a), _) => s.push_str(&format!(
-                " {} a makespan of {t}: α = {a:.2} or more would allow it (--alpha {a:.2}; a \
-                 session keeps the α it was started with); or drop or soften {one_of}.",
+                " {} a makespan of {t}: α = {a:.2} or more would allow it (α is chosen when a \
+                 run or a session starts); or drop or soften {one_of}.",
                 if one {
                     "It needs"
                 } else {

@@ -71,7 +71,8 @@ impl Expr {
     /// The value on start times indexed like the problem's tasks. Saturating: on plans read
     /// from a file with times near the largest allowed, a grouping's sum of gaps can pass the
     /// 64 bits; it then reads as the largest value instead of wrapping round to a negative one
-    /// (which read as a satisfaction of −141333569271173 %). Exact wherever it fits.
+    /// (which read as a satisfaction of −141333569271173 %). Exact when no partial sum leaves
+    /// the 64 bits (every plan a solver returns within the instance limits).
     pub fn evaluate(&self, durations: &[i64], starts: &[i64]) -> i64 {
         match self {
             Expr::Const(c) => *c,

@@ -121,9 +121,9 @@ impl HardConstraint {
     pub fn excess(&self, durations: &[i64], starts: &[i64]) -> i64 {
         let v = self.expr.evaluate(durations, starts);
         if v < self.min {
-            self.min - v
+            self.min.saturating_sub(v)
         } else if v > self.max {
-            v - self.max
+            v.saturating_sub(self.max)
         } else {
             0
         }

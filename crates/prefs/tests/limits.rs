@@ -73,5 +73,5 @@ fn a_penalty_past_64_bits_saturates_instead_of_wrapping() {
     assert_eq!(e.evaluate(&durations, &starts), i64::MAX);
     // Within range it is exact.
     let small = Expr::Sum((0..12).map(Expr::Start).collect());
-    assert_eq!(small.evaluate(&durations, &vec![5; 12]), 60);
+    assert_eq!(small.evaluate(&durations, &[5; 12]), 60);
 }

@@ -788,9 +788,41 @@ fn a_window_said_without_a_negation_is_where_the_tasks_run() {
         &p,
         &[(
             "The human is busy from 0 to 50 and the red tasks from 100 to 200",
-            "without a word of its own",
+            "no word saying whether the tasks stay out of it",
         )],
     );
+    // Nothing else may change the reading: a start or arrival verb, another kind or time, a
+    // word the lexicon lacks (which may say the opposite) — refused, never read as inside.
+    for sentence in [
+        "Start the red tasks between 100 and 200",
+        "The red parts arrive between 100 and 120",
+        "Do the red tasks as late as possible between 100 and 200",
+        "Do red after 50 between 100 and 200",
+        "I have a doctor's zorbly from 100 to 120",
+        "Do the red tasks in batches of 2 to 3",
+    ] {
+        match OfflineTranslator.translate(&p, sentence) {
+            Err(_) => {}
+            Ok(t) => assert!(
+                !t.preferences
+                    .iter()
+                    .any(|x| matches!(x.template, Template::Deadline { .. })),
+                "{sentence:?} read as {:?}",
+                t.preferences
+            ),
+        }
+    }
+    // Words of being away keep the tasks out of the window.
+    let away = |sentence: &str, tasks: Selector| {
+        let got = prefs(&p, sentence);
+        assert!(
+            matches!(&got[..], [Preference { template: Template::Avoid { tasks: t, .. }, .. }] if *t == tasks),
+            "{sentence:?}: {got:?}"
+        );
+    };
+    away("The human is on vacation from 0 to 50", agent("human"));
+    away("robot1 is recharging between 100 and 120", agent("robot1"));
+    away("Do the red tasks outside 100 to 200", colour("red"));
     // With a negation it is still a window to stay out of.
     let got = prefs(&p, "Not the red tasks between 100 and 200");
     assert!(

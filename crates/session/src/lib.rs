@@ -36,6 +36,7 @@ mod aim;
 mod casestudy;
 mod export;
 mod load;
+mod notes;
 mod records;
 mod replay;
 mod round;

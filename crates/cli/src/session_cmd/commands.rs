@@ -35,9 +35,10 @@ fn numeric(arg: &str) -> bool {
 }
 
 /// Whether the words after `export`/`save` name a file: one word, or words that end in a
-/// file name with an extension ("my session.json"), hold a path ("out/plan one"), or are
-/// quoted. Otherwise the line is a sentence ("Export the packing tasks late", "Save the
-/// fragile tasks for the end of the day": was a file named "the packing tasks late").
+/// file name with an extension ("my session.json"), start with a path ("out/plan one",
+/// "./plan one"), or are quoted. Otherwise the line is a sentence ("Export the packing tasks
+/// late", "Save the fragile tasks for the end of the day": was a file named "the packing tasks
+/// late"; "save the red and/or blue tasks for later" holds a "/" but names no path).
 fn names_file(arg: &str) -> bool {
     let arg = arg.trim();
     if !arg.contains(char::is_whitespace) {
@@ -53,7 +54,8 @@ fn names_file(arg: &str) -> bool {
             && ext.starts_with(|c: char| c.is_ascii_alphabetic())
             && ext.chars().all(|c| c.is_ascii_alphanumeric())
     });
-    quoted || extension || arg.contains(['/', '\\'])
+    let first = arg.split_whitespace().next().unwrap_or("");
+    quoted || extension || first.contains(['/', '\\'])
 }
 
 /// A file argument without the quotes that may surround it.
@@ -81,6 +83,8 @@ impl Cmd {
             let cut = after.find(char::is_whitespace).unwrap_or(after.len());
             after[cut..].trim()
         };
+        const EXPORT: &str = "export FILE: write the whole session as JSON to FILE";
+        const SAVE: &str = "save FILE: write the picked schedule as JSON to FILE";
         const SHOW: &str = "show [N]: N is the number of a shown schedule, from 1";
         const PICK: &str = "pick N: N is the number of a shown schedule, from 1";
         const WHY: &str = "why N: N is the number of a shown schedule, from 1";
@@ -116,10 +120,17 @@ impl Cmd {
             }
             ["edit"] => Cmd::Usage(EDIT),
             ["edit", a, ..] if numeric(a) => Cmd::Usage(EDIT),
-            ["export"] => Cmd::Usage("export FILE: write the whole session as JSON to FILE"),
-            ["save"] => Cmd::Usage("save FILE: write the picked schedule as JSON to FILE"),
-            ["export", ..] if names_file(rest) => Cmd::Export(unquoted(rest)),
-            ["save", ..] if names_file(rest) => Cmd::Save(unquoted(rest)),
+            ["export"] => Cmd::Usage(EXPORT),
+            ["save"] => Cmd::Usage(SAVE),
+            // An empty name in quotes (`export ""`) is the usage, as no name is.
+            ["export", ..] if names_file(rest) && !unquoted(rest).as_os_str().is_empty() => {
+                Cmd::Export(unquoted(rest))
+            }
+            ["save", ..] if names_file(rest) && !unquoted(rest).as_os_str().is_empty() => {
+                Cmd::Save(unquoted(rest))
+            }
+            ["export", ..] if names_file(rest) => Cmd::Usage(EXPORT),
+            ["save", ..] if names_file(rest) => Cmd::Usage(SAVE),
             ["quit"] | ["exit"] | ["q"] => Cmd::Quit,
             _ => return None,
         })
@@ -239,5 +250,7 @@ mod tests {
             None
         );
         assert_eq!(Cmd::parse("save the inspections for last."), None);
+        assert_eq!(Cmd::parse("save the red and/or blue tasks for later"), None);
+        assert!(matches!(Cmd::parse("export \"\""), Some(Cmd::Usage(_))));
     }
 }

@@ -211,19 +211,13 @@ fn parse_orlib(text: &str, file: &str) -> Result<JobShop, LoadError> {
                 _ => lines.push((line, 1)),
             }
         }
-        if let Some((k, &(line, n))) = lines
-            .iter()
-            .enumerate()
-            .take(jobs)
-            .find(|(_, &(_, n))| n != 2 * machines)
-        {
+        if let Some(&(line, n)) = lines.iter().take(jobs).find(|&&(_, n)| n != 2 * machines) {
             return Err(err(
                 file,
                 line,
                 format!(
-                    "job {} has {n} numbers, expected {} (a machine and a duration for each of \
-                     its {machines} operations)",
-                    k + 1,
+                    "this job line has {n} numbers, expected {} (one job per line: a machine \
+                     and a duration for each of its {machines} operations)",
                     2 * machines
                 ),
             ));

@@ -200,6 +200,7 @@ struct Run<'a> {
 impl Run<'_> {
     /// W·Σ w·λ of start times.
     fn penalty(&self, starts: &[i64]) -> i64 {
-        self.scale * self.terms.evaluate(self.problem, starts)
+        self.scale
+            .saturating_mul(self.terms.evaluate(self.problem, starts))
     }
 }

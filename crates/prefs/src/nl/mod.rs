@@ -49,18 +49,24 @@
 //!    arrive at 120, so don't start … before then" reads "then" as the time said before;
 //!    "keep … free after 200" blocks the time, while a bare "free" is refused (it can mean
 //!    available); a window without a negation ("do red between 100 and 120") is where the
-//!    tasks run: no red task starts before 100 and every one ends by 120 (two preferences).
+//!    tasks run: no red task starts before 100 and every one ends by 120 (two preferences),
+//!    unless the sentence keeps tasks out of a time elsewhere, the clause has a start verb or
+//!    an unknown word ("on vacation from 0 to 50" would read as its opposite): then refused.
 //!
 //! **Hard or soft:** "must", "have to", "has to", "required", "cannot", "never", "strictly",
 //! "make sure" make a preference hard, but only for the kinds that can be met fully (precede,
 //! avoid, deadline, release); "prefer", "would like", "ideally", "if possible", "try" keep it
-//! soft, and a must-word together with "if possible"/"ideally"/"try" is an error. Without
-//! either a preference is soft. A clause without strength words takes those of the clause
-//! before ("I must have orange by 150 and red by 200": both hard).
+//! soft, and a must-word together with "if possible"/"ideally"/"try" is an error; "not a
+//! (hard) rule", "not strictly", "no hard constraint" keep a wish soft without negating it.
+//! Without either a preference is soft. A clause without strength words takes those of the
+//! clause before ("I must have orange by 150 and red by 200": both hard); "should" is a
+//! wish of its own clause ("red must be done by 100 and blue should be late": blue weighed).
 //!
 //! **Weights:** 1 by default; "very important", "really", "strongly", "a lot", "extremely",
 //! "crucial", "top priority" → 5; "important" → 3; "slightly", "a little", "a bit", "not
-//! important" → 1 (the largest said wins); "weight 3" → 3 (overrides the words).
+//! important", "barely matters", "least important" → 1 (the largest said wins); "twice as
+//! important" → 2, "10 times as important" → 10; "weight 3" or "weight: 3" → 3 (overrides the
+//! words).
 //!
 //! **Not understood** (each an error naming what is missing): no kind ("make it nicer"); no
 //! tasks; an unknown value ("the purple assembly" lists the known ones); two kinds in one

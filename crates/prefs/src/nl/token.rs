@@ -228,8 +228,10 @@ fn bracket_pair(chars: &[char], mut k: usize) -> Option<(String, String, usize)>
 pub(crate) fn stem(word: &str) -> String {
     if !word.is_ascii() {
         // Accents fold ("rød" → "rod", "Zoë" → "zoe", "grün" → "grun"; deunicode), on both
-        // sides of a match, so a value typed without them is found. A word of another script
-        // (机器人) keeps its letters: its transliteration is not what a person types.
+        // sides of a match, so a value typed without them is found. Cyrillic and Greek words
+        // fold to Latin letters too (two values that fold alike are ambiguous, and refused as
+        // such); a word whose folding is not one Latin word (机器人 → "Ji Qi Ren") keeps its
+        // letters.
         let folded = deunicode::deunicode(word);
         if !folded.is_empty() && folded.chars().all(|c| c.is_ascii_alphabetic()) {
             return stem(&folded.to_lowercase());

@@ -391,7 +391,12 @@ pub fn plan_costs(
     plans
         .iter()
         .map(|s| Cost {
-            cost: a * makespan(problem, s) + scale * compiled.evaluate(problem, s),
+            cost: prefsched_plan::weighted_cost(
+                scale,
+                compiled.evaluate(problem, s),
+                a,
+                makespan(problem, s),
+            ),
             tie: end_sum(problem, s),
         })
         .collect()

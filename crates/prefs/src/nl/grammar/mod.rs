@@ -17,8 +17,10 @@
 //! with tasks on both sides; an ordering or time word is read with the negation of its own
 //! piece (`clauses::negated`: "before 150" is a deadline, "not before 120" or "busy until 120"
 //! a release time, "not after 150" a deadline, while "before 150, not after" stays a
-//! deadline), a window needs a negation or an unavailability ("not available between 100
-//! and 120"). Two
+//! deadline); a window with a negation or an unavailability ("not available between 100
+//! and 120", "outside 100 to 200") is one to stay out of, one said alone in its part ("do red
+//! between 100 and 200") is where its tasks run: a release and a deadline (`Reader::
+//! may_run_within` says when nothing else could change that; otherwise refused). Two
 //! kinds in one clause, a kind without tasks, tasks without a kind, two values of one feature
 //! or several sets joined by "and" are errors that say what was recognised.
 
@@ -28,6 +30,7 @@ use super::token::{stem, tokenise};
 use super::TranslateError;
 use crate::{Preference, Selector, Template};
 
+mod checks;
 mod clauses;
 mod phrases;
 mod reader;

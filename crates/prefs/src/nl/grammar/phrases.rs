@@ -11,7 +11,7 @@ use crate::Selector;
 pub(super) fn is_link(it: &Item) -> bool {
     matches!(
         it.text.to_lowercase().as_str(),
-        "of" | "is" | "the" | "equal" | "equals" | "equal to" | ":" | "="
+        "of" | "is" | "the" | "equal" | "equals" | "equal to" | ":"
     )
 }
 
@@ -34,7 +34,7 @@ pub(super) fn attach_values(items: Vec<Item>, lexicon: &Lexicon) -> Vec<Item> {
             }
             _ => None,
         };
-        // "10 times as important", "4 times more important", "3x as important": a relative
+        // "10 times as important", "4 times more important", "3 x as important": a relative
         // importance of that many times, as "three times as important" is (the number was
         // left unattached and the sentence refused, or only "important" was heard).
         if let Tag::Number(n) = it.tag {
