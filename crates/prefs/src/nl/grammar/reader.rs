@@ -511,8 +511,9 @@ impl Reader<'_> {
             }
             if let Some(w) = everything {
                 return Err(self.fail(format!(
-                    "\"{w}\": a preference about every task is not supported; tasks are \
-                     selected by {}",
+                    "\"{w}\": a preference about every task is not supported (finishing \
+                     everything early is the makespan, which every plan already keeps within \
+                     the bound: a smaller α makes the bound tighter); tasks are selected by {}",
                     self.lexicon.selectable()
                 )));
             }
