@@ -885,3 +885,21 @@ fn values_with_accents_are_found_typed_without_them() {
         ],
     );
 }
+
+#[test]
+fn a_weight_said_of_both_is_each_ones() {
+    let p = case_study();
+    for sentence in [
+        "Red first and blue last, both really important",
+        "Red first and blue last, both are really important",
+        "Red first and blue last; each of them matters a lot",
+        "Red first and blue last, all of them weight 5",
+    ] {
+        let got = prefs(&p, sentence);
+        assert_eq!(got.len(), 2, "{sentence}: {got:?}");
+        assert!(got.iter().all(|x| x.weight == 5), "{sentence}: {got:?}");
+    }
+    // Without "both" the weight stays with its own clause.
+    let got = prefs(&p, "Red first and blue last, really important");
+    assert_eq!((got[0].weight, got[1].weight), (1, 5), "{got:?}");
+}

@@ -83,11 +83,20 @@ pub(crate) fn translate(lexicon: &Lexicon, sentence: &str) -> Result<Reading, Tr
     let mut notes: Vec<Option<String>> = Vec::new();
     let mut previous_set: Option<Selector> = None;
     let mut carried = Modality::default();
+    // Where the preferences of the sentence being read start in `out`, and a weight said of
+    // all of them ("red first and blue last, both really important").
+    let mut sentence_from = 0;
+    let mut collective: Option<i64> = None;
     for clause in clauses {
         if opens_sentence(&clause) {
             carried = Modality::default();
+            apply_collective(&mut out[sentence_from..], collective.take());
+            sentence_from = out.len();
         }
         let own = Modality::of(&clause);
+        if refers_to_all(&clause) {
+            collective = own.weight.or(own.strength.as_ref().map(|(w, _)| *w)).or(collective);
+        }
         let modality = own.with_carried(&carried);
         carried.absorb(&own);
         for (p, note) in reader.clause(&clause, previous_set.as_ref(), &modality)? {
@@ -104,11 +113,32 @@ pub(crate) fn translate(lexicon: &Lexicon, sentence: &str) -> Result<Reading, Tr
             }
         }
     }
+    apply_collective(&mut out[sentence_from..], collective);
     Ok(Reading {
         preferences: out,
         notes,
         ignored,
     })
+}
+
+/// Whether a clause speaks of all the preferences of its sentence: "both", "each of them",
+/// "all of them" (a union, "both red and blue", is refused elsewhere).
+fn refers_to_all(clause: &[Item]) -> bool {
+    let words: Vec<String> = clause.iter().map(|it| it.text.to_lowercase()).collect();
+    words.iter().any(|w| w == "both")
+        || words
+            .windows(3)
+            .any(|w| matches!(w[0].as_str(), "all" | "each") && w[1] == "of" && w[2] == "them")
+}
+
+/// A weight said of all of a sentence's preferences is each one's (with one preference it is
+/// its own weight already).
+fn apply_collective(prefs: &mut [Preference], weight: Option<i64>) {
+    if let (Some(w), true) = (weight, prefs.len() > 1) {
+        for p in prefs {
+            p.weight = w;
+        }
+    }
 }
 
 /// The nouns that name tasks, as stems.
