@@ -95,7 +95,10 @@ pub(crate) fn translate(lexicon: &Lexicon, sentence: &str) -> Result<Reading, Tr
         }
         let own = Modality::of(&clause);
         if refers_to_all(&clause) {
-            collective = own.weight.or(own.strength.as_ref().map(|(w, _)| *w)).or(collective);
+            collective = own
+                .weight
+                .or(own.strength.as_ref().map(|(w, _)| *w))
+                .or(collective);
         }
         let modality = own.with_carried(&carried);
         carried.absorb(&own);
