@@ -74,7 +74,7 @@ pub(crate) fn run(args: &SelectArgs) -> Result<ExitCode> {
     if args.n == 0 {
         return Err(bad("--n must be at least 1".to_string()));
     }
-    if !(1..=prefsched_plan::MAX_MAKESPAN_WEIGHT).contains(&args.a) {
+    if !prefsched_plan::makespan_weight_ok(args.a) {
         return Err(bad(format!(
             "--a must be in [1, {}], got {}",
             prefsched_plan::MAX_MAKESPAN_WEIGHT,

@@ -356,11 +356,16 @@ pub fn check_alpha(alpha: f64) -> Result<(), String> {
 /// far inside 64 bits.
 pub const MAX_MAKESPAN_WEIGHT: i64 = 1_000_000;
 
+/// Whether A alone is one a run may use (`select` weighs no diversity term B).
+pub fn makespan_weight_ok(a: i64) -> bool {
+    (1..=MAX_MAKESPAN_WEIGHT).contains(&a)
+}
+
 /// Whether A and B are ones a run may use: A in [1, [`MAX_MAKESPAN_WEIGHT`]] (with 0 the
 /// makespan solve of a round without preferences proves nothing), B in [0, the same]. The
 /// one owner of the rule: the CLI's commands and the sessions check it.
 pub fn check_makespan_weights(a: i64, b: i64) -> Result<(), String> {
-    if (1..=MAX_MAKESPAN_WEIGHT).contains(&a) && (0..=MAX_MAKESPAN_WEIGHT).contains(&b) {
+    if makespan_weight_ok(a) && (0..=MAX_MAKESPAN_WEIGHT).contains(&b) {
         return Ok(());
     }
     Err(format!(

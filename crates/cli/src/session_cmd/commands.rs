@@ -83,6 +83,10 @@ impl Cmd {
             let cut = after.find(char::is_whitespace).unwrap_or(after.len());
             after[cut..].trim()
         };
+        // For `export` and `save`: `None` when the rest is a sentence, else the file it names
+        // (`None` inside when it names none).
+        let file =
+            names_file(rest).then(|| Some(unquoted(rest)).filter(|p| !p.as_os_str().is_empty()));
         const EXPORT: &str = "export FILE: write the whole session as JSON to FILE";
         const SAVE: &str = "save FILE: write the picked schedule as JSON to FILE";
         const SHOW: &str = "show [N]: N is the number of a shown schedule, from 1";
@@ -120,17 +124,11 @@ impl Cmd {
             }
             ["edit"] => Cmd::Usage(EDIT),
             ["edit", a, ..] if numeric(a) => Cmd::Usage(EDIT),
-            ["export"] => Cmd::Usage(EXPORT),
-            ["save"] => Cmd::Usage(SAVE),
-            // An empty name in quotes (`export ""`) is the usage, as no name is.
-            ["export", ..] if names_file(rest) && !unquoted(rest).as_os_str().is_empty() => {
-                Cmd::Export(unquoted(rest))
+            // No name, or an empty one in quotes (`export ""`): the usage.
+            ["export", ..] if file.is_some() => {
+                file.flatten().map_or(Cmd::Usage(EXPORT), Cmd::Export)
             }
-            ["save", ..] if names_file(rest) && !unquoted(rest).as_os_str().is_empty() => {
-                Cmd::Save(unquoted(rest))
-            }
-            ["export", ..] if names_file(rest) => Cmd::Usage(EXPORT),
-            ["save", ..] if names_file(rest) => Cmd::Usage(SAVE),
+            ["save", ..] if file.is_some() => file.flatten().map_or(Cmd::Usage(SAVE), Cmd::Save),
             ["quit"] | ["exit"] | ["q"] => Cmd::Quit,
             _ => return None,
         })

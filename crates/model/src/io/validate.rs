@@ -191,20 +191,6 @@ impl Validator {
         if !self.diagnostics.is_empty() {
             return None;
         }
-        // Every plan's end is checked against MAX_TIME; the tasks one after another end by
-        // the sum of their durations, so within it the shortest plan always fits.
-        let total: i128 = tasks.iter().map(|t| i128::from(t.duration)).sum();
-        if total > i128::from(crate::MAX_TIME) {
-            self.error(
-                "tasks",
-                format!(
-                    "the durations sum to {total}, more than the latest time a plan may end ({})",
-                    crate::MAX_TIME
-                ),
-            );
-            return None;
-        }
-
         explicit.sort_unstable();
         explicit.dedup();
         let precedence_count_full = match &htn {
@@ -218,7 +204,7 @@ impl Validator {
             }
             None => explicit.len(),
         };
-        Some(Problem {
+        let problem = Problem {
             name,
             agents,
             tasks,
@@ -226,7 +212,22 @@ impl Validator {
             precedences,
             precedence_count_full,
             vocabulary,
-        })
+        };
+        // Every plan's end is checked against MAX_TIME; the tasks one after another end by
+        // the sum of their durations (the horizon: at most MAX_TASKS · MAX_DURATION, within
+        // i64), so within it the shortest plan always fits.
+        let total = problem.horizon();
+        if total > crate::MAX_TIME {
+            self.error(
+                "tasks",
+                format!(
+                    "the durations sum to {total}, more than the latest time a plan may end ({})",
+                    crate::MAX_TIME
+                ),
+            );
+            return None;
+        }
+        Some(problem)
     }
 
     /// The agents, one per array entry (placeholders where an entry is invalid).
