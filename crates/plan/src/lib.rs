@@ -27,7 +27,7 @@ pub use objective::{
     MAX_ALPHA, MAX_LIMIT_SECONDS, MAX_MAKESPAN_WEIGHT, PROBE_DETERMINISTIC, PROBE_WALL_SECONDS,
 };
 pub use parallel::{parallel_map, parallel_map_reporting};
-pub use polish::{moves_apply, polish, task_groups, warm_start, PASSES};
+pub use polish::{moves_apply, polish, task_groups, warm_start, DONORS, PASSES};
 pub use preferred::{
     solve_preferred, solve_then_preferred, PreferredOptions, PreferredOutcome, SolvedThenPreferred,
 };

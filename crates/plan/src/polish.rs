@@ -42,8 +42,15 @@ pub fn moves_apply(
     lns.is_none() || lns_budget(problem, backend, params).is_none()
 }
 
-/// The warm start of a preference solve: the best of `candidates` under [`start_cost`]
-/// ([`crate::best_start`]), improved by group moves ([`polish`]) when `moves` is set.
+/// How many of the next-best candidates lend their groups to the best one's group moves
+/// ([`polish`]'s donors). Measured on the simulated people (docs/search.md, "Donors"): with 16
+/// the mean regret after two sentences fell from 0.066 to 0.052, with 4 a case study person
+/// kept 0.230 where 16 reached 0.098.
+pub const DONORS: usize = 16;
+
+/// The warm start of a preference solve: the best of `candidates` under [`start_cost`],
+/// improved by group moves ([`polish`], with the next [`DONORS`] candidates in cost order as
+/// donors) when `moves` is set. Ties in cost go to the earlier candidate.
 pub fn warm_start<'a>(
     problem: &Problem,
     terms: &dyn ObjectiveTerms,
@@ -52,11 +59,26 @@ pub fn warm_start<'a>(
     candidates: impl IntoIterator<Item = &'a Vec<i64>>,
     moves: bool,
 ) -> Option<Vec<i64>> {
-    let h = crate::best_start(problem, terms, bound, a, candidates)?;
-    moves
-        .then(|| polish(problem, terms, bound, a, h))
-        .flatten()
-        .or_else(|| Some(h.clone()))
+    if !moves {
+        return crate::best_start(problem, terms, bound, a, candidates).cloned();
+    }
+    let mut ranked: Vec<(i64, usize, &Vec<i64>)> = candidates
+        .into_iter()
+        .enumerate()
+        .filter_map(|(i, c)| start_cost(problem, terms, bound, a, c).map(|k| (k, i, c)))
+        .collect();
+    ranked.sort_unstable_by_key(|&(k, i, _)| (k, i));
+    let (_, _, best) = *ranked.first()?;
+    let mut donors: Vec<&[i64]> = Vec::with_capacity(DONORS);
+    for (_, _, c) in &ranked[1..] {
+        if donors.len() == DONORS {
+            break;
+        }
+        if c.as_slice() != best.as_slice() && !donors.contains(&c.as_slice()) {
+            donors.push(c);
+        }
+    }
+    polish(problem, terms, bound, a, best, &donors).or_else(|| Some(best.clone()))
 }
 
 /// The groups moves act on: the tasks of each feature value and of each agent (neither empty
@@ -104,14 +126,26 @@ enum Shift {
 
 /// The best plan reachable from `start` by group moves, when it is better than `start` under
 /// [`start_cost`]; `None` when no move improves it (or `start` itself is out of the bound).
+/// Besides the shifts, a move may give one group the places it has in a donor plan (its
+/// tasks' starts, or ends read backwards, from `donors`) and keep every other task's: a
+/// crossover that joins what one good plan does with one group to what another does with
+/// the rest, which no shift of the group reaches (a group packed together on several agents
+/// in one plan, the others placed late in another).
 pub fn polish(
     problem: &Problem,
     terms: &dyn ObjectiveTerms,
     bound: i64,
     a: i64,
     start: &[i64],
+    donors: &[&[i64]],
 ) -> Option<Vec<i64>> {
     let groups = task_groups(problem);
+    let n = problem.tasks.len();
+    let donated: Vec<[Vec<i64>; 2]> = donors
+        .iter()
+        .filter(|d| d.len() == n)
+        .map(|d| [false, true].map(|backward| positions(problem, d, backward)))
+        .collect();
     let cost = |s: &[i64]| start_cost(problem, terms, bound, a, s);
     let mut best_cost = cost(start)?;
     let mut best: Option<Vec<i64>> = None;
@@ -141,6 +175,14 @@ pub fn polish(
             consider(schedule(problem, pos, *backward, bound));
         }
         for g in &groups {
+            for from in &donated {
+                for (backward, pos) in &lists {
+                    let mut moved = pos.clone();
+                    let place = &from[usize::from(*backward)];
+                    g.iter().for_each(|&i| moved[i] = place[i]);
+                    consider(schedule(problem, &moved, *backward, bound));
+                }
+            }
             for &shift in &shifts {
                 for (backward, pos) in &lists {
                     let mut moved = pos.clone();
@@ -246,13 +288,13 @@ mod tests {
         assert!(!group.is_empty());
         let terms = LateSum(group, bound);
         let before = start_cost(&p, &terms, bound, 1, &start).expect("start within bound");
-        let out = polish(&p, &terms, bound, 1, &start).expect("an improving move");
+        let out = polish(&p, &terms, bound, 1, &start, &[]).expect("an improving move");
         let after = start_cost(&p, &terms, bound, 1, &out).expect("result within bound");
         assert!(after < before, "{after} ≥ {before}");
         let schedule = prefsched_model::Schedule::from_starts(&p, &out);
         assert!(prefsched_model::check(&p, &schedule, Some(bound)).is_empty());
         // Deterministic.
-        assert_eq!(polish(&p, &terms, bound, 1, &start), Some(out));
+        assert_eq!(polish(&p, &terms, bound, 1, &start, &[]), Some(out));
     }
 
     /// Without preferences the cost is A·t: a plan already at the lower bound has no
@@ -264,9 +306,9 @@ mod tests {
             .starts(&p)
             .expect("greedy starts");
         let t = makespan(&p, &start);
-        assert_eq!(polish(&p, &NoTerms, t - 1, 1, &start), None);
+        assert_eq!(polish(&p, &NoTerms, t - 1, 1, &start, &[]), None);
         if t == prefsched_model::lower_bound(&p).value() {
-            assert_eq!(polish(&p, &NoTerms, t, 1, &start), None);
+            assert_eq!(polish(&p, &NoTerms, t, 1, &start, &[]), None);
         }
     }
 }

@@ -1,13 +1,14 @@
 //! Property test of the group moves (`prefsched_plan::polish`): on random small instances,
 //! from the greedy plan and for a random objective (one group early, late or together, or
 //! another's tasks late, plus the makespan), a polished plan keeps the bound, passes the
-//! independent checker, costs strictly less than its start, and is the same on every call;
-//! the warm start of a solve is never worse than the best candidate it was given.
+//! independent checker, costs strictly less than its start, and is the same on every call,
+//! with and without a donor plan (its groups' places as moves); the warm start of a solve is
+//! never worse than the best candidate it was given.
 
 use prefsched_model::{check, Problem, Schedule};
 use prefsched_plan::{
-    best_start, greedy_schedule, makespan, polish, start_cost, task_groups, warm_start,
-    ObjectiveTerms, PlanError, ScheduleModel,
+    best_start, greedy_schedule, list_schedule, makespan, polish, start_cost, task_groups,
+    warm_start, ObjectiveTerms, PlanError, ScheduleModel,
 };
 use prefsched_testkit::random::{instances, to_problem};
 use proptest::prelude::*;
@@ -77,15 +78,22 @@ proptest! {
         let bound = makespan(&p, &start) + slack;
         let terms = GroupTerm { tasks: groups[g % groups.len()].clone(), kind, horizon: bound, weight };
         let before = start_cost(&p, &terms, bound, 1, &start).expect("the greedy plan is within its bound");
-        let out = polish(&p, &terms, bound, 1, &start);
-        if let Some(s) = &out {
-            let after = start_cost(&p, &terms, bound, 1, s);
-            prop_assert!(after.is_some_and(|c| c < before), "{after:?} not below {before}");
-            prop_assert!(check(&p, &Schedule::from_starts(&p, s), Some(bound)).is_empty());
+        // A donor: the tasks in reverse index order, each as late as the bound allows (only
+        // its order is lent, so it need not keep the bound itself).
+        let n = p.tasks.len() as u64;
+        let keys: Vec<u64> = (0..n).map(|i| n - i).collect();
+        let donor = list_schedule(&p, &keys, true, Some(bound));
+        for donors in [vec![], vec![donor.as_slice()]] {
+            let out = polish(&p, &terms, bound, 1, &start, &donors);
+            if let Some(s) = &out {
+                let after = start_cost(&p, &terms, bound, 1, s);
+                prop_assert!(after.is_some_and(|c| c < before), "{after:?} not below {before}");
+                prop_assert!(check(&p, &Schedule::from_starts(&p, s), Some(bound)).is_empty());
+            }
+            prop_assert_eq!(&polish(&p, &terms, bound, 1, &start, &donors), &out);
         }
-        prop_assert_eq!(&polish(&p, &terms, bound, 1, &start), &out);
         // The warm start: the best candidate, or better.
-        let candidates = [start.clone()];
+        let candidates = [start.clone(), donor.clone()];
         let best = best_start(&p, &terms, bound, 1, &candidates).expect("a candidate within the bound");
         let warm = warm_start(&p, &terms, bound, 1, &candidates, true).expect("a warm start");
         let plain = warm_start(&p, &terms, bound, 1, &candidates, false).expect("a warm start");

@@ -21,7 +21,8 @@ use std::collections::HashMap;
 use prefsched_cp::{Backend, SolveParams, Status, StopToken};
 use prefsched_model::Problem;
 use prefsched_plan::{
-    best_start, parallel_map_reporting, solve_preferred, Baseline, Limit, PreferredOptions,
+    best_start, parallel_map_reporting, solve_preferred, warm_start, Baseline, Limit,
+    PreferredOptions,
 };
 use prefsched_prefs::latent::Direction;
 use prefsched_prefs::whatif::{is_kept, Fixed, KEPT};
@@ -304,8 +305,19 @@ fn solve_with(
         }
     }
     let bound = ctx.baseline.bound.bound;
+    // The warm start: the best of the pool and `extra` under this objective, improved by
+    // group moves with the next best as donors (also before a kept target's neighbourhood
+    // search, which the solve itself would not polish: measured with, docs/search.md,
+    // "Donors").
     let candidates = ctx.pool.iter().chain(extra);
-    let hint = best_start(ctx.problem, &combined, bound, ctx.settings.a, candidates).cloned();
+    let hint = warm_start(
+        ctx.problem,
+        &combined,
+        bound,
+        ctx.settings.a,
+        candidates,
+        true,
+    );
     let out = solve_preferred(
         ctx.problem,
         ctx.backend,

@@ -655,6 +655,11 @@ impl Session {
                 .filter_map(|s| last.plans.get(s.plan).cloned())
                 .collect(),
             probed,
+            aimed: last
+                .aimed
+                .iter()
+                .filter_map(|a| last.plans.get(a.plan).cloned())
+                .collect(),
         }
     }
 

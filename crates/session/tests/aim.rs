@@ -106,7 +106,7 @@ fn with_preferences_said_the_aimed_plans_keep_them() {
     let backend = cpsat();
     let store = Store::in_memory().unwrap();
     let mut s = store.create(&problem, settings(), "aim").unwrap();
-    s.run_round(&backend, None, &mut |_| {}).unwrap();
+    let first = s.run_round(&backend, None, &mut |_| {}).unwrap().clone();
     for text in [
         "Finish the red assembly as early as possible",
         "Let me do all my inspections in one go",
@@ -142,6 +142,16 @@ fn with_preferences_said_the_aimed_plans_keep_them() {
         let cost = compiled.scale_free_cost(&round.plans[a.plan]);
         assert!(cost < 2.0, "{}: stated cost {cost}", a.direction);
     }
+    // The first round's aimed plans were this round's warm-start candidates (its carry),
+    // stored with it so that a replay starts from the same.
+    let lent: Vec<Vec<i64>> = first
+        .aimed
+        .iter()
+        .map(|a| first.plans[a.plan].clone())
+        .collect();
+    assert!(!lent.is_empty());
+    assert_eq!(round.carry.aimed, lent);
+    assert_eq!(store.load(s.id()).unwrap().rounds()[1].carry.aimed, lent);
 }
 
 #[test]

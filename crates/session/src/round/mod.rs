@@ -420,6 +420,9 @@ pub struct Carry {
     pub shown: Vec<Vec<i64>>,
     /// Probe results of earlier rounds (reused for the same preference and bound).
     pub probed: Vec<Probed>,
+    /// The previous round's aimed plans: warm-start candidates of this round's aimed solves
+    /// only (each direction's plan with one preference fewer said is a near start for it).
+    pub aimed: Vec<Vec<i64>>,
 }
 
 /// Make sure `plan` is among the shown ones: it takes the place of the shown plan whose
@@ -595,7 +598,12 @@ pub fn compute_round(
         known.extend(compiled.probed(problem));
         // Warm-start candidates: Π_all and this round's probe plans (each stated
         // preference's best alone: a plan that keeps it, for the kept targets).
-        let pool: Vec<Vec<i64>> = plans.iter().chain(&compiled.probe_plans).cloned().collect();
+        let pool: Vec<Vec<i64>> = plans
+            .iter()
+            .chain(&compiled.probe_plans)
+            .chain(&carry.aimed)
+            .cloned()
+            .collect();
         let ctx = AimContext {
             problem,
             backend,

@@ -43,6 +43,7 @@ impl Round {
                 "pick": self.carry.pick,
                 "picked": self.carry.picked,
                 "shown": self.carry.shown,
+                "aimed": self.carry.aimed,
                 "probed": self.carry.probed.iter().map(|p| json!({
                     "key": p.key, "bound": p.bound, "best": p.best, "source": p.source.as_str(),
                 })).collect::<Vec<_>>(),
@@ -296,6 +297,11 @@ fn stored_carry(v: Option<&Value>, n: usize) -> Carry {
                     })
                     .collect()
             })
+            .unwrap_or_default(),
+        aimed: v
+            .get("aimed")
+            .and_then(Value::as_array)
+            .map(|a| a.iter().filter_map(plan).collect())
             .unwrap_or_default(),
     }
 }
