@@ -44,8 +44,9 @@ pub fn moves_apply(
 
 /// How many of the next-best candidates lend their groups to the best one's group moves
 /// ([`polish`]'s donors). Measured on the simulated people (docs/search.md, "Donors"): with 16
-/// the mean regret after two sentences fell from 0.066 to 0.052, with 4 a case study person
-/// kept 0.230 where 16 reached 0.098.
+/// donors in the aimed solves the mean regret after two sentences fell from 0.066 to 0.052
+/// (0.040 with the round before's aimed plans among the candidates); with 4 a case study
+/// person kept 0.230 where 16 reached 0.098.
 pub const DONORS: usize = 16;
 
 /// The warm start of a preference solve: the best of `candidates` under [`start_cost`],
