@@ -22,9 +22,10 @@ mod schedule_model;
 pub use lns::{lns_budget, solve_lns, LnsConfig, LNS_MAX_TASKS, LNS_MIN_BUDGET, STEP_RANGE};
 pub use objective::{
     best_start, check_alpha, check_makespan_weights, check_seconds, makespan_bound,
-    makespan_weight_ok, penalty_scale, probe_params, solve_baseline, solve_bound, start_cost,
-    weighted_cost, Baseline, Bound, CompileContext, CompileTerms, NoTerms, ObjectiveTerms,
-    MAX_ALPHA, MAX_LIMIT_SECONDS, MAX_MAKESPAN_WEIGHT, PROBE_DETERMINISTIC, PROBE_WALL_SECONDS,
+    makespan_weight_ok, penalty_scale, probe_params, ranked_starts, solve_baseline, solve_bound,
+    start_cost, weighted_cost, Baseline, Bound, CompileContext, CompileTerms, NoTerms,
+    ObjectiveTerms, MAX_ALPHA, MAX_LIMIT_SECONDS, MAX_MAKESPAN_WEIGHT, PROBE_DETERMINISTIC,
+    PROBE_WALL_SECONDS,
 };
 pub use parallel::{parallel_map, parallel_map_reporting};
 pub use polish::{moves_apply, polish, task_groups, warm_start, DONORS, PASSES};

@@ -56,11 +56,28 @@ pub fn best_start<'a>(
     a: i64,
     candidates: impl IntoIterator<Item = &'a Vec<i64>>,
 ) -> Option<&'a Vec<i64>> {
-    candidates
+    ranked_starts(problem, terms, bound, a, candidates)
+        .into_iter()
+        .next()
+}
+
+/// `candidates` within `bound` and the hard preferences, best first under [`start_cost`]
+/// (ties in the given order): [`best_start`]'s ranking, and the donors' order of
+/// [`crate::warm_start`].
+pub fn ranked_starts<'a>(
+    problem: &Problem,
+    terms: &dyn ObjectiveTerms,
+    bound: i64,
+    a: i64,
+    candidates: impl IntoIterator<Item = &'a Vec<i64>>,
+) -> Vec<&'a Vec<i64>> {
+    let mut ranked: Vec<(i64, &Vec<i64>)> = candidates
         .into_iter()
         .filter_map(|c| start_cost(problem, terms, bound, a, c).map(|k| (k, c)))
-        .min_by_key(|&(k, _)| k)
-        .map(|(_, c)| c)
+        .collect();
+    // Stable: equal costs keep the candidates' order.
+    ranked.sort_by_key(|&(k, _)| k);
+    ranked.into_iter().map(|(_, c)| c).collect()
 }
 
 /// `W·Σ w·λ + A·t` of start times under `terms` (`W` = [`penalty_scale`] of the bound), or

@@ -60,18 +60,13 @@ pub fn warm_start<'a>(
     candidates: impl IntoIterator<Item = &'a Vec<i64>>,
     moves: bool,
 ) -> Option<Vec<i64>> {
+    let ranked = crate::ranked_starts(problem, terms, bound, a, candidates);
+    let best = *ranked.first()?;
     if !moves {
-        return crate::best_start(problem, terms, bound, a, candidates).cloned();
+        return Some(best.clone());
     }
-    let mut ranked: Vec<(i64, usize, &Vec<i64>)> = candidates
-        .into_iter()
-        .enumerate()
-        .filter_map(|(i, c)| start_cost(problem, terms, bound, a, c).map(|k| (k, i, c)))
-        .collect();
-    ranked.sort_unstable_by_key(|&(k, i, _)| (k, i));
-    let (_, _, best) = *ranked.first()?;
     let mut donors: Vec<&[i64]> = Vec::with_capacity(DONORS);
-    for (_, _, c) in &ranked[1..] {
+    for c in &ranked[1..] {
         if donors.len() == DONORS {
             break;
         }

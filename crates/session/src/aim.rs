@@ -308,7 +308,8 @@ fn solve_with(
     // The warm start: the best of the pool and `extra` under this objective, improved by
     // group moves with the next best as donors (also before a kept target's neighbourhood
     // search, which the solve itself would not polish: measured with, docs/search.md,
-    // "Donors").
+    // "Donors"). A plain solve polishes its own candidates once more (this hint first, the
+    // terms' plans and the baseline as donors): the measured configuration.
     let candidates = ctx.pool.iter().chain(extra);
     let hint = warm_start(
         ctx.problem,

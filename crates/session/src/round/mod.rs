@@ -596,8 +596,9 @@ pub fn compute_round(
         });
         let mut known = carry.probed.clone();
         known.extend(compiled.probed(problem));
-        // Warm-start candidates: Π_all and this round's probe plans (each stated
-        // preference's best alone: a plan that keeps it, for the kept targets).
+        // Warm-start candidates: Π_all, this round's probe plans (each stated preference's
+        // best alone: a plan that keeps it, for the kept targets) and the round before's
+        // aimed plans.
         let pool: Vec<Vec<i64>> = plans
             .iter()
             .chain(&compiled.probe_plans)
