@@ -28,7 +28,7 @@ pub use objective::{
     PROBE_WALL_SECONDS,
 };
 pub use parallel::{parallel_map, parallel_map_reporting};
-pub use polish::{moves_apply, polish, task_groups, warm_start, DONORS, PASSES};
+pub use polish::{moves_apply, polish, task_groups, warm_start, DONORS, PASSES, STARTS};
 pub use preferred::{
     solve_preferred, solve_then_preferred, PreferredOptions, PreferredOutcome, SolvedThenPreferred,
 };

@@ -49,9 +49,22 @@ pub fn moves_apply(
 /// person kept 0.230 where 16 reached 0.098.
 pub const DONORS: usize = 16;
 
-/// The warm start of a preference solve: the best of `candidates` under [`start_cost`],
-/// improved by group moves ([`polish`], with the next [`DONORS`] candidates in cost order as
-/// donors) when `moves` is set. Ties in cost go to the earlier candidate.
+/// How many of the best candidates [`warm_start`] polishes, each with the others as donors,
+/// keeping the best result. The best candidate under the solve's objective is often a plan
+/// good for what it already held and far from what the objective adds (a plan with one group
+/// packed, for a person who also wants another group before a third); a runner-up can lead
+/// somewhere better by group moves. Measured on the simulated people (docs/search.md,
+/// "Several starts"): one t50-low-s1 person's regret after two sentences fell from 0.965 to
+/// 0.125 with 4; 8 did no better than 4. Over 48 people the regret fell after 0, 1 and all
+/// sentences and stayed after two; the demo's round-2 aimed stage took about 1 s longer
+/// (the moves' work, 1.5 % of a round's CPU with one start, is about four times that).
+pub const STARTS: usize = 4;
+
+/// The warm start of a preference solve: the best of `candidates` under [`start_cost`], or,
+/// when `moves` is set, the best plan group moves ([`polish`]) reach from one of the
+/// [`STARTS`] best distinct candidates, each polished with the next [`DONORS`] others in cost
+/// order as donors. Never worse than the best candidate; ties in cost go to the earlier
+/// candidate, then to the earlier start.
 pub fn warm_start<'a>(
     problem: &Problem,
     terms: &dyn ObjectiveTerms,
@@ -65,16 +78,33 @@ pub fn warm_start<'a>(
     if !moves {
         return Some(best.clone());
     }
-    let mut donors: Vec<&[i64]> = Vec::with_capacity(DONORS);
-    for c in &ranked[1..] {
-        if donors.len() == DONORS {
-            break;
-        }
-        if c.as_slice() != best.as_slice() && !donors.contains(&c.as_slice()) {
-            donors.push(c);
+    let mut out: Option<(i64, Vec<i64>)> = None;
+    for start in distinct(&ranked, None, STARTS) {
+        let donors = distinct(&ranked, Some(start), DONORS);
+        let plan =
+            polish(problem, terms, bound, a, start, &donors).unwrap_or_else(|| start.to_vec());
+        // Every start is a ranked candidate, so within the bound and the hard preferences.
+        if let Some(c) = start_cost(problem, terms, bound, a, &plan) {
+            if out.as_ref().is_none_or(|(b, _)| c < *b) {
+                out = Some((c, plan));
+            }
         }
     }
-    polish(problem, terms, bound, a, best, &donors).or_else(|| Some(best.clone()))
+    Some(out.map_or_else(|| best.clone(), |(_, plan)| plan))
+}
+
+/// The first `limit` distinct plans of `ranked`, `except` left out.
+fn distinct<'a>(ranked: &[&'a Vec<i64>], except: Option<&[i64]>, limit: usize) -> Vec<&'a [i64]> {
+    let mut out: Vec<&[i64]> = Vec::with_capacity(limit);
+    for c in ranked {
+        if out.len() == limit {
+            break;
+        }
+        if Some(c.as_slice()) != except && !out.contains(&c.as_slice()) {
+            out.push(c);
+        }
+    }
+    out
 }
 
 /// The groups moves act on: the tasks of each feature value and of each agent (neither empty

@@ -7,8 +7,8 @@
 
 use prefsched_model::{check, Problem, Schedule};
 use prefsched_plan::{
-    best_start, greedy_schedule, list_schedule, makespan, polish, start_cost, task_groups,
-    warm_start, ObjectiveTerms, PlanError, ScheduleModel,
+    best_start, greedy_schedule, list_schedule, makespan, polish, ranked_starts, start_cost,
+    task_groups, warm_start, ObjectiveTerms, PlanError, ScheduleModel,
 };
 use prefsched_testkit::random::{instances, to_problem};
 use proptest::prelude::*;
@@ -98,6 +98,17 @@ proptest! {
         let warm = warm_start(&p, &terms, bound, 1, &candidates, true).expect("a warm start");
         let plain = warm_start(&p, &terms, bound, 1, &candidates, false).expect("a warm start");
         prop_assert_eq!(&plain, best);
-        prop_assert!(start_cost(&p, &terms, bound, 1, &warm) <= start_cost(&p, &terms, bound, 1, best));
+        let warm_cost = start_cost(&p, &terms, bound, 1, &warm);
+        prop_assert!(warm_cost <= start_cost(&p, &terms, bound, 1, best));
+        // Several starts: never worse than the best candidate polished alone (with the
+        // other as its donor), which is the first of the starts.
+        let ranked = ranked_starts(&p, &terms, bound, 1, &candidates);
+        let other = ranked.iter().find(|c| **c != best).map(|c| c.as_slice());
+        let donors: Vec<&[i64]> = other.into_iter().collect();
+        let single = polish(&p, &terms, bound, 1, best, &donors).unwrap_or_else(|| best.clone());
+        prop_assert!(warm_cost <= start_cost(&p, &terms, bound, 1, &single), "{warm_cost:?} above one start's");
+        prop_assert!(check(&p, &Schedule::from_starts(&p, &warm), Some(bound)).is_empty());
+        let again = warm_start(&p, &terms, bound, 1, &candidates, true);
+        prop_assert_eq!(again.as_ref(), Some(&warm));
     }
 }
