@@ -56,8 +56,9 @@ pub const DONORS: usize = 16;
 /// somewhere better by group moves. Measured on the simulated people (docs/search.md,
 /// "Several starts"): one t50-low-s1 person's regret after two sentences fell from 0.965 to
 /// 0.125 with 4; 8 did no better than 4. Over 48 people the regret fell after 0, 1 and all
-/// sentences and stayed after two; the demo's round-2 aimed stage took about 1 s longer
-/// (the moves' work, 1.5 % of a round's CPU with one start, is about four times that).
+/// sentences and stayed after two. The moves' work, 1.5 % of a round's CPU with one start,
+/// is about four times that: the demo's round-2 aimed stage took 6.9–7.9 s in three runs
+/// against 4.8–7.0 s in three with one start.
 pub const STARTS: usize = 4;
 
 /// The warm start of a preference solve: the best of `candidates` under [`start_cost`], or,
