@@ -134,12 +134,23 @@ def test_a_session_used_while_another_thread_runs_a_round_says_it_is_busy():
     })
     worker = threading.Thread(target=s.run_round)
     worker.start()
-    time.sleep(1.0)
+    # Ask until the round has begun: a fixed sleep raced the round on a fast moment (the
+    # round can end within it, and then nothing is busy). Before the round takes the
+    # session, the answer is 0 rounds; while it runs, "busy"; the round lasts well beyond
+    # one polling step.
+    busy = None
     try:
-        with pytest.raises(prefsched.Error, match="busy"):
-            s.rounds
+        while worker.is_alive() and busy is None:
+            try:
+                if s.rounds != 0:
+                    break
+            except prefsched.Error as e:
+                busy = e
+            time.sleep(0.005)
     finally:
         worker.join(timeout=300)
+    assert busy is not None, "the round ended before the session was ever seen busy"
+    assert "busy" in str(busy)
     assert not worker.is_alive()
     assert s.rounds == 1
 
