@@ -79,19 +79,19 @@ pub fn warm_start<'a>(
     if !moves {
         return Some(best.clone());
     }
-    let mut out: Option<(i64, Vec<i64>)> = None;
-    for start in distinct(&ranked, None, STARTS) {
-        let donors = distinct(&ranked, Some(start), DONORS);
-        let plan =
-            polish(problem, terms, bound, a, start, &donors).unwrap_or_else(|| start.to_vec());
-        // Every start is a ranked candidate, so within the bound and the hard preferences.
-        if let Some(c) = start_cost(problem, terms, bound, a, &plan) {
-            if out.as_ref().is_none_or(|(b, _)| c < *b) {
-                out = Some((c, plan));
-            }
-        }
-    }
-    Some(out.map_or_else(|| best.clone(), |(_, plan)| plan))
+    // Every start is a ranked candidate (within the bound and the hard preferences) and a
+    // move keeps it so, so each has a cost; `min_by_key` keeps the first of equal ones.
+    distinct(&ranked, None, STARTS)
+        .into_iter()
+        .filter_map(|start| {
+            let donors = distinct(&ranked, Some(start), DONORS);
+            let plan =
+                polish(problem, terms, bound, a, start, &donors).unwrap_or_else(|| start.to_vec());
+            start_cost(problem, terms, bound, a, &plan).map(|c| (c, plan))
+        })
+        .min_by_key(|(c, _)| *c)
+        .map(|(_, plan)| plan)
+        .or_else(|| Some(best.clone()))
 }
 
 /// The first `limit` distinct plans of `ranked`, `except` left out.
