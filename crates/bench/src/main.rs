@@ -44,11 +44,14 @@ enum Command {
         #[arg(long, default_value_t = 3)]
         repeat: usize,
         /// Our solvers, comma-separated: portfolio, cpsat, pumpkin; `cpsat:VARIANT` for a model
-        /// variant (nostrategy, plain, plain-nostrategy: docs/makespan-benchmark.md).
+        /// variant (nostrategy, plain, plain-nostrategy: docs/makespan-benchmark.md);
+        /// `portfolio:SPLIT` for the portfolio with that split (shared, over, overlap=SECONDS,
+        /// head=SECONDS).
         #[arg(long, default_value = "cpsat,pumpkin")]
         solvers: String,
-        /// The portfolio's split of the workers: shared (default), head, head=SECONDS, over.
-        #[arg(long, default_value = "shared")]
+        /// The portfolio's split of the workers: default (a quarter second of overlap), shared,
+        /// over, head, head=SECONDS, overlap, overlap=SECONDS.
+        #[arg(long, default_value = "default")]
         split: String,
         /// A Python with ortools==9.15.6755: runs scripts/reference_makespan.py on each
         /// instance right after ours.

@@ -43,7 +43,8 @@ pub(crate) struct Settings {
     pub(crate) repeat: usize,
     /// Our solvers: portfolio, cpsat, pumpkin (in the order given).
     pub(crate) solvers: Vec<String>,
-    /// How the portfolio splits the workers: shared (default), head, head=SECONDS, over.
+    /// How the portfolio splits the workers: default (overlap of a quarter second), shared,
+    /// head, head=SECONDS, over, overlap, overlap=SECONDS.
     pub(crate) split: Split,
     /// A Python with ortools 9.15.6755: runs the reference after each instance.
     pub(crate) python: Option<PathBuf>,
@@ -52,15 +53,27 @@ pub(crate) struct Settings {
 /// The portfolio's split from its name.
 pub(crate) fn parse_split(s: &str) -> Result<Split> {
     Ok(match s {
-        "shared" | "default" => Split::Shared,
+        "default" => Split::DEFAULT,
+        "shared" => Split::Shared,
+        "overlap" => Split::Overlap(prefsched_cp::portfolio::OVERLAP),
         "head" => Split::HEAD,
         "over" | "oversubscribed" => Split::Oversubscribed,
-        _ => match s.strip_prefix("head=").map(str::parse::<f64>) {
-            Some(Ok(x)) if x.is_finite() && x >= 0.0 => {
-                Split::HeadStart(Duration::from_secs_f64(x))
+        _ => {
+            let seconds = |prefix: &str| match s.strip_prefix(prefix).map(str::parse::<f64>) {
+                Some(Ok(x)) if x.is_finite() && x >= 0.0 => Some(Duration::from_secs_f64(x)),
+                _ => None,
+            };
+            if let Some(d) = seconds("head=") {
+                Split::HeadStart(d)
+            } else if let Some(d) = seconds("overlap=") {
+                Split::Overlap(d)
+            } else {
+                bail!(
+                    "unknown split {s:?}: default, shared, over, head, head=SECONDS, overlap or \
+                     overlap=SECONDS"
+                )
             }
-            _ => bail!("unknown split {s:?}: head, head=SECONDS, shared or over"),
-        },
+        }
     })
 }
 
@@ -201,8 +214,14 @@ pub(crate) fn table(paths: &[PathBuf], s: &Settings) -> Result<String> {
     let mut solvers: Vec<(String, Box<dyn Backend>, ModelVariant)> = Vec::new();
     for name in &s.solvers {
         let (backend, variant) = name.split_once(':').unwrap_or((name, ""));
+        // `portfolio:SPLIT` (shared, over, overlap=SECONDS, head=SECONDS, …) races with that split, so that
+        // splits compare in one run on the same machine.
+        let (split, variant) = match (backend, parse_split(variant)) {
+            ("portfolio", Ok(split)) => (split, ""),
+            _ => (s.split, variant),
+        };
         let b: Box<dyn Backend> = match backend {
-            "portfolio" => Box::new(Portfolio::with_split(cpsat.clone(), s.split)),
+            "portfolio" => Box::new(Portfolio::with_split(cpsat.clone(), split)),
             "cpsat" => Box::new(cpsat.clone()),
             "pumpkin" => Box::new(Pumpkin),
             other => bail!("unknown solver {other:?}: portfolio, cpsat or pumpkin"),

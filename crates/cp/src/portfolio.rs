@@ -1,12 +1,18 @@
 //! A portfolio of the two backends: CP-SAT and Pumpkin race on the cores given, the first proof
 //! (optimal, or infeasible) stops the other, and the best solution found by either is kept.
 //!
-//! - With `workers` = W ≥ 2 and a wall-clock limit (or none), by default ([`Split::Shared`]):
-//!   CP-SAT with W − 1 workers and Pumpkin on one thread race on the same model with the same
-//!   limit; the first proof stops the other; a stop request from the caller stops both.
-//!   ([`Split::HeadStart`]: race for a head start, then CP-SAT alone on all W workers hinted
-//!   with the best solution either found; [`Split::Oversubscribed`]: CP-SAT with W workers
-//!   beside Pumpkin. Both measured worse on 2 cores, docs/makespan-benchmark.md.)
+//! - With `workers` = W ≥ 2 and a wall-clock limit (or none), by default
+//!   ([`Split::DEFAULT`] = [`Split::Overlap`] of [`OVERLAP`]): CP-SAT with all W workers for the
+//!   whole solve and Pumpkin on one more thread for its first quarter second. Pumpkin proves
+//!   the small and medium instances in that time (often in milliseconds); where it does not,
+//!   CP-SAT has the cores to itself, never restarted, with its second worker's large
+//!   neighbourhoods — which a CP-SAT on W − 1 workers lacks at W = 2 (it found worse makespans
+//!   at the limit on the largest job shop, and proved the low-density grid up to 5× slower
+//!   than the Python reference). Measured in docs/makespan-benchmark.md against the other
+//!   splits: [`Split::Shared`] (CP-SAT on W − 1 workers and Pumpkin for the whole solve, the
+//!   default until 2026-12-25), [`Split::Oversubscribed`] (Pumpkin beside W workers for the
+//!   whole solve), [`Split::HeadStart`] (a race, then CP-SAT restarted alone, hinted).
+//!   A stop request from the caller stops both.
 //! - Solutions pass between the solvers only at a head start's switch: the CP-SAT C API has
 //!   no callback through which a solution could be handed in or out mid-search. The result is
 //!   the proven one, else the better objective (CP-SAT's on a tie), with the larger of the
@@ -15,10 +21,9 @@
 //!   dropped for it), Pumpkin with the model's: each with what serves it (measured in
 //!   docs/makespan-benchmark.md).
 //! - **Deterministic limits, one worker, or assumptions: CP-SAT alone** (with its own search,
-//!   as in the race): a race's winner depends on timing, one worker is one thread, and only
-//!   CP-SAT returns an infeasible core of assumptions. A race's winner
-//!   depends on timing, so a deterministic solve (same seed, same plans) never races; one
-//!   worker means one thread; only CP-SAT returns an infeasible core of assumptions.
+//!   as in the race): a race's winner depends on timing, so a deterministic solve (same seed,
+//!   same plans) never races; one worker means one thread; only CP-SAT returns an infeasible
+//!   core of assumptions.
 
 use std::time::{Duration, Instant};
 
@@ -29,7 +34,13 @@ use crate::{Backend, Capabilities, CpError, Model, SolveParams, SolveResult, Sta
 /// How often the race looks at its two solvers and the caller's stop token.
 const POLL: Duration = Duration::from_millis(2);
 
-/// How the race shares W workers (the default is [`Split::Shared`]; docs/makespan-benchmark.md
+/// How long Pumpkin races beside CP-SAT in the default split: on the grid and the job shops
+/// the proofs Pumpkin wins take under 0.2 s on one core (docs/makespan-benchmark.md); after
+/// that a third thread on two cores only slows CP-SAT down (a one-second overlap proved the
+/// low-density grid 2–3× slower than a quarter second).
+pub const OVERLAP: Duration = Duration::from_millis(250);
+
+/// How the race shares W workers (the default is [`Split::DEFAULT`]; docs/makespan-benchmark.md
 /// has the measurements that chose it).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Split {
@@ -41,13 +52,16 @@ pub enum Split {
     /// Pumpkin stops and CP-SAT goes on with all W workers, hinted with the best solution
     /// either found (the one place a solution passes from one solver to the other).
     HeadStart(Duration),
+    /// CP-SAT with W workers for the whole solve and Pumpkin on one more thread for at most
+    /// this long: CP-SAT never restarts, and after the overlap it has the cores to itself.
+    Overlap(Duration),
 }
 
 impl Split {
     /// A head start of one second.
     pub const HEAD: Split = Split::HeadStart(Duration::from_secs(1));
-    /// The default: [`Split::Shared`].
-    pub const DEFAULT: Split = Split::Shared;
+    /// The default: [`Split::Overlap`] of [`OVERLAP`].
+    pub const DEFAULT: Split = Split::Overlap(OVERLAP);
 }
 
 /// CP-SAT and Pumpkin racing (see the [module documentation](self)).
@@ -143,11 +157,12 @@ impl Backend for Portfolio {
         let started = Instant::now();
         let w = params.workers;
         let mut kept = match self.split {
-            Split::Shared => self.race(model, params, w - 1, params.time_limit)?,
-            Split::Oversubscribed => self.race(model, params, w, params.time_limit)?,
+            Split::Shared => self.race(model, params, w - 1, params.time_limit, None)?,
+            Split::Oversubscribed => self.race(model, params, w, params.time_limit, None)?,
+            Split::Overlap(head) => self.race(model, params, w, params.time_limit, Some(head))?,
             Split::HeadStart(head) => {
                 let first_limit = params.time_limit.map_or(head, |t| t.min(head));
-                let first = self.race(model, params, w - 1, Some(first_limit))?;
+                let first = self.race(model, params, w - 1, Some(first_limit), None)?;
                 let left = params
                     .time_limit
                     .map(|t| t.saturating_sub(started.elapsed()));
@@ -176,14 +191,16 @@ impl Backend for Portfolio {
 }
 
 impl Portfolio {
-    /// CP-SAT with `cp_workers` workers and Pumpkin on one thread, both within `limit`; the
-    /// first proof (or the caller's stop) stops both.
+    /// CP-SAT with `cp_workers` workers and Pumpkin on one thread, both within `limit`
+    /// (Pumpkin within `pumpkin_for` too, where given); the first proof (or the caller's stop)
+    /// stops both.
     fn race(
         &self,
         model: &Model,
         params: &SolveParams,
         cp_workers: usize,
         limit: Option<Duration>,
+        pumpkin_for: Option<Duration>,
     ) -> Result<SolveResult, CpError> {
         let race = StopToken::new();
         let cp_model = self.for_cpsat(model);
@@ -196,7 +213,10 @@ impl Portfolio {
         };
         let pk_params = SolveParams {
             workers: 1,
-            time_limit: limit,
+            time_limit: match (limit, pumpkin_for) {
+                (Some(l), Some(p)) => Some(l.min(p)),
+                (l, p) => l.or(p),
+            },
             stop: Some(race.clone()),
             ..params.clone()
         };

@@ -144,7 +144,7 @@ per_backend! {
 }
 
 /// The portfolio (CP-SAT and Pumpkin racing on two workers, each split of the workers, the
-/// head start cut to 1 ms so the hinted second phase runs too) proves the same optimum as each
+/// head start and the overlap cut to 1 ms so that the phase after them runs too) proves the same optimum as each
 /// backend alone and the brute force.
 #[test]
 fn the_portfolio_returns_the_optimum_of_each_backend_alone() {
@@ -155,6 +155,9 @@ fn the_portfolio_returns_the_optimum_of_each_backend_alone() {
         Split::HeadStart(Duration::from_millis(1)),
         Split::Shared,
         Split::Oversubscribed,
+        Split::DEFAULT,
+        // Pumpkin stopped after 1 ms: CP-SAT alone proves it on both workers.
+        Split::Overlap(Duration::from_millis(1)),
     ]
     .into_iter()
     .map(|s| Portfolio::with_split(cpsat.clone(), s))
