@@ -36,8 +36,8 @@ const POLL: Duration = Duration::from_millis(2);
 
 /// How long Pumpkin races beside CP-SAT in the default split: on the grid and the job shops
 /// the proofs Pumpkin wins take under 0.2 s on one core (docs/makespan-benchmark.md); after
-/// that a third thread on two cores only slows CP-SAT down (a one-second overlap proved the
-/// low-density grid 2–3× slower than a quarter second).
+/// that a third thread on two cores only slows CP-SAT down (with a one-second overlap
+/// t150-low-s1 and t150-low-s2 took 2.6–2.9× as long as CP-SAT alone in the same run).
 pub const OVERLAP: Duration = Duration::from_millis(250);
 
 /// How the race shares W workers (the default is [`Split::DEFAULT`]; docs/makespan-benchmark.md
