@@ -214,8 +214,8 @@ pub(crate) fn table(paths: &[PathBuf], s: &Settings) -> Result<String> {
     let mut solvers: Vec<(String, Box<dyn Backend>, ModelVariant)> = Vec::new();
     for name in &s.solvers {
         let (backend, variant) = name.split_once(':').unwrap_or((name, ""));
-        // `portfolio:SPLIT` (shared, over, overlap=SECONDS, head=SECONDS, …) races with that split, so that
-        // splits compare in one run on the same machine.
+        // `portfolio:SPLIT` (shared, over, overlap=SECONDS, head=SECONDS, …) races with that
+        // split, so that splits compare in one run on the same machine.
         let (split, variant) = match (backend, parse_split(variant)) {
             ("portfolio", Ok(split)) => (split, ""),
             _ => (s.split, variant),

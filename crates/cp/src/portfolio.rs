@@ -213,10 +213,7 @@ impl Portfolio {
         };
         let pk_params = SolveParams {
             workers: 1,
-            time_limit: match (limit, pumpkin_for) {
-                (Some(l), Some(p)) => Some(l.min(p)),
-                (l, p) => l.or(p),
-            },
+            time_limit: limit.into_iter().chain(pumpkin_for).min(),
             stop: Some(race.clone()),
             ..params.clone()
         };

@@ -144,8 +144,8 @@ per_backend! {
 }
 
 /// The portfolio (CP-SAT and Pumpkin racing on two workers, each split of the workers, the
-/// head start and the overlap cut to 1 ms so that the phase after them runs too) proves the same optimum as each
-/// backend alone and the brute force.
+/// head start and the overlap cut to 1 ms so that the phase after them runs too) proves the
+/// same optimum as each backend alone and the brute force.
 #[test]
 fn the_portfolio_returns_the_optimum_of_each_backend_alone() {
     use prefsched_cp::portfolio::{Portfolio, Split};
