@@ -384,3 +384,26 @@ pub(crate) fn table(paths: &[PathBuf], s: &Settings) -> Result<String> {
     )?;
     Ok(t)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn split_names_parse_and_bad_ones_are_refused() {
+        assert_eq!(parse_split("default").unwrap(), Split::DEFAULT);
+        assert_eq!(parse_split("shared").unwrap(), Split::Shared);
+        assert_eq!(parse_split("over").unwrap(), Split::Oversubscribed);
+        assert_eq!(
+            parse_split("overlap=0.5").unwrap(),
+            Split::Overlap(Duration::from_millis(500))
+        );
+        assert_eq!(
+            parse_split("head=2").unwrap(),
+            Split::HeadStart(Duration::from_secs(2))
+        );
+        for bad in ["", "overlap=-1", "head=x", "overlap=inf", "nostrategy"] {
+            assert!(parse_split(bad).is_err(), "{bad:?} accepted");
+        }
+    }
+}
